@@ -1,0 +1,70 @@
+cmake_minimum_required(VERSION 3.25)
+project(cubetrace VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(CUBETRACE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(CUBETRACE_WERROR "Treat warnings as errors (CI turns this on)" OFF)
+
+# ---- dependencies: Debian 12 packages only (scripts/install-deps.sh) ----------------------
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+find_package(glm REQUIRED)
+find_package(TinyGLTF REQUIRED)
+find_package(tinyobjloader REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+
+# ---- warnings ------------------------------------------------------------------------------
+add_library(cubetrace_warnings INTERFACE)
+target_compile_options(cubetrace_warnings INTERFACE -Wall -Wextra -Wpedantic
+  $<$<BOOL:${CUBETRACE_WERROR}>:-Werror>)
+
+# ---- shaders, embedded into the binary at build time -----------------------------------------
+file(GLOB_RECURSE CUBETRACE_SHADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/*.glsl)
+set(CUBETRACE_EMBEDDED_SHADERS ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_shaders.cpp)
+add_custom_command(
+  OUTPUT ${CUBETRACE_EMBEDDED_SHADERS}
+  COMMAND ${CMAKE_COMMAND} -DSHADER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/shaders
+          -DOUTPUT=${CUBETRACE_EMBEDDED_SHADERS} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/EmbedShaders.cmake
+  DEPENDS ${CUBETRACE_SHADERS} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/EmbedShaders.cmake
+  COMMENT "Embedding GLSL shaders"
+  VERBATIM)
+
+# ---- the library ----------------------------------------------------------------------------
+file(GLOB_RECURSE CUBETRACE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(cubetrace STATIC ${CUBETRACE_SOURCES} ${CUBETRACE_EMBEDDED_SHADERS})
+add_library(cubetrace::cubetrace ALIAS cubetrace)
+target_include_directories(cubetrace
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_definitions(cubetrace PUBLIC CUBETRACE_VERSION="${PROJECT_VERSION}")
+target_link_libraries(cubetrace
+  PUBLIC glm::glm
+  PRIVATE cubetrace_warnings PkgConfig::EPOXY PkgConfig::STB OpenGL::EGL
+          TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader Threads::Threads)
+
+# ---- programs -------------------------------------------------------------------------------
+# Argument parsing is its own library so the tests (and fuzzers) can reach it.
+add_library(cubetrace_cli_args STATIC apps/cli/args.cpp)
+target_include_directories(cubetrace_cli_args PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli)
+target_link_libraries(cubetrace_cli_args PUBLIC cubetrace PRIVATE cubetrace_warnings)
+
+add_executable(cubetrace_cli apps/cli/main.cpp)
+set_target_properties(cubetrace_cli PROPERTIES OUTPUT_NAME cubetrace)
+target_link_libraries(cubetrace_cli PRIVATE cubetrace cubetrace_cli_args cubetrace_warnings CLI11::CLI11
+  nlohmann_json::nlohmann_json)
+
+# ---- tests ----------------------------------------------------------------------------------
+if(CUBETRACE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,75 @@
+// One frame of cubetrace: G-buffer, probe bake, the chosen reflection method, compose.
+// Renders into whatever OpenGL 4.5 context is current (HeadlessContext, or a window).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include <cubetrace/scene.h>
+
+namespace cubetrace {
+
+struct MethodInfo {
+    std::string_view name;
+    std::string_view description;
+};
+
+/// Every reflection method, in the order the tools list them.
+const std::vector<MethodInfo>& reflectionMethods();
+
+/// The method the tools use when none is named: the most accurate one the library has.
+inline constexpr std::string_view kDefaultMethod = "envmap";
+
+struct RenderOptions {
+    int width = 512;
+    int height = 512;
+    int probeSize = 512;             ///< probe face resolution in texels
+    std::string method = std::string(kDefaultMethod);
+    std::vector<glm::vec3> probes = {};  ///< probe centres; empty = the scene's default placement
+    /// Read shaders from this folder before the embedded copies (hot reload, tests).
+    std::optional<std::filesystem::path> shaderDir = std::nullopt;
+};
+
+/// An 8-bit sRGB RGBA image, row 0 = top row.
+struct Image {
+    int width = 0;
+    int height = 0;
+    std::vector<std::uint8_t> rgba;
+};
+
+struct FrameStats {
+    std::string method;
+    int width = 0, height = 0, probeSize = 0;
+    std::vector<glm::vec3> probes;
+    std::size_t mirrorPixels = 0;
+    std::vector<std::pair<std::string, double>> timeMs;  ///< per pass, in the order they ran
+    std::string timing;      ///< "glFinish+steady_clock" (software GL) or "timer_query"
+    std::string glRenderer;
+};
+
+/// Checks option values a user can get wrong; throws Error(Usage) naming the option.
+void validateRenderOptions(const RenderOptions& options);
+
+class Renderer {
+public:
+    /// Builds the GPU scene, the passes and the method. The scene must outlive the renderer.
+    Renderer(const Scene& scene, const RenderOptions& options);
+    ~Renderer();
+    Renderer(const Renderer&) = delete;
+    Renderer& operator=(const Renderer&) = delete;
+
+    /// Renders one frame (probes are re-baked every frame) and reads the image back.
+    Image render(FrameStats* stats = nullptr);
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace cubetrace

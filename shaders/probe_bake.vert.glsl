@@ -1,0 +1,31 @@
+#version 450 core
+#extension GL_ARB_shader_viewport_layer_array : require
+// All six faces of one probe in one instanced draw: instance i renders face i by writing
+// gl_Layer from the vertex shader (no geometry shader).
+#include "common/cube.glsl"
+
+layout(location = 0) in vec3 inPosition;
+layout(location = 1) in vec3 inNormal;
+layout(location = 2) in vec2 inUv;
+
+uniform vec3 uProbeCenter;
+uniform int uProbeIndex;
+uniform float uNear;
+uniform float uFar;
+
+out vec3 vPosition;
+out vec3 vNormal;
+out vec2 vUv;
+
+void main() {
+    int face = gl_InstanceID;
+    vec3 v = faceBasis(face) * (inPosition - uProbeCenter);
+    // 90 degree symmetric perspective: x_clip = x, y_clip = y, w_clip = -z.
+    float a = -(uFar + uNear) / (uFar - uNear);
+    float b = -2.0 * uFar * uNear / (uFar - uNear);
+    gl_Position = vec4(v.x, v.y, a * v.z + b, -v.z);
+    gl_Layer = uProbeIndex * 6 + face;
+    vPosition = inPosition;
+    vNormal = inNormal;
+    vUv = inUv;
+}

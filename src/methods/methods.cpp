@@ -1,0 +1,35 @@
+// The method registry.
+#include <cubetrace/error.h>
+
+#include "methods/envmap.h"
+#include "methods/method.h"
+
+namespace cubetrace {
+
+ReflectionTarget makeReflectionTarget(int width, int height) {
+    ReflectionTarget t;
+    t.width = width;
+    t.height = height;
+    t.color = gl::Texture("reflection:color", {.format = GL_RGBA16F, .width = width, .height = height});
+    t.framebuffer = gl::Framebuffer("reflection");
+    glNamedFramebufferTexture(t.framebuffer.id(), GL_COLOR_ATTACHMENT0, t.color.id(), 0);
+    CT_CHECK(glCheckNamedFramebufferStatus(t.framebuffer.id(), GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE)
+        << "reflection framebuffer incomplete";
+    return t;
+}
+
+const std::vector<MethodInfo>& reflectionMethods() {
+    static const std::vector<MethodInfo> methods = {
+        {"envmap", "environment map: one probe radiance lookup along the reflected direction (parallax-free)"},
+    };
+    return methods;
+}
+
+std::unique_ptr<ReflectionMethod> makeReflectionMethod(std::string_view name, const gl::ShaderSources& shaders) {
+    if (name == "envmap") return std::make_unique<EnvmapMethod>(shaders);
+    std::string valid;
+    for (const MethodInfo& m : reflectionMethods()) valid += std::string(valid.empty() ? "" : ", ") + std::string(m.name);
+    throw Error(ErrorKind::Usage, "--method " + std::string(name) + ": unknown method (valid: " + valid + ")");
+}
+
+}  // namespace cubetrace

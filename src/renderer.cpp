@@ -1,0 +1,115 @@
+// One frame, in order: G-buffer, probe bake, the chosen reflection method, compose.
+#include <cubetrace/renderer.h>
+
+#include <cubetrace/error.h>
+#include <cubetrace/headless_context.h>
+
+#include "gl/timer.h"
+#include "methods/method.h"
+#include "passes/compose.h"
+#include "passes/gbuffer.h"
+#include "passes/gpu_scene.h"
+#include "passes/probes.h"
+
+namespace cubetrace {
+
+namespace {
+constexpr int kMaxImageSize = 8192;
+constexpr int kMaxProbeSize = 4096;
+}  // namespace
+
+void validateRenderOptions(const RenderOptions& o) {
+    CT_CHECK_AS(ErrorKind::Usage, o.width >= 1 && o.width <= kMaxImageSize && o.height >= 1 && o.height <= kMaxImageSize)
+        << "--size " << o.width << "x" << o.height << ": each side must be 1.." << kMaxImageSize;
+    CT_CHECK_AS(ErrorKind::Usage, o.probeSize >= 1 && o.probeSize <= kMaxProbeSize)
+        << "--probe-size " << o.probeSize << ": must be 1.." << kMaxProbeSize;
+    bool known = false;
+    for (const MethodInfo& m : reflectionMethods()) known |= m.name == o.method;
+    if (!known) {
+        std::string valid;
+        for (const MethodInfo& m : reflectionMethods()) valid += std::string(valid.empty() ? "" : ", ") + std::string(m.name);
+        throw Error(ErrorKind::Usage, "--method " + o.method + ": unknown method (valid: " + valid + ")");
+    }
+}
+
+struct Renderer::Impl {
+    const Scene& scene;
+    RenderOptions options;
+    gl::ShaderSources shaders;
+    GpuScene gpuScene;
+    GBufferPass gbufferPass;
+    ProbeBakePass bakePass;
+    ComposePass composePass;
+    std::unique_ptr<ReflectionMethod> method;
+    GBuffer gbuffer;
+    std::optional<ProbeSet> probes;
+    ReflectionTarget reflection;
+    ComposeTarget composed;
+
+    Impl(const Scene& s, const RenderOptions& o)
+        : scene(s),
+          options(o),
+          shaders(o.shaderDir),
+          gpuScene(s),
+          gbufferPass(shaders),
+          bakePass(shaders),
+          composePass(shaders),
+          method(makeReflectionMethod(o.method, shaders)),
+          gbuffer(gbufferPass.makeTarget(o.width, o.height)),
+          reflection(makeReflectionTarget(o.width, o.height)),
+          composed(composePass.makeTarget(o.width, o.height)) {
+        if (method->usesProbes()) {
+            const std::vector<glm::vec3> centers = o.probes.empty() ? defaultProbeCenters(s) : o.probes;
+            CT_CHECK_AS(ErrorKind::Input, !centers.empty())
+                << "scene '" << s.name << "': method " << o.method << " needs a probe, and the scene has no mirror to place one at";
+            probes = bakePass.makeTarget(s, makeProbes(s, centers), o.probeSize);
+        }
+        // Filter across cube faces instead of clamping at each face's edge.
+        glEnable(GL_TEXTURE_CUBE_MAP_SEAMLESS);
+        gpuScene.uploadCamera(makeCameraUniforms(s.camera, s.worldBounds(), o.width, o.height));
+    }
+};
+
+Renderer::Renderer(const Scene& scene, const RenderOptions& options) {
+    validateRenderOptions(options);
+    impl_ = std::make_unique<Impl>(scene, options);
+}
+
+Renderer::~Renderer() = default;
+
+Image Renderer::render(FrameStats* stats) {
+    Impl& r = *impl_;
+    gl::PassTimer timer(gl::PassTimer::defaultMode());
+    timer.begin("gbuffer");
+    r.gbufferPass.run(r.gpuScene, r.gbuffer);
+    timer.end();
+    if (r.probes) {
+        timer.begin("bake");
+        r.bakePass.run(r.gpuScene, *r.probes);
+        timer.end();
+    }
+    timer.begin("reflection");
+    r.method->trace({r.gpuScene, r.gbuffer, r.probes ? &*r.probes : nullptr}, r.reflection);
+    timer.end();
+    timer.begin("compose");
+    r.composePass.run(r.gpuScene, r.gbuffer, r.reflection, r.composed);
+    timer.end();
+
+    Image image{r.options.width, r.options.height, ComposePass::readTopDown(r.composed)};
+    if (stats) {
+        stats->method = r.options.method;
+        stats->width = r.options.width;
+        stats->height = r.options.height;
+        stats->probeSize = r.probes ? r.options.probeSize : 0;
+        stats->probes.clear();
+        if (r.probes)
+            for (const Probe& p : r.probes->probes) stats->probes.push_back(p.center);
+        stats->mirrorPixels = GBufferPass::read(r.gbuffer).mirrorPixels();
+        stats->timeMs = timer.results();
+        stats->timing = timer.modeName();
+        stats->glRenderer = glRenderer();
+    }
+    return image;
+}
+
+}  // namespace cubetrace

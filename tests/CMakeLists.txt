@@ -1,0 +1,24 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# *_test.cpp need no GL; *_gltest.cpp need a headless context and carry the ctest label "gl".
+file(GLOB CPU_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+file(GLOB GL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_gltest.cpp)
+
+add_library(cubetrace_testsupport STATIC testsupport/gl_fixture.cpp testsupport/temp_dir.cpp)
+target_include_directories(cubetrace_testsupport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+  ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(cubetrace_testsupport PUBLIC cubetrace GTest::gtest cubetrace_warnings)
+
+add_executable(cubetrace_tests ${CPU_TESTS})
+target_link_libraries(cubetrace_tests PRIVATE cubetrace_testsupport cubetrace_cli_args GTest::gtest_main
+  nlohmann_json::nlohmann_json)
+gtest_discover_tests(cubetrace_tests PROPERTIES LABELS cpu DISCOVERY_TIMEOUT 60)
+
+add_executable(cubetrace_gltests ${GL_TESTS})
+target_link_libraries(cubetrace_gltests PRIVATE cubetrace_testsupport GTest::gtest_main
+  nlohmann_json::nlohmann_json)
+target_compile_definitions(cubetrace_gltests PRIVATE
+  CUBETRACE_CLI_PATH="$<TARGET_FILE:cubetrace_cli>")
+add_dependencies(cubetrace_gltests cubetrace_cli)
+gtest_discover_tests(cubetrace_gltests PROPERTIES LABELS gl DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,109 @@
+// Probe bake: true distances, cube face orientation, and mirrors left out of probes inside them.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "passes/cube_math.h"
+#include "passes/gpu_scene.h"
+#include "passes/probes.h"
+#include "scene/mesh_builder.h"
+#include "testsupport/gl_fixture.h"
+
+namespace cubetrace {
+namespace {
+
+class ProbeGlTest : public test::GlTest {};
+
+Scene emptyRoom(glm::vec3 half) {
+    Scene s;
+    s.name = "empty-room";
+    s.materials.push_back({.name = "wall", .baseColor = glm::vec4(0.8f)});
+    for (Mesh m : makeRoom(half)) {
+        m.material = 0;
+        s.meshes.push_back(std::move(m));
+    }
+    return s;
+}
+
+/// Distance from c along unit d to the inside of the box [-half, half].
+float boxDistance(glm::vec3 c, glm::vec3 d, glm::vec3 half) {
+    float t = INFINITY;
+    for (int i = 0; i < 3; ++i) {
+        if (d[i] > 0.0f) t = std::min(t, (half[i] - c[i]) / d[i]);
+        if (d[i] < 0.0f) t = std::min(t, (-half[i] - c[i]) / d[i]);
+    }
+    return t;
+}
+
+void checkRoom(glm::vec3 half, glm::vec3 center, int size) {
+    const Scene scene = emptyRoom(half);
+    GpuScene gpu(scene);
+    ProbeBakePass bake{gl::ShaderSources()};
+    ProbeSet probes = bake.makeTarget(scene, makeProbes(scene, {center}), size);
+    bake.run(gpu, probes);
+    for (int face = 0; face < 6; ++face) {
+        const std::vector<float> d = ProbeBakePass::readDistance(probes, 0, face);
+        float worst = 0.0f;
+        for (int j = 0; j < size; ++j)
+            for (int i = 0; i < size; ++i) {
+                const glm::vec3 dir = glm::normalize(cubeFaceDirection(face, (i + 0.5f) / size, (j + 0.5f) / size));
+                const float expected = boxDistance(center, dir, half);
+                worst = std::max(worst, std::abs(d[std::size_t(j * size + i)] - expected) / expected);
+            }
+        // Every texel, seams and corners included: the stored value is the distance at the
+        // texel centre's direction to within float rounding of the interpolated position.
+        EXPECT_LT(worst, 1e-3f) << "face " << face;
+    }
+}
+
+TEST_F(ProbeGlTest, CentredProbeInCubeRoomReadsHalfSizeAtFaceCentres) {
+    const glm::vec3 half(2.0f);
+    const int size = 64;
+    const Scene scene = emptyRoom(half);
+    GpuScene gpu(scene);
+    ProbeBakePass bake{gl::ShaderSources()};
+    ProbeSet probes = bake.makeTarget(scene, makeProbes(scene, {glm::vec3(0.0f)}), size);
+    bake.run(gpu, probes);
+    for (int face = 0; face < 6; ++face) {
+        const std::vector<float> d = ProbeBakePass::readDistance(probes, 0, face);
+        // The four texels around the face centre are half a texel off axis: 1 + 2.4e-4 at 64².
+        for (int j : {size / 2 - 1, size / 2})
+            for (int i : {size / 2 - 1, size / 2}) EXPECT_NEAR(d[std::size_t(j * size + i)], 2.0f, 2.0f * 1e-3f) << face;
+        // Corner texels look along the diagonals, toward the room's corners at 2 * sqrt(3).
+        const float s = 0.5f / size, corner = 2.0f * std::sqrt(1.0f + 2.0f * (1.0f - 2.0f * s) * (1.0f - 2.0f * s));
+        EXPECT_NEAR(d[0], corner, corner * 1e-3f) << face;
+        EXPECT_NEAR(d[std::size_t(size * size - 1)], corner, corner * 1e-3f) << face;
+    }
+    checkRoom(half, glm::vec3(0.0f), size);
+}
+
+TEST_F(ProbeGlTest, OffCentreProbeMatchesBoxDistanceInEveryDirection) {
+    // An off-centre probe in a non-cubic room makes all six faces differ, so a face that is
+    // rotated or flipped shows up as a distance error.
+    checkRoom(glm::vec3(3.0f, 2.0f, 4.0f), glm::vec3(0.7f, -0.4f, 1.3f), 48);
+}
+
+TEST_F(ProbeGlTest, MirrorContainingTheProbeIsLeftOut) {
+    Scene scene = emptyRoom(glm::vec3(3.0f));
+    scene.materials.push_back({.name = "chrome", .mirror = true});
+    Mesh sphere = makeUvSphere(1.0f, 32, 16);
+    sphere.name = "mirror-sphere";
+    sphere.material = 1;
+    scene.meshes.push_back(sphere);
+    const std::vector<Probe> inside = makeProbes(scene, {glm::vec3(0.0f)});
+    ASSERT_EQ(inside[0].excludedMeshes, std::vector<std::size_t>{scene.meshes.size() - 1});
+    const std::vector<Probe> outside = makeProbes(scene, {glm::vec3(2.0f, 0.0f, 0.0f)});
+    EXPECT_TRUE(outside[0].excludedMeshes.empty());
+
+    GpuScene gpu(scene);
+    ProbeBakePass bake{gl::ShaderSources()};
+    ProbeSet probes = bake.makeTarget(scene, inside, 16);
+    bake.run(gpu, probes);
+    // With the sphere left out, the probe sees the walls at 3 m, not the sphere at 1 m; texel
+    // (8, 8) of 16² looks half a texel (1/16 in face coordinates) off the axis in s and t.
+    const std::vector<float> d = ProbeBakePass::readDistance(probes, 0, 0);
+    EXPECT_NEAR(d[8 * 16 + 8], 3.0f * std::sqrt(1.0f + 2.0f / 256.0f), 1e-3f);
+}
+
+}  // namespace
+}  // namespace cubetrace
