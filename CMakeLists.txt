@@ -22,6 +22,7 @@ find_package(tinyobjloader REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(embree 3 REQUIRED)
 
 # ---- warnings ------------------------------------------------------------------------------
 add_library(cubetrace_warnings INTERFACE)
@@ -50,7 +51,7 @@ target_compile_definitions(cubetrace PUBLIC CUBETRACE_VERSION="${PROJECT_VERSION
 target_link_libraries(cubetrace
   PUBLIC glm::glm
   PRIVATE cubetrace_warnings PkgConfig::EPOXY PkgConfig::STB OpenGL::EGL
-          TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader Threads::Threads)
+          TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader embree Threads::Threads)
 
 # ---- programs -------------------------------------------------------------------------------
 # Argument parsing is its own library so the tests (and fuzzers) can reach it.

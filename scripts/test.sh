@@ -1,0 +1,7 @@
+#!/usr/bin/env bash
+# README command (b): install, build with warnings as errors, and run the whole test suite
+# (CPU tests and GL tests on the headless EGL context; Mesa llvmpipe where there is no GPU).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/build.sh -DCUBETRACE_WERROR=ON -DCUBETRACE_BUILD_TESTS=ON
+ctest --test-dir build --output-on-failure -j"$(nproc)"

@@ -1,0 +1,41 @@
+// Reflection rays taken from the G-buffer itself, so the CPU reference and every GPU method
+// trace exactly the same rays. shaders/common/rays.glsl is the GLSL side of the same rule.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "passes/gbuffer.h"
+
+namespace cubetrace {
+
+/// The origin offset along the surface normal, so that a ray does not hit the surface it
+/// leaves: 1e-4 of the point's magnitude (at least 1e-4 world units) — about a thousand float
+/// ulps of the coordinates, far below any feature the scenes resolve. Same in rays.glsl.
+inline float rayOffset(const glm::vec3& p) {
+    const glm::vec3 a = glm::abs(p);
+    return 1e-4f * std::max(1.0f, std::max(a.x, std::max(a.y, a.z)));
+}
+
+struct ReflectionRay {
+    glm::vec3 origin;     ///< G-buffer position + rayOffset * normal
+    glm::vec3 direction;  ///< reflect(normalize(position - eye), normal), unit length
+    std::uint32_t pixel;  ///< y * width + x, GL row order (row 0 = bottom)
+    std::uint32_t mesh;   ///< index of the mirror mesh the ray leaves
+};
+
+/// One ray per mirror pixel, in pixel order.
+inline std::vector<ReflectionRay> reflectionRays(const GBufferData& g, const glm::vec3& eye) {
+    std::vector<ReflectionRay> rays;
+    for (std::size_t i = 0; i < g.normal.size(); ++i) {
+        if (g.normal[i].w < 0.5f) continue;
+        const glm::vec3 p(g.position[i]), n(g.normal[i]);
+        const glm::vec3 d = glm::reflect(glm::normalize(p - eye), n);
+        rays.push_back({p + rayOffset(p) * n, glm::normalize(d), std::uint32_t(i), g.ids[i].x - 1});
+    }
+    return rays;
+}
+
+}  // namespace cubetrace

@@ -1,0 +1,88 @@
+// The geometry of the built-in scenes that tests and analytic checks depend on: a test that
+// needs "the sphere of sphere-room" reads it here instead of repeating a number. Internal to
+// src/ (the public entry points are builtinScenes() and makeBuiltinScene() in scene.h).
+// All units are metres, +Y is up.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <string_view>
+
+#include <glm/glm.hpp>
+
+#include <cubetrace/scene.h>
+
+namespace cubetrace::builtin {
+
+// ---- sphere-room: a mirror sphere in a closed room ---------------------------------------
+inline constexpr std::string_view kSphereRoomMirrorName = "mirror-sphere";
+inline constexpr glm::vec3 kSphereRoomSphereCenter{0.0f, 0.0f, 0.0f};
+inline constexpr float kSphereRoomSphereRadius = 1.0f;
+/// 128 x 64: each edge spans pi / 64, so edge midpoints lie (pi / 64)^2 / 8 = 3.0e-4 radii
+/// inside the true sphere, and cell centres at most about twice that (both directions add).
+inline constexpr int kSphereRoomSphereSegments = 128;
+inline constexpr int kSphereRoomSphereRings = 64;
+inline constexpr glm::vec3 kSphereRoomHalfExtents{5.0f, 3.0f, 5.0f};
+/// The sphere's centre sits 1.2 m above the floor: floor at y = -1.2, ceiling at y = 4.8.
+inline constexpr glm::vec3 kSphereRoomCenter{0.0f, 1.8f, 0.0f};
+inline constexpr float kSphereRoomFloorY = kSphereRoomCenter.y - kSphereRoomHalfExtents.y;
+/// Mesh names of the six room walls, in RoomWall order; each has its own textured material.
+inline constexpr std::array<std::string_view, 6> kRoomWallNames = {"wall-north", "wall-south", "wall-east",
+                                                                    "wall-west",  "floor",      "ceiling"};
+
+// ---- torus: a tilted mirror torus that reflects its own inner side, under open sky -------------------------
+inline constexpr std::string_view kTorusMirrorName = "mirror-torus";
+inline constexpr glm::vec3 kTorusCenter{0.0f, 1.75f, 0.0f};
+/// makeTransform's rotation of the torus (about X, then Y, then Z): upright, turned, rolled.
+inline constexpr glm::vec3 kTorusRotationDegrees{90.0f, 35.0f, 15.0f};
+inline constexpr float kTorusMajorRadius = 1.2f;
+inline constexpr float kTorusMinorRadius = 0.45f;
+inline constexpr int kTorusSegments = 96;
+inline constexpr int kTorusSides = 48;
+
+// ---- panel: a large freeform mirror panel -------------------------------------------------
+inline constexpr std::string_view kPanelMirrorName = "mirror-panel";
+/// Where the panel's parameter centre (x = y = 0, where its height field is 0) lies; it faces +Z.
+inline constexpr glm::vec3 kPanelCenter{0.0f, 1.5f, 0.0f};
+inline constexpr float kPanelWidth = 4.0f;
+inline constexpr float kPanelHeight = 2.5f;
+
+// ---- occluders: a mirror ellipsoid fenced in by pillars -----------------------------------
+inline constexpr std::string_view kOccludersMirrorName = "mirror-ellipsoid";
+inline constexpr glm::vec3 kEllipsoidCenter{0.0f, 1.2f, 0.0f};
+/// A unit uv sphere scaled by these semi-axes in worldFromObject.
+inline constexpr glm::vec3 kEllipsoidRadii{1.6f, 0.8f, 0.8f};
+inline constexpr int kPillarCount = 6;
+inline constexpr float kPillarRadius = 0.2f;
+/// Pillars stand on the ellipse x^2 / a^2 + z^2 / b^2 = 1 (a, b below), 60 degrees apart.
+inline constexpr float kPillarRingX = 2.2f;
+inline constexpr float kPillarRingZ = 1.35f;
+
+// ---- planar: an upright flat mirror ----------------------------------------------------------
+inline constexpr std::string_view kPlanarMirrorName = "mirror-planar";
+inline constexpr glm::vec3 kPlanarMirrorCenter{0.0f, 1.15f, 0.0f};
+inline constexpr glm::vec3 kPlanarMirrorNormal{0.0f, 0.0f, 1.0f};
+inline constexpr float kPlanarMirrorWidth = 2.0f;
+inline constexpr float kPlanarMirrorHeight = 1.5f;
+
+// ---- dense: a mirror sphere among about a million triangles ---------------------------------
+inline constexpr std::string_view kDenseMirrorName = "mirror-sphere";
+inline constexpr glm::vec3 kDenseSphereCenter{0.0f, 1.2f, 0.0f};
+inline constexpr float kDenseSphereRadius = 1.0f;
+inline constexpr std::size_t kDenseMinTriangles = 900'000;
+inline constexpr std::size_t kDenseMaxTriangles = 1'200'000;
+
+/// Open (single-sided) mirrors get their probe this far in front of the surface, along its
+/// normal, so the probe centre never lies on the mirror itself (a zero distance, and a
+/// winding number that is neither inside nor outside).
+inline constexpr float kOpenMirrorProbeOffset = 0.02f;
+
+// ---- the scenes, one builder each ------------------------------------------------------------
+Scene makeSphereRoomScene();
+Scene makeTorusScene();
+Scene makePanelScene();
+Scene makeOccludersScene();
+Scene makePlanarScene();
+Scene makeDenseScene();
+
+}  // namespace cubetrace::builtin

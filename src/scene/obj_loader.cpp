@@ -1,0 +1,219 @@
+// Wavefront OBJ + MTL loader on tinyobjloader. OBJ indexes positions, normals and texture
+// coordinates separately per face corner; the GPU wants one index per vertex, so each distinct
+// (v, vn, vt) triple becomes one vertex. tinyobjloader does not range-check indices: done here.
+#include <cmath>
+#include <cstddef>
+#include <map>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include <tiny_obj_loader.h>
+
+#include <cubetrace/error.h>
+#include <cubetrace/scene.h>
+
+#include "scene/loader_util.h"
+
+namespace cubetrace {
+
+namespace {
+
+struct Corner {
+    int v, vn, vt;
+    bool operator==(const Corner&) const = default;
+};
+
+struct CornerHash {
+    std::size_t operator()(const Corner& c) const noexcept {
+        // Boost-style hash_combine: cheap, and good enough for index triples.
+        std::size_t h = std::hash<int>{}(c.v);
+        h ^= std::hash<int>{}(c.vn) + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
+        h ^= std::hash<int>{}(c.vt) + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
+        return h;
+    }
+};
+
+/// The faces of one shape that share a material, while they are being de-indexed.
+struct Group {
+    int objMaterial = -1;
+    Mesh mesh;
+    std::unordered_map<Corner, std::uint32_t, CornerHash> vertexOf;
+    std::vector<std::uint32_t> positionIndex;  ///< OBJ v index per vertex, for smooth normals
+};
+
+class ObjSceneReader {
+public:
+    explicit ObjSceneReader(const std::filesystem::path& path) : path_(path) {}
+
+    Scene read();
+
+private:
+    [[noreturn]] void fail(const std::string& problem) const {
+        throw Error(ErrorKind::Input, path_.string() + ": " + problem);
+    }
+
+    void readMaterials(const std::vector<tinyobj::material_t>& materials);
+    int texture(const std::string& texname);
+    int defaultMaterial();
+    void readShape(const tinyobj::attrib_t& attrib, const tinyobj::shape_t& shape, std::size_t shapeIndex,
+                   std::size_t materialCount);
+
+    std::filesystem::path path_;
+    Scene scene_;
+    std::map<std::string, int> textureOf_;  ///< Scene::textures index per map_Kd name
+    int defaultMaterial_ = -1;
+};
+
+int ObjSceneReader::defaultMaterial() {
+    if (defaultMaterial_ < 0) {
+        scene_.materials.push_back(loader::defaultMaterial());
+        defaultMaterial_ = int(scene_.materials.size()) - 1;
+    }
+    return defaultMaterial_;
+}
+
+int ObjSceneReader::texture(const std::string& texname) {
+    if (const auto it = textureOf_.find(texname); it != textureOf_.end()) return it->second;
+    // MTL paths are relative to the OBJ's folder (tinyobjloader looked for the MTL there too).
+    scene_.textures.push_back(loader::loadTextureFile(path_.parent_path() / texname, texname, path_));
+    const int index = int(scene_.textures.size()) - 1;
+    textureOf_.emplace(texname, index);
+    return index;
+}
+
+void ObjSceneReader::readMaterials(const std::vector<tinyobj::material_t>& materials) {
+    // One cubetrace material per MTL material, same order, so tinyobj's material ids index both.
+    for (std::size_t i = 0; i < materials.size(); ++i) {
+        const tinyobj::material_t& om = materials[i];
+        Material m;
+        m.name = om.name.empty() ? "material" + std::to_string(i) : om.name;
+        const glm::vec3 kd(om.diffuse[0], om.diffuse[1], om.diffuse[2]);
+        const glm::vec3 ks(om.specular[0], om.specular[1], om.specular[2]);
+        m.baseColor = glm::vec4(kd, 1.0f);  // cubetrace draws opaque surfaces; "d" is ignored
+        if (!om.diffuse_texname.empty()) m.texture = texture(om.diffuse_texname);
+        // illum 3 is MTL's "reflection on, ray trace on"; a name prefix lets any tool mark one.
+        m.mirror = m.name.rfind("mirror", 0) == 0 || om.illum == 3;
+        if (m.mirror) m.reflectance = ks != glm::vec3(0.0f) ? ks : kd;
+        scene_.materials.push_back(std::move(m));
+    }
+}
+
+void ObjSceneReader::readShape(const tinyobj::attrib_t& attrib, const tinyobj::shape_t& shape, std::size_t shapeIndex,
+                          std::size_t materialCount) {
+    const std::string shapeName = shape.name.empty() ? "shape" + std::to_string(shapeIndex) : shape.name;
+    const std::string where = "shape '" + shapeName + "'";
+    const tinyobj::mesh_t& om = shape.mesh;
+    const std::size_t positionCount = attrib.vertices.size() / 3;
+    const std::size_t normalCount = attrib.normals.size() / 3;
+    const std::size_t texcoordCount = attrib.texcoords.size() / 2;
+    if (om.indices.size() > loader::kMaxElements)
+        fail(where + ": " + std::to_string(om.indices.size()) + " face corners exceed the limit of " +
+             std::to_string(loader::kMaxElements));
+
+    std::vector<Group> groups;
+    std::map<int, std::size_t> groupOf;  // material id -> groups index, in order of first use
+    std::size_t corner = 0;
+    for (std::size_t f = 0; f < om.num_face_vertices.size(); ++f) {
+        const std::string face = where + ": face " + std::to_string(f + 1);
+        const unsigned faceVertices = om.num_face_vertices[f];
+        // triangulate = true leaves only triangles; anything else is a face tinyobj could not split.
+        if (faceVertices != 3) fail(face + " has " + std::to_string(faceVertices) + " vertices after triangulation");
+        if (corner + 3 > om.indices.size()) fail(face + " refers past the end of the index list");
+        const int materialId = f < om.material_ids.size() ? om.material_ids[f] : -1;
+        if (materialId < -1 || materialId >= int(materialCount))
+            fail(face + ": material id " + std::to_string(materialId) + " is out of range (" +
+                 std::to_string(materialCount) + " materials)");
+
+        auto [slot, inserted] = groupOf.try_emplace(materialId, groups.size());
+        if (inserted) {
+            groups.emplace_back();
+            groups.back().objMaterial = materialId;
+        }
+        Group& group = groups[slot->second];
+
+        for (int k = 0; k < 3; ++k, ++corner) {
+            const tinyobj::index_t& idx = om.indices[corner];
+            // tinyobj has made indices 0-based and resolved negative (relative) ones; -1 marks
+            // an absent vn or vt. It warns about, but keeps, indices past the end or before the
+            // start, so each one is checked here (reported 1-based, as in the file).
+            const auto check = [&](int index, std::size_t count, bool optional, const char* what) {
+                if ((optional && index == -1) || (index >= 0 && std::size_t(index) < count)) return;
+                fail(face + ": " + what + " index " + std::to_string(index + 1) + " is out of range (" +
+                     std::to_string(count) + " in the file)");
+            };
+            check(idx.vertex_index, positionCount, false, "position");
+            check(idx.normal_index, normalCount, true, "normal");
+            check(idx.texcoord_index, texcoordCount, true, "texture coordinate");
+
+            const Corner key{idx.vertex_index, idx.normal_index, idx.texcoord_index};
+            auto [it, isNew] = group.vertexOf.try_emplace(key, std::uint32_t(group.mesh.positions.size()));
+            if (isNew) {
+                const std::size_t v = std::size_t(key.v);
+                group.mesh.positions.emplace_back(attrib.vertices[3 * v], attrib.vertices[3 * v + 1],
+                                                  attrib.vertices[3 * v + 2]);
+                glm::vec3 normal(0.0f);  // zero = absent, filled by computeSmoothNormals
+                if (key.vn >= 0) {
+                    const std::size_t n = std::size_t(key.vn);
+                    normal = glm::vec3(attrib.normals[3 * n], attrib.normals[3 * n + 1], attrib.normals[3 * n + 2]);
+                }
+                group.mesh.normals.push_back(normal);
+                glm::vec2 uv(0.0f);
+                if (key.vt >= 0) {
+                    const std::size_t t = std::size_t(key.vt);
+                    // OBJ puts v = 0 at the image's bottom row, cubetrace at the top: flip.
+                    uv = glm::vec2(attrib.texcoords[2 * t], 1.0f - attrib.texcoords[2 * t + 1]);
+                }
+                group.mesh.uvs.push_back(uv);
+                group.positionIndex.push_back(std::uint32_t(v));
+            }
+            group.mesh.indices.push_back(it->second);
+        }
+    }
+
+    for (Group& group : groups) {
+        Mesh& mesh = group.mesh;
+        mesh.material = group.objMaterial >= 0 ? group.objMaterial : defaultMaterial();
+        mesh.name = shapeName;
+        if (groups.size() > 1) mesh.name += "#" + scene_.materials[std::size_t(mesh.material)].name;
+        loader::checkFinite(mesh, path_);
+        // Weld by OBJ position index, so vertices split only by their uv share a smooth normal.
+        // positionIndex values are < positionCount; renumber them densely for the helper.
+        std::unordered_map<std::uint32_t, std::uint32_t> dense;
+        for (std::uint32_t& p : group.positionIndex)
+            p = dense.try_emplace(p, std::uint32_t(dense.size())).first->second;
+        loader::computeSmoothNormals(mesh, group.positionIndex);
+        scene_.meshes.push_back(std::move(mesh));
+    }
+}
+
+Scene ObjSceneReader::read() {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path_, ec)) fail("no such file");
+
+    tinyobj::ObjReaderConfig config;
+    config.triangulate = true;
+    config.vertex_color = false;
+    // tinyobj splits this at ':' into several folders; an empty parent means the current one.
+    config.mtl_search_path = path_.has_parent_path() ? path_.parent_path().string() : ".";
+    tinyobj::ObjReader reader;
+    if (!reader.ParseFromFile(path_.string(), config))
+        fail(reader.Error().empty() ? "cannot parse OBJ" : loader::oneLine(reader.Error()));
+    if (!reader.Warning().empty()) loader::warn(path_, loader::oneLine(reader.Warning()));
+    if (!reader.Error().empty()) loader::warn(path_, loader::oneLine(reader.Error()));
+
+    scene_.name = path_.stem().string();
+    readMaterials(reader.GetMaterials());
+    const std::vector<tinyobj::shape_t>& shapes = reader.GetShapes();
+    for (std::size_t s = 0; s < shapes.size(); ++s)
+        readShape(reader.GetAttrib(), shapes[s], s, reader.GetMaterials().size());
+    if (scene_.meshes.empty()) fail("contains no faces");
+    scene_.camera = loader::frameBounds(scene_.worldBounds());
+    return std::move(scene_);
+}
+
+}  // namespace
+
+Scene loadObj(const std::filesystem::path& path) { return ObjSceneReader(path).read(); }
+
+}  // namespace cubetrace
