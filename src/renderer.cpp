@@ -89,6 +89,9 @@ Image Renderer::render(FrameStats* stats) {
         timer.end();
     }
     timer.begin("reflection");
+    const float zero[4] = {0, 0, 0, 0};
+    glClearNamedFramebufferfv(r.reflection.framebuffer.id(), GL_COLOR, 0, zero);
+    glClearNamedFramebufferfv(r.reflection.framebuffer.id(), GL_COLOR, 1, zero);
     r.method->trace({r.gpuScene, r.gbuffer, r.probes ? &*r.probes : nullptr}, r.reflection);
     timer.end();
     timer.begin("compose");

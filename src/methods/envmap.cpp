@@ -28,6 +28,7 @@ void EnvmapMethod::trace(const FrameInputs& in, ReflectionTarget& target) {
     glBindSampler(4, nearest_.id());
     // One probe for the whole image: the first (the mirror's own, for one-mirror scenes).
     glProgramUniform1i(program_.id(), glGetUniformLocation(program_.id(), "uProbe"), 0);
+    glProgramUniform3fv(program_.id(), glGetUniformLocation(program_.id(), "uProbeCenter"), 1, &probes.probes[0].center.x);
     glBindVertexArray(emptyVao_.id());
     glDrawArrays(GL_TRIANGLES, 0, 3);
     glBindSampler(3, 0);

@@ -18,10 +18,15 @@
 
 namespace cubetrace {
 
-/// Where a method writes: linear reflected radiance per mirror pixel.
+/// Per-pixel outcome of a reflection ray, as stored in ReflectionTarget::hit.w (and in
+/// shaders/common/rays.glsl).
+enum class RayStatus : int { None = 0, Hit = 1, Sky = 2, Unresolved = 3 };
+
+/// Where a method writes, per mirror pixel: linear reflected radiance, and the final hit.
 struct ReflectionTarget {
     int width = 0, height = 0;
-    gl::Texture color;  ///< RGBA16F
+    gl::Texture color;  ///< RGBA16F: linear reflected radiance (attachment 0 / image unit 0)
+    gl::Texture hit;    ///< RGBA32F: xyz final hit position, w = RayStatus (attachment 1 / image unit 1)
     gl::Framebuffer framebuffer;
 };
 

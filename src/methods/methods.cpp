@@ -11,8 +11,12 @@ ReflectionTarget makeReflectionTarget(int width, int height) {
     t.width = width;
     t.height = height;
     t.color = gl::Texture("reflection:color", {.format = GL_RGBA16F, .width = width, .height = height});
+    t.hit = gl::Texture("reflection:hit", {.format = GL_RGBA32F, .width = width, .height = height});
     t.framebuffer = gl::Framebuffer("reflection");
     glNamedFramebufferTexture(t.framebuffer.id(), GL_COLOR_ATTACHMENT0, t.color.id(), 0);
+    glNamedFramebufferTexture(t.framebuffer.id(), GL_COLOR_ATTACHMENT1, t.hit.id(), 0);
+    const GLenum buffers[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+    glNamedFramebufferDrawBuffers(t.framebuffer.id(), 2, buffers);
     CT_CHECK(glCheckNamedFramebufferStatus(t.framebuffer.id(), GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE)
         << "reflection framebuffer incomplete";
     return t;

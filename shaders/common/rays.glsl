@@ -1,0 +1,20 @@
+// Reflection rays from the G-buffer: the GLSL side of src/reference/rays.h (same rule, so the
+// CPU reference and every GPU method trace the same rays).
+
+// Origin offset along the normal: 1e-4 of the point's magnitude, at least 1e-4 world units.
+float rayOffset(vec3 p) {
+    vec3 a = abs(p);
+    return 1e-4 * max(1.0, max(a.x, max(a.y, a.z)));
+}
+
+// The reflected ray leaving G-buffer point p with camera-facing unit normal n.
+void reflectionRay(vec3 p, vec3 n, vec3 eye, out vec3 origin, out vec3 dir) {
+    origin = p + rayOffset(p) * n;
+    dir = normalize(reflect(normalize(p - eye), n));
+}
+
+// Per-pixel status codes in ReflectionTarget::hit.w (src/methods/method.h).
+#define STATUS_NONE 0.0
+#define STATUS_HIT 1.0
+#define STATUS_SKY 2.0
+#define STATUS_UNRESOLVED 3.0
