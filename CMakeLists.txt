@@ -9,6 +9,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(CUBETRACE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(CUBETRACE_BUILD_VIEWER "Build the GLFW windowed context (and later the viewer)" ON)
 option(CUBETRACE_WERROR "Treat warnings as errors (CI turns this on)" OFF)
 
 # ---- dependencies: Debian 12 packages only (scripts/install-deps.sh) ----------------------
@@ -63,6 +64,14 @@ add_executable(cubetrace_cli apps/cli/main.cpp)
 set_target_properties(cubetrace_cli PROPERTIES OUTPUT_NAME cubetrace)
 target_link_libraries(cubetrace_cli PRIVATE cubetrace cubetrace_cli_args cubetrace_warnings CLI11::CLI11
   nlohmann_json::nlohmann_json)
+
+if(CUBETRACE_BUILD_VIEWER)
+  find_package(glfw3 3.3 REQUIRED)
+  add_library(cubetrace_window STATIC apps/viewer/glfw_window.cpp)
+  target_include_directories(cubetrace_window PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps/viewer
+    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(cubetrace_window PUBLIC cubetrace PRIVATE glfw PkgConfig::EPOXY cubetrace_warnings)
+endif()
 
 # ---- tests ----------------------------------------------------------------------------------
 if(CUBETRACE_BUILD_TESTS)

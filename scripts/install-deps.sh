@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs everything cubetrace needs to build, test and run on Debian 12.
 # Idempotent: packages already present are skipped; apt-get runs only when something is missing.
-# Usage: scripts/install-deps.sh [--viewer]   (run as root, or with sudo available)
+# Usage: scripts/install-deps.sh   (run as root, or with sudo available)
 set -euo pipefail
 
 packages=(
@@ -10,10 +10,9 @@ packages=(
   libglm-dev libembree-dev libtbb-dev
   libtinygltf-dev libtinyobjloader-dev libstb-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev
+  # the windowed context (viewer) and an X server to test it without a display
+  libglfw3-dev libimgui-dev xvfb xauth
 )
-if [[ "${1:-}" == "--viewer" ]]; then
-  packages+=(libglfw3-dev libimgui-dev xvfb)
-fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -22,3 +22,16 @@ target_compile_definitions(cubetrace_gltests PRIVATE
   CUBETRACE_CLI_PATH="$<TARGET_FILE:cubetrace_cli>")
 add_dependencies(cubetrace_gltests cubetrace_cli)
 gtest_discover_tests(cubetrace_gltests PROPERTIES LABELS gl DISCOVERY_TIMEOUT 60)
+
+# The windowed context needs an X server: run under xvfb-run (Debian package xvfb).
+if(CUBETRACE_BUILD_VIEWER)
+  add_executable(cubetrace_windowtest ${PROJECT_SOURCE_DIR}/apps/viewer/window_test_main.cpp)
+  target_link_libraries(cubetrace_windowtest PRIVATE cubetrace_window cubetrace_warnings)
+  find_program(XVFB_RUN xvfb-run)
+  if(XVFB_RUN)
+    add_test(NAME window.GlfwContextMatchesHeadless COMMAND ${XVFB_RUN} -a $<TARGET_FILE:cubetrace_windowtest>)
+  else()
+    add_test(NAME window.GlfwContextMatchesHeadless COMMAND $<TARGET_FILE:cubetrace_windowtest>)
+  endif()
+  set_tests_properties(window.GlfwContextMatchesHeadless PROPERTIES LABELS "gl;window")
+endif()
