@@ -77,7 +77,7 @@ Renderer::Renderer(const Scene& scene, const RenderOptions& options) {
 
 Renderer::~Renderer() = default;
 
-Image Renderer::render(FrameStats* stats) {
+Image Renderer::render(FrameStats* stats, FrameCapture* capture) {
     Impl& r = *impl_;
     gl::PassTimer timer(gl::PassTimer::defaultMode());
     timer.begin("gbuffer");
@@ -99,6 +99,22 @@ Image Renderer::render(FrameStats* stats) {
     timer.end();
 
     Image image{r.options.width, r.options.height, ComposePass::readTopDown(r.composed)};
+    std::optional<GBufferData> gbuffer;
+    if (stats || capture) gbuffer = GBufferPass::read(r.gbuffer);
+    if (capture) {
+        capture->width = r.options.width;
+        capture->height = r.options.height;
+        capture->eye = r.scene.camera.position;
+        capture->position = gbuffer->position;
+        capture->normal = gbuffer->normal;
+        capture->ids = gbuffer->ids;
+        const std::size_t n = capture->position.size();
+        capture->hit.resize(n);
+        capture->reflection.resize(n);
+        glGetTextureImage(r.reflection.hit.id(), 0, GL_RGBA, GL_FLOAT, GLsizei(n * sizeof(glm::vec4)), capture->hit.data());
+        glGetTextureImage(r.reflection.color.id(), 0, GL_RGBA, GL_FLOAT, GLsizei(n * sizeof(glm::vec4)),
+                          capture->reflection.data());
+    }
     if (stats) {
         stats->method = r.options.method;
         stats->width = r.options.width;
@@ -107,7 +123,7 @@ Image Renderer::render(FrameStats* stats) {
         stats->probes.clear();
         if (r.probes)
             for (const Probe& p : r.probes->probes) stats->probes.push_back(p.center);
-        stats->mirrorPixels = GBufferPass::read(r.gbuffer).mirrorPixels();
+        stats->mirrorPixels = gbuffer->mirrorPixels();
         stats->timeMs = timer.results();
         stats->timing = timer.modeName();
         stats->glRenderer = glRenderer();

@@ -90,6 +90,35 @@ TEST_F(RenderGlTest, CliRenderWritesPngAndStats) {
     EXPECT_EQ(files, 2);
 }
 
+std::string slurpBinary(const std::filesystem::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+TEST_F(RenderGlTest, CliRendersTwiceToIdenticalPngs) {
+    test::TempDir dir;
+    for (const char* name : {"a.png", "b.png"})
+        ASSERT_EQ(cli("render --scene sphere-room --size 64x64 --probe-size 32 --out " + (dir / name).string()).code, 0);
+    const std::string a = slurpBinary(dir / "a.png"), b = slurpBinary(dir / "b.png");
+    EXPECT_FALSE(a.empty());
+    EXPECT_TRUE(a == b) << "two renders of the same scene differ";
+}
+
+TEST_F(RenderGlTest, CliRendersAnObjFileWithAMirrorByName) {
+    // A quad in front of the camera that --mirror turns into a mirror, above a floor.
+    test::TempDir dir;
+    std::ofstream(dir / "m.obj") << "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\n"
+                                    "v -5 -2 -5\nv 5 -2 -5\nv 5 -2 5\nv -5 -2 5\n"
+                                    "o panel\nf 1 2 3\nf 1 3 4\no floor\nf 5 8 7\nf 5 7 6\n";
+    const CliRun r = cli("render --scene " + (dir / "m.obj").string() +
+                         " --mirror panel --camera-pos 0,0,4 --camera-target 0,0,0 --size 32x32 --probe-size 16 --out " +
+                         (dir / "m.png").string());
+    ASSERT_EQ(r.code, 0) << r.err;
+    std::ifstream in(dir / "m.json");
+    const nlohmann::json j = nlohmann::json::parse(in);
+    EXPECT_GT(j["mirror_pixels"].get<int>(), 32 * 32 / 4);
+}
+
 TEST_F(RenderGlTest, CliExitCodesAndMessages) {
     test::TempDir dir;
     const std::string out = " --out " + (dir / "x.png").string();

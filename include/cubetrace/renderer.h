@@ -53,6 +53,17 @@ struct FrameStats {
     std::string glRenderer;
 };
 
+/// Per-pixel data of a frame, read back for accuracy checks (GL row order: row 0 = bottom).
+struct FrameCapture {
+    int width = 0, height = 0;
+    glm::vec3 eye{0.0f};
+    std::vector<glm::vec4> position;    ///< G-buffer: world position, w = covered
+    std::vector<glm::vec4> normal;      ///< G-buffer: camera-facing normal, w = 1 on mirrors
+    std::vector<glm::uvec2> ids;        ///< G-buffer: mesh index + 1, material index
+    std::vector<glm::vec4> hit;         ///< method: final hit position, w = status (0 none, 1 hit, 2 sky, 3 unresolved)
+    std::vector<glm::vec4> reflection;  ///< method: linear reflected radiance
+};
+
 /// Checks option values a user can get wrong; throws Error(Usage) naming the option.
 void validateRenderOptions(const RenderOptions& options);
 
@@ -64,8 +75,9 @@ public:
     Renderer(const Renderer&) = delete;
     Renderer& operator=(const Renderer&) = delete;
 
-    /// Renders one frame (probes are re-baked every frame) and reads the image back.
-    Image render(FrameStats* stats = nullptr);
+    /// Renders one frame (probes are re-baked every frame) and reads the image back; with
+    /// `capture`, also the G-buffer and the method's per-pixel results.
+    Image render(FrameStats* stats = nullptr, FrameCapture* capture = nullptr);
 
 private:
     struct Impl;

@@ -17,7 +17,12 @@ namespace cubetrace {
 namespace {
 
 std::filesystem::path tempPathFor(const std::filesystem::path& path) {
-    return path.parent_path() / ("." + path.filename().string() + ".tmp" + std::to_string(::getpid()));
+    // Built by appending: GCC 12 warns falsely (-Wrestrict) on `"." + std::string` at -O3.
+    std::string name(1, '.');
+    name += path.filename().string();
+    name += ".tmp";
+    name += std::to_string(::getpid());
+    return path.parent_path() / name;
 }
 
 }  // namespace
