@@ -17,7 +17,9 @@ void main() {
     vec3 n = normalize(vNormal);
     vec3 toCenter = uProbeCenter - vPosition;
     if (dot(n, toCenter) < 0.0) n = -n;
-    vec3 albedo = materialAlbedo(uMaterial, texture(uBaseColor, vUv));
+    // Level 0, bilinear: what the CPU reference samples (src/reference/shading.h), since a
+    // reflected ray has no screen footprint to choose a mip level by.
+    vec3 albedo = materialAlbedo(uMaterial, textureLod(uBaseColor, vUv, 0.0));
     outRadiance = vec4(shadeSurface(albedo, n), 1.0);
     outDistance = length(toCenter);
     outNormal = vec4(n, float(uMaterial));

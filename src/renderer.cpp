@@ -23,6 +23,7 @@ void validateRenderOptions(const RenderOptions& o) {
         << "--size " << o.width << "x" << o.height << ": each side must be 1.." << kMaxImageSize;
     CT_CHECK_AS(ErrorKind::Usage, o.probeSize >= 1 && o.probeSize <= kMaxProbeSize)
         << "--probe-size " << o.probeSize << ": must be 1.." << kMaxProbeSize;
+    CT_CHECK_AS(ErrorKind::Usage, o.bounces >= 1 && o.bounces <= 8) << "--bounces " << o.bounces << ": must be 1..8";
     bool known = false;
     for (const MethodInfo& m : reflectionMethods()) known |= m.name == o.method;
     if (!known) {
@@ -54,14 +55,13 @@ struct Renderer::Impl {
           gbufferPass(shaders),
           bakePass(shaders),
           composePass(shaders),
-          method(makeReflectionMethod(o.method, shaders)),
+          method(makeReflectionMethod(o.method, shaders, s, o)),
           gbuffer(gbufferPass.makeTarget(o.width, o.height)),
           reflection(makeReflectionTarget(o.width, o.height)),
           composed(composePass.makeTarget(o.width, o.height)) {
-        if (method->usesProbes()) {
+        // A scene without mirrors has no reflection to compute: no probes, no trace.
+        if (method->usesProbes() && s.mirrorCount() > 0) {
             const std::vector<glm::vec3> centers = o.probes.empty() ? defaultProbeCenters(s) : o.probes;
-            CT_CHECK_AS(ErrorKind::Input, !centers.empty())
-                << "scene '" << s.name << "': method " << o.method << " needs a probe, and the scene has no mirror to place one at";
             probes = bakePass.makeTarget(s, makeProbes(s, centers), o.probeSize);
         }
         // Filter across cube faces instead of clamping at each face's edge.
@@ -92,7 +92,7 @@ Image Renderer::render(FrameStats* stats, FrameCapture* capture) {
     const float zero[4] = {0, 0, 0, 0};
     glClearNamedFramebufferfv(r.reflection.framebuffer.id(), GL_COLOR, 0, zero);
     glClearNamedFramebufferfv(r.reflection.framebuffer.id(), GL_COLOR, 1, zero);
-    r.method->trace({r.gpuScene, r.gbuffer, r.probes ? &*r.probes : nullptr}, r.reflection);
+    if (r.scene.mirrorCount() > 0) r.method->trace({r.gpuScene, r.gbuffer, r.probes ? &*r.probes : nullptr}, r.reflection);
     timer.end();
     timer.begin("compose");
     r.composePass.run(r.gpuScene, r.gbuffer, r.reflection, r.composed);

@@ -2,6 +2,9 @@
 // library, writes files and prints a summary. Exit codes: 0 ok, 1 internal error, 2 bad usage,
 // 3 bad input, 4 no suitable OpenGL.
 #include <chrono>
+#include <cmath>
+
+#include <unistd.h>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -11,6 +14,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <cubetrace/compare.h>
 #include <cubetrace/error.h>
 #include <cubetrace/headless_context.h>
 #include <cubetrace/image_io.h>
@@ -57,6 +61,7 @@ struct FrameArgs {
     std::string method = std::string(ct::kDefaultMethod);
     std::string probes;
     std::string shaderDir;
+    int bounces = 3;
 
     void add(CLI::App* app) {
         std::string methods;
@@ -64,6 +69,8 @@ struct FrameArgs {
         app->add_option("--method", method, "reflection method: " + methods)->capture_default_str();
         app->add_option("--size", size, "image size WIDTHxHEIGHT (1..8192 each)")->capture_default_str();
         app->add_option("--probe-size", probeSize, "probe face resolution in texels")->capture_default_str();
+        app->add_option("--bounces", bounces, "reflections a path may have, the first mirror's included (1..8)")
+            ->capture_default_str();
         app->add_option("--probes", probes, "probe centres x,y,z[;x,y,z...] (default: the scene's own, else each mirror's centre)");
         app->add_option("--shader-dir", shaderDir, "read shaders from this folder first (development; also CUBETRACE_SHADER_DIR)");
     }
@@ -73,6 +80,7 @@ struct FrameArgs {
         std::tie(o.width, o.height) = ct::cli::parseSize(size, "--size", 8192);
         o.probeSize = probeSize;
         o.method = method;
+        o.bounces = bounces;
         if (!probes.empty()) o.probes = ct::cli::parseVec3List(probes, "--probes");
         if (!shaderDir.empty()) o.shaderDir = shaderDir;
         ct::validateRenderOptions(o);
@@ -146,6 +154,65 @@ int runRender(const SceneArgs& sceneArgs, const FrameArgs& frameArgs, std::strin
     return 0;
 }
 
+nlohmann::json numberOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+nlohmann::json optionalNumber(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
+
+int runCompare(const SceneArgs& sceneArgs, const FrameArgs& frameArgs, const std::string& outDir) {
+    const ct::RenderOptions options = frameArgs.options();
+    const ct::Scene scene = sceneArgs.load();
+    const fs::path dir(outDir);
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    for (const char* name : {"image.png", "reference.png", "error.png", "metrics.json"}) ct::checkWritable(dir / name);
+
+    ct::HeadlessContext context;
+    const bool tty = isatty(fileno(stderr));
+    const ct::CompareResult r = ct::compareWithReference(scene, options, {
+        .bounces = options.bounces,
+        .progress = [&](std::size_t done, std::size_t total) {
+            if (tty && total > 0) std::fprintf(stderr, "\r  reference %zu / %zu rays", done, total);
+            if (tty && done == total) std::fprintf(stderr, "\n");
+        }});
+    ct::writePng(dir / "image.png", r.image);
+    ct::writePng(dir / "reference.png", r.reference);
+    ct::writePng(dir / "error.png", r.error);
+
+    nlohmann::json j = statsJson(scene, r.stats);
+    j["bounces"] = options.bounces;
+    j["mirror_pixels"] = r.mirrorPixels;
+    j["hit_accuracy"] = r.hitAccuracy;
+    j["hit_accuracy_strict"] = r.hitAccuracyStrict;
+    j["false_hits"] = r.falseHits;
+    j["unresolved"] = r.unresolved;
+    j["mae"] = r.mae;
+    j["psnr_db"] = numberOrNull(r.psnrDb);  // null: identical mirror pixels (infinite PSNR)
+    j["ssim"] = r.ssim;
+    j["reference_ms"] = r.referenceMs;
+    j["reference_rays_per_second"] = r.referenceRaysPerSecond;
+    j["fetches_mean"] = optionalNumber(r.fetchesMean);
+    j["fetches_median"] = optionalNumber(r.fetchesMedian);
+    j["fetches_p99"] = optionalNumber(r.fetchesP99);
+    ct::writeFileAtomic(dir / "metrics.json", j.dump(2) + "\n");
+
+    std::printf("cubetrace compare — %s on %s, %dx%d, %zu mirror pixels, bounces %d\n", r.stats.method.c_str(),
+                scene.name.c_str(), r.stats.width, r.stats.height, r.mirrorPixels, options.bounces);
+    std::printf("  %-22s %10.4f\n", "hit accuracy (1 %)", r.hitAccuracy);
+    std::printf("  %-22s %10.4f\n", "hit accuracy (0.1 %)", r.hitAccuracyStrict);
+    std::printf("  %-22s %10.4f\n", "false hits", r.falseHits);
+    std::printf("  %-22s %10.4f\n", "unresolved", r.unresolved);
+    std::printf("  %-22s %10.3f\n", "MAE (0..255)", r.mae);
+    if (std::isfinite(r.psnrDb))
+        std::printf("  %-22s %10.2f\n", "PSNR (dB)", r.psnrDb);
+    else
+        std::printf("  %-22s %10s\n", "PSNR (dB)", "inf");
+    std::printf("  %-22s %10.4f\n", "SSIM", r.ssim);
+    for (const auto& [name, ms] : r.stats.timeMs) std::printf("  %-22s %10.1f ms\n", (name + " time").c_str(), ms);
+    std::printf("  %-22s %10.1f ms (%.2f M rays/s)\n", "reference (Embree)", r.referenceMs, r.referenceRaysPerSecond * 1e-6);
+    std::printf("  wrote %s/{image,reference,error}.png, metrics.json\n", dir.string().c_str());
+    return 0;
+}
+
 int runScenes() {
     for (const ct::BuiltinSceneInfo& s : ct::builtinScenes())
         std::printf("%-12s %.*s\n", std::string(s.name).c_str(), int(s.description.size()), s.description.data());
@@ -168,6 +235,15 @@ int main(int argc, char** argv) {
     render->add_option("--out", out, "output PNG (default out/<scene>-<method>.png)");
     render->add_option("--stats", statsPath, "stats JSON (default: the PNG's path with .json)");
 
+    SceneArgs compareSceneArgs;
+    FrameArgs compareFrameArgs;
+    std::string outDir = "out/compare";
+    CLI::App* compare = app.add_subcommand("compare", "measure a method against the exact (Embree) reference on the same rays");
+    compareSceneArgs.add(compare);
+    compareFrameArgs.add(compare);
+    compare->add_option("--out-dir", outDir, "folder for image.png, reference.png, error.png, metrics.json")
+        ->capture_default_str();
+
     CLI::App* scenes = app.add_subcommand("scenes", "list the built-in scenes");
     CLI::App* methods = app.add_subcommand("methods", "list the reflection methods");
 
@@ -180,6 +256,7 @@ int main(int argc, char** argv) {
 
     try {
         if (render->parsed()) return runRender(sceneArgs, frameArgs, out, statsPath);
+        if (compare->parsed()) return runCompare(compareSceneArgs, compareFrameArgs, outDir);
         if (scenes->parsed()) return runScenes();
         if (methods->parsed()) {
             for (const ct::MethodInfo& m : ct::reflectionMethods())

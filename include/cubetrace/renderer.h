@@ -32,6 +32,8 @@ struct RenderOptions {
     int probeSize = 512;             ///< probe face resolution in texels
     std::string method = std::string(kDefaultMethod);
     std::vector<glm::vec3> probes = {};  ///< probe centres; empty = the scene's default placement
+    /// Reflections a path may have, the first mirror's included (methods that bounce).
+    int bounces = 3;
     /// Read shaders from this folder before the embedded copies (hot reload, tests).
     std::optional<std::filesystem::path> shaderDir = std::nullopt;
 };

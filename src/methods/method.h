@@ -15,12 +15,9 @@
 #include "passes/gbuffer.h"
 #include "passes/gpu_scene.h"
 #include "passes/probes.h"
+#include "reference/rays.h"
 
 namespace cubetrace {
-
-/// Per-pixel outcome of a reflection ray, as stored in ReflectionTarget::hit.w (and in
-/// shaders/common/rays.glsl).
-enum class RayStatus : int { None = 0, Hit = 1, Sky = 2, Unresolved = 3 };
 
 /// Where a method writes, per mirror pixel: linear reflected radiance, and the final hit.
 struct ReflectionTarget {
@@ -47,7 +44,9 @@ public:
     virtual void trace(const FrameInputs& inputs, ReflectionTarget& target) = 0;
 };
 
-/// Builds a method by name; throws Error(Usage) listing the valid names for an unknown one.
-std::unique_ptr<ReflectionMethod> makeReflectionMethod(std::string_view name, const gl::ShaderSources& shaders);
+/// Builds a method by name for a scene (which must outlive it), with the options that concern
+/// methods (bounces). Throws Error(Usage) listing the valid names for an unknown one.
+std::unique_ptr<ReflectionMethod> makeReflectionMethod(std::string_view name, const gl::ShaderSources& shaders,
+                                                       const Scene& scene, const RenderOptions& options);
 
 }  // namespace cubetrace

@@ -2,6 +2,7 @@
 #include <cubetrace/error.h>
 
 #include "methods/envmap.h"
+#include "methods/exact.h"
 #include "methods/method.h"
 
 namespace cubetrace {
@@ -25,12 +26,19 @@ ReflectionTarget makeReflectionTarget(int width, int height) {
 const std::vector<MethodInfo>& reflectionMethods() {
     static const std::vector<MethodInfo> methods = {
         {"envmap", "environment map: one probe radiance lookup along the reflected direction (parallax-free)"},
+        {"exact", "GPU ray tracing through a BVH of the whole scene (built by Embree): exact hits, up to --bounces mirrors"},
     };
     return methods;
 }
 
-std::unique_ptr<ReflectionMethod> makeReflectionMethod(std::string_view name, const gl::ShaderSources& shaders) {
+std::unique_ptr<ReflectionMethod> makeReflectionMethod(std::string_view name, const gl::ShaderSources& shaders,
+                                                       const Scene& scene, const RenderOptions& options) {
     if (name == "envmap") return std::make_unique<EnvmapMethod>(shaders);
+    if (name == "exact") {
+        auto exact = std::make_unique<ExactMethod>(shaders, ExactOptions{.bounces = options.bounces});
+        exact->prepare(scene);  // the BVH build is set-up, not part of a frame's time
+        return exact;
+    }
     std::string valid;
     for (const MethodInfo& m : reflectionMethods()) valid += std::string(valid.empty() ? "" : ", ") + std::string(m.name);
     throw Error(ErrorKind::Usage, "--method " + std::string(name) + ": unknown method (valid: " + valid + ")");

@@ -11,6 +11,10 @@
 
 namespace cubetrace {
 
+/// How a reflection ray ended, per pixel. The values are the STATUS_* codes of
+/// shaders/common/rays.glsl, stored in ReflectionTarget::hit.w, so buffers convert by a cast.
+enum class RayStatus : std::uint8_t { None = 0, Hit = 1, Sky = 2, Unresolved = 3 };
+
 /// The origin offset along the surface normal, so that a ray does not hit the surface it
 /// leaves: 1e-4 of the point's magnitude (at least 1e-4 world units) — about a thousand float
 /// ulps of the coordinates, far below any feature the scenes resolve. Same in rays.glsl.

@@ -1,0 +1,48 @@
+// compareWithReference end to end: the metrics catch a wrong method, and degenerate frames
+// (no mirror pixels) give finite figures.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <cubetrace/compare.h>
+
+#include "scene/mesh_builder.h"
+#include "testsupport/gl_fixture.h"
+
+namespace cubetrace {
+namespace {
+
+class CompareGlTest : public test::GlTest {};
+
+TEST_F(CompareGlTest, EnvmapScoresFarBelowExactOnSphereRoom) {
+    // envmap treats the room as infinitely far; with the probe at the sphere's centre almost no
+    // reflected ray meets the point the probe saw in its direction within 1 % of the ray length.
+    const Scene scene = loadScene("sphere-room");
+    const CompareResult r = compareWithReference(scene, {.width = 64, .height = 64, .probeSize = 64, .method = "envmap"});
+    EXPECT_GT(r.mirrorPixels, 64u * 64u / 10u);
+    EXPECT_LT(r.hitAccuracy, 0.9);
+    EXPECT_GT(r.falseHits, 0.1);
+    EXPECT_EQ(r.unresolved, 0.0);
+    EXPECT_LT(r.psnrDb, 40.0);
+    EXPECT_LT(r.ssim, 1.0);
+    EXPECT_EQ(r.image.width, 64);
+    EXPECT_EQ(r.reference.rgba.size(), r.image.rgba.size());
+    EXPECT_EQ(r.error.rgba.size(), r.image.rgba.size());
+    EXPECT_GT(r.referenceRaysPerSecond, 0.0);
+    EXPECT_FALSE(r.fetchesMean.has_value());  // envmap counts no fetches
+}
+
+TEST_F(CompareGlTest, SceneWithoutMirrorsGivesZeroPixelsAndFiniteFigures) {
+    Scene scene;
+    scene.name = "no-mirrors";
+    scene.materials.push_back({.name = "wall"});
+    for (Mesh m : makeRoom(glm::vec3(3.0f))) scene.meshes.push_back(std::move(m));
+    scene.camera = {.position = {0, 0, 2}, .target = {0, 0, 0}};
+    const CompareResult r = compareWithReference(scene, {.width = 32, .height = 32, .probeSize = 16});
+    EXPECT_EQ(r.mirrorPixels, 0u);
+    EXPECT_EQ(r.stats.mirrorPixels, 0u);
+    for (double v : {r.hitAccuracy, r.falseHits, r.unresolved, r.mae, r.ssim}) EXPECT_TRUE(std::isfinite(v));
+}
+
+}  // namespace
+}  // namespace cubetrace
