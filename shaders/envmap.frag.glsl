@@ -13,7 +13,8 @@ uniform int uProbe;
 uniform vec3 uProbeCenter;
 
 layout(location = 0) out vec4 outColor;
-layout(location = 1) out vec4 outHit;  // envmap finds no hit point: status only
+layout(location = 1) out vec4 outHit;
+layout(location = 2) out uvec2 outInfo;  // envmap does not count fetches: x = 0
 
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
@@ -27,4 +28,5 @@ void main() {
     // The point the probe saw in direction d, as if the ray started at the probe centre: what
     // an environment map implicitly assumes, and what the accuracy metrics judge.
     outHit = vec4(sky ? vec3(0.0) : uProbeCenter + d * dist, sky ? STATUS_SKY : STATUS_HIT);
+    outInfo = uvec2(0u, packRayInfo(outHit.w, uProbe, 0));
 }

@@ -14,6 +14,7 @@ layout(binding = 1) uniform sampler2D uPosition;
 layout(binding = 2) uniform sampler2D uNormal;
 layout(binding = 0, rgba16f) uniform writeonly image2D uColor;
 layout(binding = 1, rgba32f) uniform writeonly image2D uHit;
+layout(binding = 2, rg32ui) uniform writeonly uimage2D uInfo;
 
 // Mirror surfaces a path may reflect off in total, the G-buffer's own included (>= 1).
 uniform int uBounces;
@@ -64,4 +65,6 @@ void main() {
     }
     imageStore(uColor, px, vec4(color, 1.0));
     imageStore(uHit, px, vec4(hitPoint, status));
+    // No texture fetches to count (x = 0); no probe answered.
+    imageStore(uInfo, px, uvec4(0u, packRayInfo(status, -1, mirrors - 1), 0u, 0u));
 }

@@ -1,7 +1,9 @@
 // compareWithReference: one frame of a method, and the exact answer for its rays.
 #include <cubetrace/compare.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include <cubetrace/error.h>
 
@@ -42,6 +44,18 @@ CompareResult compareWithReference(const Scene& scene, const RenderOptions& opti
         const glm::vec4 h = capture.hit[rays[i].pixel];
         method[i].status = TraceStatus(int(h.w + 0.5f));
         method[i].position = glm::vec3(h);
+    }
+    if (capture.countsFetches && !rays.empty()) {
+        std::vector<double> fetches;
+        fetches.reserve(rays.size());
+        for (const ReflectionRay& ray : rays) fetches.push_back(double(capture.info[ray.pixel].x));
+        std::sort(fetches.begin(), fetches.end());
+        double sum = 0.0;
+        for (double f : fetches) sum += f;
+        out.fetchesMean = sum / double(fetches.size());
+        out.fetchesMedian = fetches[fetches.size() / 2];
+        // Nearest-rank percentile: the smallest count that 99 % of the rays stay at or below.
+        out.fetchesP99 = fetches[std::min(fetches.size() - 1, std::size_t(std::ceil(0.99 * double(fetches.size()))) - 1)];
     }
     const HitMetrics hits = computeHitMetrics(method, reference);
     out.hitAccuracy = hits.hitAccuracy;

@@ -92,6 +92,8 @@ Image Renderer::render(FrameStats* stats, FrameCapture* capture) {
     const float zero[4] = {0, 0, 0, 0};
     glClearNamedFramebufferfv(r.reflection.framebuffer.id(), GL_COLOR, 0, zero);
     glClearNamedFramebufferfv(r.reflection.framebuffer.id(), GL_COLOR, 1, zero);
+    const GLuint zeroInfo[4] = {0, 0, 0, 0};
+    glClearNamedFramebufferuiv(r.reflection.framebuffer.id(), GL_COLOR, 2, zeroInfo);
     if (r.scene.mirrorCount() > 0) r.method->trace({r.gpuScene, r.gbuffer, r.probes ? &*r.probes : nullptr}, r.reflection);
     timer.end();
     timer.begin("compose");
@@ -114,6 +116,10 @@ Image Renderer::render(FrameStats* stats, FrameCapture* capture) {
         glGetTextureImage(r.reflection.hit.id(), 0, GL_RGBA, GL_FLOAT, GLsizei(n * sizeof(glm::vec4)), capture->hit.data());
         glGetTextureImage(r.reflection.color.id(), 0, GL_RGBA, GL_FLOAT, GLsizei(n * sizeof(glm::vec4)),
                           capture->reflection.data());
+        capture->info.resize(n);
+        glGetTextureImage(r.reflection.info.id(), 0, GL_RG_INTEGER, GL_UNSIGNED_INT, GLsizei(n * sizeof(glm::uvec2)),
+                          capture->info.data());
+        capture->countsFetches = r.method->countsFetches();
     }
     if (stats) {
         stats->method = r.options.method;

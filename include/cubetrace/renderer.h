@@ -64,6 +64,9 @@ struct FrameCapture {
     std::vector<glm::uvec2> ids;        ///< G-buffer: mesh index + 1, material index
     std::vector<glm::vec4> hit;         ///< method: final hit position, w = status (0 none, 1 hit, 2 sky, 3 unresolved)
     std::vector<glm::vec4> reflection;  ///< method: linear reflected radiance
+    /// method: x = texture fetches, y = packed status / probe / bounces (src/methods/method.h)
+    std::vector<glm::uvec2> info;
+    bool countsFetches = false;  ///< whether info.x holds fetch counts
 };
 
 /// Checks option values a user can get wrong; throws Error(Usage) naming the option.

@@ -19,13 +19,28 @@
 
 namespace cubetrace {
 
-/// Where a method writes, per mirror pixel: linear reflected radiance, and the final hit.
+/// Where a method writes, per mirror pixel: linear reflected radiance, the final hit, and
+/// what the ray cost and where it ended (for tests, the metrics and debug views).
 struct ReflectionTarget {
     int width = 0, height = 0;
     gl::Texture color;  ///< RGBA16F: linear reflected radiance (attachment 0 / image unit 0)
     gl::Texture hit;    ///< RGBA32F: xyz final hit position, w = RayStatus (attachment 1 / image unit 1)
+    /// RG32UI (attachment 2 / image unit 2): x = texture fetches the ray took, y = packed
+    /// outcome: bits 0-3 RayStatus, 4-11 probe index + 1 that answered (0: none), 12-15 extra
+    /// mirror bounces. Layout in shaders/common/rays.glsl (packRayInfo).
+    gl::Texture info;
     gl::Framebuffer framebuffer;
 };
+
+/// Unpacks ReflectionTarget::info.y.
+struct RayInfo {
+    RayStatus status = RayStatus::None;
+    int probe = -1;  ///< probe that answered, -1 for none
+    int bounces = 0;
+};
+inline RayInfo unpackRayInfo(std::uint32_t packed) {
+    return {RayStatus(packed & 0xFu), int((packed >> 4) & 0xFFu) - 1, int((packed >> 12) & 0xFu)};
+}
 
 ReflectionTarget makeReflectionTarget(int width, int height);
 
@@ -41,6 +56,8 @@ public:
     virtual std::string_view name() const = 0;
     /// Whether the renderer must bake probes before trace().
     virtual bool usesProbes() const = 0;
+    /// Whether the method counts texture fetches per ray in ReflectionTarget::info.x.
+    virtual bool countsFetches() const { return false; }
     virtual void trace(const FrameInputs& inputs, ReflectionTarget& target) = 0;
 };
 
