@@ -37,36 +37,43 @@ struct Renderer::Impl {
     const Scene& scene;
     RenderOptions options;
     gl::ShaderSources shaders;
-    GpuScene gpuScene;
     GBufferPass gbufferPass;
     ProbeBakePass bakePass;
     ComposePass composePass;
-    std::unique_ptr<ReflectionMethod> method;
     GBuffer gbuffer;
-    std::optional<ProbeSet> probes;
     ReflectionTarget reflection;
     ComposeTarget composed;
+    // What depends on the scene's content, rebuilt by setUpScene().
+    std::unique_ptr<GpuScene> gpuScene;
+    std::unique_ptr<ReflectionMethod> method;
+    std::optional<ProbeSet> probes;
 
     Impl(const Scene& s, const RenderOptions& o)
         : scene(s),
           options(o),
           shaders(o.shaderDir),
-          gpuScene(s),
           gbufferPass(shaders),
           bakePass(shaders),
           composePass(shaders),
-          method(makeReflectionMethod(o.method, shaders, s, o)),
           gbuffer(gbufferPass.makeTarget(o.width, o.height)),
           reflection(makeReflectionTarget(o.width, o.height)),
           composed(composePass.makeTarget(o.width, o.height)) {
-        // A scene without mirrors has no reflection to compute: no probes, no trace.
-        if (method->usesProbes() && s.mirrorCount() > 0) {
-            const std::vector<glm::vec3> centers = o.probes.empty() ? defaultProbeCenters(s) : o.probes;
-            probes = bakePass.makeTarget(s, makeProbes(s, centers), o.probeSize);
-        }
         // Filter across cube faces instead of clamping at each face's edge.
         glEnable(GL_TEXTURE_CUBE_MAP_SEAMLESS);
-        gpuScene.uploadCamera(makeCameraUniforms(s.camera, s.worldBounds(), o.width, o.height));
+        setUpScene();
+    }
+
+    void setUpScene() {
+        validateScene(scene);
+        method.reset();  // drop the old scene's GPU data before building the new one's
+        probes.reset();
+        gpuScene = std::make_unique<GpuScene>(scene);
+        method = makeReflectionMethod(options.method, shaders, scene, options);
+        // A scene without mirrors has no reflection to compute: no probes, no trace.
+        if (method->usesProbes() && scene.mirrorCount() > 0) {
+            const std::vector<glm::vec3> centers = options.probes.empty() ? defaultProbeCenters(scene) : options.probes;
+            probes = bakePass.makeTarget(scene, makeProbes(scene, centers), options.probeSize);
+        }
     }
 };
 
@@ -75,17 +82,20 @@ Renderer::Renderer(const Scene& scene, const RenderOptions& options) {
     impl_ = std::make_unique<Impl>(scene, options);
 }
 
+void Renderer::sceneChanged() { impl_->setUpScene(); }
+
 Renderer::~Renderer() = default;
 
 Image Renderer::render(FrameStats* stats, FrameCapture* capture) {
     Impl& r = *impl_;
+    r.gpuScene->uploadCamera(makeCameraUniforms(r.scene.camera, r.scene.worldBounds(), r.options.width, r.options.height));
     gl::PassTimer timer(gl::PassTimer::defaultMode());
     timer.begin("gbuffer");
-    r.gbufferPass.run(r.gpuScene, r.gbuffer);
+    r.gbufferPass.run(*r.gpuScene, r.gbuffer);
     timer.end();
     if (r.probes) {
         timer.begin("bake");
-        r.bakePass.run(r.gpuScene, *r.probes);
+        r.bakePass.run(*r.gpuScene, *r.probes);
         timer.end();
     }
     timer.begin("reflection");
@@ -94,10 +104,10 @@ Image Renderer::render(FrameStats* stats, FrameCapture* capture) {
     glClearNamedFramebufferfv(r.reflection.framebuffer.id(), GL_COLOR, 1, zero);
     const GLuint zeroInfo[4] = {0, 0, 0, 0};
     glClearNamedFramebufferuiv(r.reflection.framebuffer.id(), GL_COLOR, 2, zeroInfo);
-    if (r.scene.mirrorCount() > 0) r.method->trace({r.gpuScene, r.gbuffer, r.probes ? &*r.probes : nullptr}, r.reflection);
+    if (r.scene.mirrorCount() > 0) r.method->trace({*r.gpuScene, r.gbuffer, r.probes ? &*r.probes : nullptr}, r.reflection);
     timer.end();
     timer.begin("compose");
-    r.composePass.run(r.gpuScene, r.gbuffer, r.reflection, r.composed);
+    r.composePass.run(*r.gpuScene, r.gbuffer, r.reflection, r.composed);
     timer.end();
 
     Image image{r.options.width, r.options.height, ComposePass::readTopDown(r.composed)};

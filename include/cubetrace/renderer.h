@@ -80,6 +80,10 @@ public:
     Renderer(const Renderer&) = delete;
     Renderer& operator=(const Renderer&) = delete;
 
+    /// Call after changing the scene's meshes, materials or probes in place: re-uploads the
+    /// scene and rebuilds what the method derived from it. Camera changes need no call.
+    void sceneChanged();
+
     /// Renders one frame (probes are re-baked every frame) and reads the image back; with
     /// `capture`, also the G-buffer and the method's per-pixel results.
     Image render(FrameStats* stats = nullptr, FrameCapture* capture = nullptr);
