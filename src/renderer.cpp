@@ -24,6 +24,11 @@ void validateRenderOptions(const RenderOptions& o) {
     CT_CHECK_AS(ErrorKind::Usage, o.probeSize >= 1 && o.probeSize <= kMaxProbeSize)
         << "--probe-size " << o.probeSize << ": must be 1.." << kMaxProbeSize;
     CT_CHECK_AS(ErrorKind::Usage, o.bounces >= 1 && o.bounces <= 8) << "--bounces " << o.bounces << ": must be 1..8";
+    CT_CHECK_AS(ErrorKind::Usage, o.self == "exact" || o.self == "probe") << "--self " << o.self << ": must be exact or probe";
+    CT_CHECK_AS(ErrorKind::Usage, o.unresolved == "exact" || o.unresolved == "envmap" || o.unresolved == "flag")
+        << "--unresolved " << o.unresolved << ": must be exact, envmap or flag";
+    CT_CHECK_AS(ErrorKind::Usage, o.path == "fragment" || o.path == "compute") << "--path " << o.path << ": must be fragment or compute";
+    CT_CHECK_AS(ErrorKind::Usage, o.steps >= 2 && o.steps <= 65536) << "--steps " << o.steps << ": must be 2..65536";
     bool known = false;
     for (const MethodInfo& m : reflectionMethods()) known |= m.name == o.method;
     if (!known) {
@@ -72,7 +77,7 @@ struct Renderer::Impl {
         // A scene without mirrors has no reflection to compute: no probes, no trace.
         if (method->usesProbes() && scene.mirrorCount() > 0) {
             const std::vector<glm::vec3> centers = options.probes.empty() ? defaultProbeCenters(scene) : options.probes;
-            probes = bakePass.makeTarget(scene, makeProbes(scene, centers), options.probeSize);
+            probes = bakePass.makeTarget(scene, makeProbes(scene, centers, method->probesExcludeMirrors()), options.probeSize);
         }
     }
 };

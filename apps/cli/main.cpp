@@ -62,6 +62,8 @@ struct FrameArgs {
     std::string probes;
     std::string shaderDir;
     int bounces = 3;
+    std::string self = "exact", unresolved = "exact", path = "fragment";
+    int steps = 256;
 
     void add(CLI::App* app) {
         std::string methods;
@@ -71,6 +73,13 @@ struct FrameArgs {
         app->add_option("--probe-size", probeSize, "probe face resolution in texels")->capture_default_str();
         app->add_option("--bounces", bounces, "reflections a path may have, the first mirror's included (1..8)")
             ->capture_default_str();
+        app->add_option("--self", self, "cubemap tracing: reflector hits traced exactly (exact) or from mirror texels in the probes (probe)")
+            ->capture_default_str();
+        app->add_option("--unresolved", unresolved, "cubemap tracing: rays no probe can decide: exact (BVH), envmap or flag (magenta)")
+            ->capture_default_str();
+        app->add_option("--path", path, "cubemap tracing: fragment pass or compute dispatch over compacted rays")
+            ->capture_default_str();
+        app->add_option("--steps", steps, "cubetrace-linear: fixed steps along each ray")->capture_default_str();
         app->add_option("--probes", probes, "probe centres x,y,z[;x,y,z...] (default: the scene's own, else each mirror's centre)");
         app->add_option("--shader-dir", shaderDir, "read shaders from this folder first (development; also CUBETRACE_SHADER_DIR)");
     }
@@ -81,6 +90,10 @@ struct FrameArgs {
         o.probeSize = probeSize;
         o.method = method;
         o.bounces = bounces;
+        o.self = self;
+        o.unresolved = unresolved;
+        o.path = path;
+        o.steps = steps;
         if (!probes.empty()) o.probes = ct::cli::parseVec3List(probes, "--probes");
         if (!shaderDir.empty()) o.shaderDir = shaderDir;
         ct::validateRenderOptions(o);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
 #include <string_view>
 
 #include <cubetrace/renderer.h>
@@ -16,6 +17,9 @@ void checkWritable(const std::filesystem::path& path);
 void writeFileAtomic(const std::filesystem::path& path, std::string_view contents);
 
 void writePng(const std::filesystem::path& path, const Image& image);
+
+/// The PNG file bytes of an image (for inlining into a report as a data: URL).
+std::string encodePng(const Image& image);
 
 /// Reads a PNG (or any format stb_image reads) as 8-bit RGBA; throws Error(Input).
 Image readImage(const std::filesystem::path& path);

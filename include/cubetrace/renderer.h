@@ -34,6 +34,16 @@ struct RenderOptions {
     std::vector<glm::vec3> probes = {};  ///< probe centres; empty = the scene's default placement
     /// Reflections a path may have, the first mirror's included (methods that bounce).
     int bounces = 3;
+    /// Cubemap tracing: how a ray meets the reflector itself — "exact" (its own BVH; the probes
+    /// store no mirror) or "probe" (mirror texels in the probes bounce, as in the thesis).
+    std::string self = "exact";
+    /// Cubemap tracing: what rays no probe can decide get — "exact" (traced through the BVH),
+    /// "envmap" (the nearest probe's radiance in the ray's direction) or "flag" (magenta).
+    std::string unresolved = "exact";
+    /// Cubemap tracing: "fragment" (full-screen pass) or "compute" (compacted ray list).
+    std::string path = "fragment";
+    /// cubetrace-linear: fixed steps along the ray.
+    int steps = 256;
     /// Read shaders from this folder before the embedded copies (hot reload, tests).
     std::optional<std::filesystem::path> shaderDir = std::nullopt;
 };

@@ -126,22 +126,23 @@ void bvhTriangleTest(BvhRay r, int index, inout BvhHit hit) {
     hit.barycentric = vec3(u, v, w) / det;
 }
 
-// Closest hit along origin + t * dir (dir unit length) for t in (0, tMax). No bias beyond the
-// origin offset the caller applied (rays.glsl).
-BvhHit bvhClosestHit(vec3 origin, vec3 dir, float tMax) {
+// Closest hit along origin + t * dir (dir unit length) for t in (0, tMax) in the BVH whose
+// root node is `root` (GpuBvh::root; several BVHs may share the buffers), no hit for root < 0.
+// No bias beyond the origin offset the caller applied (rays.glsl).
+BvhHit bvhClosestHitFrom(int root, vec3 origin, vec3 dir, float tMax) {
     BvhHit hit;
     hit.t = tMax;
     hit.triangle = -1;
     hit.barycentric = vec3(0.0);
-    if (bvhNodes.length() == 0) return hit;
+    if (root < 0 || root >= bvhNodes.length()) return hit;
     BvhRay r = bvhMakeRay(origin, dir);
     float tEntry;
-    if (!bvhBoxTest(r, bvhNodes[0].boundsMin, bvhNodes[0].boundsMax, tMax, tEntry)) return hit;
+    if (!bvhBoxTest(r, bvhNodes[root].boundsMin, bvhNodes[root].boundsMax, tMax, tEntry)) return hit;
 
     int stackNode[BVH_STACK_SIZE];
     float stackEntry[BVH_STACK_SIZE];
     int sp = 0;
-    int node = 0;
+    int node = root;
     for (;;) {
         BvhNode n = bvhNodes[node];
         if (n.count > 0) {
@@ -184,6 +185,9 @@ BvhHit bvhClosestHit(vec3 origin, vec3 dir, float tMax) {
     }
     return hit;
 }
+
+// Closest hit in the first (or only) BVH of the buffers.
+BvhHit bvhClosestHit(vec3 origin, vec3 dir, float tMax) { return bvhClosestHitFrom(0, origin, dir, tMax); }
 
 // Shading inputs at a hit, as the CPU reference computes them (src/reference/embree_tracer.cpp).
 struct BvhSurface {

@@ -65,6 +65,19 @@ Texture::Texture(std::string_view label, const TextureDesc& desc) : object_(labe
     glTextureParameteri(id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
 }
 
+Texture Texture::view(std::string_view label, const Texture& source, GLenum target) {
+    Texture t;
+    GLuint id = traits::TextureName::create();
+    glTextureView(id, target, source.id(), source.desc().format, 0, 1, 0, GLuint(source.desc().layers));
+    t.view_ = Object<traits::TextureName>::adopt(id, label);
+    t.desc_ = source.desc();
+    t.desc_.target = target;
+    t.desc_.levels = 1;
+    glTextureParameteri(id, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTextureParameteri(id, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    return t;
+}
+
 int mipLevels(int width, int height) { return std::bit_width(unsigned(std::max(width, height))); }
 
 }  // namespace cubetrace::gl

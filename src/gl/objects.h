@@ -40,6 +40,14 @@ public:
         detail::labelObject(Traits::labelIdentifier, id_, label);
     }
     ~Object() { reset(); }
+    /// Takes ownership of a name made elsewhere (texture views), labelling it once it is usable.
+    static Object adopt(GLuint id, std::string_view label) {
+        Object o;
+        o.id_ = id;
+        detail::countObject(Traits::type, +1);
+        detail::labelObject(Traits::labelIdentifier, id, label);
+        return o;
+    }
     Object(Object&& other) noexcept : id_(std::exchange(other.id_, 0)) {}
     Object& operator=(Object&& other) noexcept {
         if (this != &other) {
@@ -76,6 +84,14 @@ struct Texture {
     static constexpr ObjectType type = ObjectType::Texture;
     static constexpr GLenum labelIdentifier = GL_TEXTURE;
     static GLuint create(GLenum target) { GLuint id; glCreateTextures(target, 1, &id); return id; }
+    static void destroy(GLuint id) { glDeleteTextures(1, &id); }
+};
+// A texture name without a target yet, as glTextureView requires (glCreateTextures would
+// give it one).
+struct TextureName {
+    static constexpr ObjectType type = ObjectType::Texture;
+    static constexpr GLenum labelIdentifier = GL_TEXTURE;
+    static GLuint create() { GLuint id; glGenTextures(1, &id); return id; }
     static void destroy(GLuint id) { glDeleteTextures(1, &id); }
 };
 struct Framebuffer {
@@ -153,12 +169,16 @@ class Texture {
 public:
     Texture() = default;
     Texture(std::string_view label, const TextureDesc& desc);
-    GLuint id() const { return object_.id(); }
+    /// A view of all layers and level 0 of `source` under another target (glTextureView), e.g. a
+    /// cube map array seen as a 2D array so that shaders can texelFetch face texels.
+    static Texture view(std::string_view label, const Texture& source, GLenum target);
+    GLuint id() const { return view_ ? view_.id() : object_.id(); }
     const TextureDesc& desc() const { return desc_; }
-    explicit operator bool() const { return bool(object_); }
+    explicit operator bool() const { return bool(object_) || bool(view_); }
 
 private:
     Object<traits::Texture> object_;
+    Object<traits::TextureName> view_;
     TextureDesc desc_;
 };
 

@@ -256,19 +256,37 @@ BvhGpuArrays makeBvhGpuArrays(const Scene& scene, const BvhBuildInput& input, co
     return out;
 }
 
-GpuBvh::GpuBvh(const Scene& scene, const BvhBuildInput& input, std::string_view label, const BvhBuildOptions& options) {
-    const auto start = std::chrono::steady_clock::now();
-    const FlatBvh bvh = buildBvh(input, options);
-    buildMs_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    const BvhGpuArrays arrays = makeBvhGpuArrays(scene, input, bvh);
+GpuBvh::GpuBvh(const Scene& scene, const BvhBuildInput& input, std::string_view label, const BvhBuildOptions& options)
+    : GpuBvh(scene, std::vector<BvhBuildInput>{input}, label, options) {}
+
+GpuBvh::GpuBvh(const Scene& scene, const std::vector<BvhBuildInput>& parts, std::string_view label,
+               const BvhBuildOptions& options) {
+    std::vector<BvhNode> nodes;
+    BvhGpuArrays all;
+    for (const BvhBuildInput& input : parts) {
+        const auto start = std::chrono::steady_clock::now();
+        FlatBvh bvh = buildBvh(input, options);
+        buildMs_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        const BvhGpuArrays arrays = makeBvhGpuArrays(scene, input, bvh);
+        // Concatenated parts keep their own root: leaves index triangles past the earlier
+        // parts' triangles, inner nodes their second child past the earlier parts' nodes (the
+        // first child, at index + 1, stays right after its parent).
+        const auto nodeOffset = std::int32_t(nodes.size()), triangleOffset = std::int32_t(all.triangles.size());
+        roots_.push_back(bvh.nodes.empty() ? -1 : nodeOffset);
+        for (BvhNode n : bvh.nodes) {
+            n.first += n.count > 0 ? triangleOffset : nodeOffset;
+            nodes.push_back(n);
+        }
+        all.triangles.insert(all.triangles.end(), arrays.triangles.begin(), arrays.triangles.end());
+        all.attributes.insert(all.attributes.end(), arrays.attributes.begin(), arrays.attributes.end());
+        depth_ = std::max(depth_, bvh.depth);
+    }
     const std::string name(label);
-    nodes_ = gl::Buffer(name + " nodes", bvh.nodes.size() * sizeof(BvhNode), bvh.nodes.data(), 0);
-    triangles_ = gl::Buffer(name + " triangles", arrays.triangles.size() * sizeof(GpuBvhTriangle), arrays.triangles.data(), 0);
-    attributes_ = gl::Buffer(name + " attributes", arrays.attributes.size() * sizeof(GpuBvhAttributes),
-                             arrays.attributes.data(), 0);
-    nodeCount_ = bvh.nodes.size();
-    triangleCount_ = arrays.triangles.size();
-    depth_ = bvh.depth;
+    nodes_ = gl::Buffer(name + " nodes", nodes.size() * sizeof(BvhNode), nodes.data(), 0);
+    triangles_ = gl::Buffer(name + " triangles", all.triangles.size() * sizeof(GpuBvhTriangle), all.triangles.data(), 0);
+    attributes_ = gl::Buffer(name + " attributes", all.attributes.size() * sizeof(GpuBvhAttributes), all.attributes.data(), 0);
+    nodeCount_ = nodes.size();
+    triangleCount_ = all.triangles.size();
 }
 
 void GpuBvh::bind() const {

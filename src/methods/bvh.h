@@ -113,7 +113,12 @@ public:
     GpuBvh() = default;
     /// Builds over `input` (gathered from `scene`) and uploads; `label` names the buffers.
     GpuBvh(const Scene& scene, const BvhBuildInput& input, std::string_view label, const BvhBuildOptions& options = {});
+    /// Several BVHs in one set of buffers (bound together), each with its own root: e.g. the
+    /// whole scene and the mirrors alone. root(k) is part k's root node, -1 for an empty part.
+    GpuBvh(const Scene& scene, const std::vector<BvhBuildInput>& parts, std::string_view label,
+           const BvhBuildOptions& options = {});
     void bind() const;
+    int root(std::size_t part = 0) const { return roots_.at(part); }
     std::size_t nodeCount() const { return nodeCount_; }
     std::size_t triangleCount() const { return triangleCount_; }
     int depth() const { return depth_; }
@@ -121,6 +126,7 @@ public:
 
 private:
     gl::Buffer nodes_, triangles_, attributes_;
+    std::vector<std::int32_t> roots_;
     std::size_t nodeCount_ = 0, triangleCount_ = 0;
     int depth_ = 0;
     double buildMs_ = 0.0;

@@ -27,7 +27,7 @@ struct ReflectionTarget {
     gl::Texture hit;    ///< RGBA32F: xyz final hit position, w = RayStatus (attachment 1 / image unit 1)
     /// RG32UI (attachment 2 / image unit 2): x = texture fetches the ray took, y = packed
     /// outcome: bits 0-3 RayStatus, 4-11 probe index + 1 that answered (0: none), 12-15 extra
-    /// mirror bounces. Layout in shaders/common/rays.glsl (packRayInfo).
+    /// mirror bounces, 16 exact fallback used. Layout in shaders/common/rays.glsl (packRayInfo).
     gl::Texture info;
     gl::Framebuffer framebuffer;
 };
@@ -37,9 +37,10 @@ struct RayInfo {
     RayStatus status = RayStatus::None;
     int probe = -1;  ///< probe that answered, -1 for none
     int bounces = 0;
+    bool fallback = false;  ///< the exact fallback resolved part of the path
 };
 inline RayInfo unpackRayInfo(std::uint32_t packed) {
-    return {RayStatus(packed & 0xFu), int((packed >> 4) & 0xFFu) - 1, int((packed >> 12) & 0xFu)};
+    return {RayStatus(packed & 0xFu), int((packed >> 4) & 0xFFu) - 1, int((packed >> 12) & 0xFu), (packed & 0x10000u) != 0};
 }
 
 ReflectionTarget makeReflectionTarget(int width, int height);
@@ -56,6 +57,9 @@ public:
     virtual std::string_view name() const = 0;
     /// Whether the renderer must bake probes before trace().
     virtual bool usesProbes() const = 0;
+    /// Whether the probes must leave out every mirror (the method traces mirrors exactly),
+    /// rather than only mirrors that contain the probe centre.
+    virtual bool probesExcludeMirrors() const { return false; }
     /// Whether the method counts texture fetches per ray in ReflectionTarget::info.x.
     virtual bool countsFetches() const { return false; }
     virtual void trace(const FrameInputs& inputs, ReflectionTarget& target) = 0;

@@ -1,6 +1,7 @@
 // The method registry.
 #include <cubetrace/error.h>
 
+#include "methods/cubetrace.h"
 #include "methods/envmap.h"
 #include "methods/exact.h"
 #include "methods/method.h"
@@ -27,6 +28,8 @@ ReflectionTarget makeReflectionTarget(int width, int height) {
 
 const std::vector<MethodInfo>& reflectionMethods() {
     static const std::vector<MethodInfo> methods = {
+        {"cubetrace-dda", "cubemap tracing, exact texel walk through the probes' depth (sub-texel, watertight), exact self-reflections"},
+        {"cubetrace-linear", "cubemap tracing as in the thesis: fixed --steps along the ray, secant refinement (baseline)"},
         {"envmap", "environment map: one probe radiance lookup along the reflected direction (parallax-free)"},
         {"exact", "GPU ray tracing through a BVH of the whole scene (built by Embree): exact hits, up to --bounces mirrors"},
     };
@@ -35,6 +38,10 @@ const std::vector<MethodInfo>& reflectionMethods() {
 
 std::unique_ptr<ReflectionMethod> makeReflectionMethod(std::string_view name, const gl::ShaderSources& shaders,
                                                        const Scene& scene, const RenderOptions& options) {
+    if (name == "cubetrace-dda")
+        return std::make_unique<CubetraceMethod>(shaders, scene, cubetraceOptions(ProbeWalk::Dda, options));
+    if (name == "cubetrace-linear")
+        return std::make_unique<CubetraceMethod>(shaders, scene, cubetraceOptions(ProbeWalk::Linear, options));
     if (name == "envmap") return std::make_unique<EnvmapMethod>(shaders);
     if (name == "exact") {
         auto exact = std::make_unique<ExactMethod>(shaders, ExactOptions{.bounces = options.bounces});

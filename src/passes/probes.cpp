@@ -15,14 +15,15 @@ std::vector<glm::vec3> defaultProbeCenters(const Scene& scene) {
     return centers;
 }
 
-std::vector<Probe> makeProbes(const Scene& scene, const std::vector<glm::vec3>& centers) {
+std::vector<Probe> makeProbes(const Scene& scene, const std::vector<glm::vec3>& centers, bool excludeAllMirrors) {
     std::vector<Probe> probes;
     for (const glm::vec3& c : centers) {
         Probe p{c, {}};
         for (std::size_t i = 0; i < scene.meshes.size(); ++i) {
             const Mesh& mesh = scene.meshes[i];
-            if (!scene.isMirror(mesh) || !scene.worldBounds(mesh).contains(c)) continue;
-            if (windingNumber(mesh, c) > 0.5f) p.excludedMeshes.push_back(i);
+            if (!scene.isMirror(mesh)) continue;
+            if (excludeAllMirrors || (scene.worldBounds(mesh).contains(c) && windingNumber(mesh, c) > 0.5f))
+                p.excludedMeshes.push_back(i);
         }
         probes.push_back(std::move(p));
     }

@@ -24,8 +24,10 @@ struct Probe {
 /// per mirror at the centre of its world bounds.
 std::vector<glm::vec3> defaultProbeCenters(const Scene& scene);
 
-/// A probe at each centre, with the mirrors it must leave out (winding number > 0.5).
-std::vector<Probe> makeProbes(const Scene& scene, const std::vector<glm::vec3>& centers);
+/// A probe at each centre, with the mirrors it must leave out: those whose closed surface
+/// contains the centre (winding number > 0.5), or every mirror with `excludeAllMirrors` (when
+/// the reflection method traces mirrors exactly and the probes answer for the rest).
+std::vector<Probe> makeProbes(const Scene& scene, const std::vector<glm::vec3>& centers, bool excludeAllMirrors = false);
 
 struct ProbeSet {
     int size = 0;  ///< face resolution in texels

@@ -8,6 +8,8 @@
 #include <string>
 #include <utility>
 
+#include <cubetrace/error.h>
+
 #include "scene/mesh_builder.h"
 
 namespace cubetrace {
@@ -308,6 +310,52 @@ Scene makeDenseScene() {
     return b.take();
 }
 
+Scene makeOrbitScene(float seconds) {
+    SceneBuilder b("orbit");
+    b.floor(16, glm::vec3(0.7f), glm::vec3(0.3f));
+    b.mesh(makeUvSphere(kOrbitSphereRadius, 128, 64), std::string(kOrbitMirrorName), b.mirror("chrome", glm::vec3(0.9f)),
+           at(kOrbitSphereCenter));
+    // The box is the one thing that moves; the static props give the reflection fixed
+    // landmarks, so a stale probe (one not re-baked after the move) shows as a box in the
+    // wrong place against them.
+    b.mesh(makeBox(kOrbiterHalfExtents), std::string(kOrbitMovingName), b.colored("orbiter", kRed),
+           orbiterWorldFromObject(seconds));
+    b.mesh(makeCylinder(0.3f, 1.4f, 48, true), "cylinder-green", b.colored("cylinder-green", kGreen),
+           at({-3.2f, 0.7f, -1.5f}));
+    b.mesh(makeUvSphere(0.45f, 64, 32), "sphere-blue", b.colored("sphere-blue", kBlue), at({2.8f, 0.45f, -2.6f}));
+    b.mesh(makeBox({0.4f, 0.3f, 0.4f}), "box-yellow", b.colored("box-yellow", kYellow), at({0.3f, 0.3f, -3.6f}, 25.0f));
+
+    Scene& s = b.scene();
+    // Above the orbit plane, so the orbiter never passes between the camera and the sphere's
+    // centre: the camera sees the sphere over it and the box in front of and behind it.
+    s.camera = {.position = {0.0f, 2.6f, 4.6f}, .target = kOrbitSphereCenter, .fovYDegrees = 45.0f};
+    s.light = {.direction = glm::normalize(glm::vec3(-0.3f, -1.0f, -0.5f)), .color = glm::vec3(1.0f)};
+    s.ambient = glm::vec3(0.2f);
+    s.probes = {kOrbitSphereCenter};
+    return b.take();
+}
+
+glm::mat4 orbiterWorldFromObject(float seconds) {
+    // fmod keeps the angle small for long runs, where seconds * 2 pi would lose float precision.
+    const double turns = std::fmod(double(seconds) / double(kOrbitPeriodSeconds), 1.0);
+    const double angle = 2.0 * std::numbers::pi * turns;
+    const glm::vec3 offset(float(kOrbitRadius * std::cos(angle)), 0.0f, float(-kOrbitRadius * std::sin(angle)));
+    // Counter-clockwise seen from above (+Y) is a positive yaw; yawing the box by the orbit
+    // angle keeps the same face turned to the sphere.
+    return at(kOrbitSphereCenter + offset, float(glm::degrees(angle)));
+}
+
+void setOrbitTime(Scene& scene, float seconds) {
+    for (Mesh& mesh : scene.meshes) {
+        if (mesh.name == kOrbitMovingName) {
+            mesh.worldFromObject = orbiterWorldFromObject(seconds);
+            return;
+        }
+    }
+    throw Error(ErrorKind::Usage, "scene '" + scene.name + "' has no mesh '" + std::string(kOrbitMovingName) +
+                                      "' to move (setOrbitTime needs the built-in orbit scene)");
+}
+
 }  // namespace builtin
 
 const std::vector<BuiltinSceneInfo>& builtinScenes() {
@@ -318,6 +366,7 @@ const std::vector<BuiltinSceneInfo>& builtinScenes() {
         {"occluders", "mirror ellipsoid fenced in by pillars that hide props from a probe at its centre"},
         {"planar", "flat upright mirror with props in front and a textured wall behind the camera"},
         {"dense", "mirror sphere among about a million triangles of tessellated objects (speed work)"},
+        {"orbit", "mirror sphere with a box circling it: the dynamic scene (setOrbitTime moves the box)"},
     };
     return scenes;
 }
@@ -329,6 +378,7 @@ std::optional<Scene> makeBuiltinScene(std::string_view name) {
     if (name == "occluders") return builtin::makeOccludersScene();
     if (name == "planar") return builtin::makePlanarScene();
     if (name == "dense") return builtin::makeDenseScene();
+    if (name == "orbit") return builtin::makeOrbitScene();
     return std::nullopt;
 }
 

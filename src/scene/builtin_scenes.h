@@ -72,6 +72,20 @@ inline constexpr float kDenseSphereRadius = 1.0f;
 inline constexpr std::size_t kDenseMinTriangles = 900'000;
 inline constexpr std::size_t kDenseMaxTriangles = 1'200'000;
 
+// ---- orbit: a mirror sphere with a box circling it (the dynamic scene) ------------------------
+inline constexpr std::string_view kOrbitMirrorName = "mirror-sphere";
+/// The mesh setOrbitTime moves: a box that circles the sphere, always turned to face it.
+inline constexpr std::string_view kOrbitMovingName = "orbiter";
+inline constexpr glm::vec3 kOrbitSphereCenter{0.0f, 1.2f, 0.0f};
+inline constexpr float kOrbitSphereRadius = 1.0f;
+/// The orbiter's centre stays on this horizontal circle about the sphere's vertical axis,
+/// 0.95 m clear of the sphere (box half-diagonal in XZ is about 0.35 m), at the sphere's height.
+inline constexpr float kOrbitRadius = 2.3f;
+inline constexpr glm::vec3 kOrbiterHalfExtents{0.25f, 0.25f, 0.25f};
+/// One revolution every 8 s: at 60 frames per second it moves 0.75 degrees a frame, slow
+/// enough to follow in the viewer, fast enough that 500 soak frames go round five times.
+inline constexpr float kOrbitPeriodSeconds = 8.0f;
+
 /// Open (single-sided) mirrors get their probe this far in front of the surface, along its
 /// normal, so the probe centre never lies on the mirror itself (a zero distance, and a
 /// winding number that is neither inside nor outside).
@@ -84,5 +98,16 @@ Scene makePanelScene();
 Scene makeOccludersScene();
 Scene makePlanarScene();
 Scene makeDenseScene();
+/// The orbit scene with its orbiter where it is at `seconds` (setOrbitTime).
+Scene makeOrbitScene(float seconds = 0.0f);
+
+/// Where the orbiter is at `seconds`: at angle 2 pi t / kOrbitPeriodSeconds on the circle of
+/// kOrbitRadius about the sphere, starting on +X, turning counter-clockwise seen from above,
+/// and yawed so one face always looks at the sphere.
+glm::mat4 orbiterWorldFromObject(float seconds);
+
+/// Moves the orbiter of an orbit scene to its place at `seconds`. The caller then tells the
+/// renderer (Renderer::sceneChanged). Throws Error(Usage) when the scene has no orbiter.
+void setOrbitTime(Scene& scene, float seconds);
 
 }  // namespace cubetrace::builtin

@@ -55,17 +55,19 @@ void writeFileAtomic(const std::filesystem::path& path, std::string_view content
     }
 }
 
-void writePng(const std::filesystem::path& path, const Image& image) {
+std::string encodePng(const Image& image) {
     CT_CHECK(image.width > 0 && image.height > 0 && image.rgba.size() == std::size_t(image.width) * std::size_t(image.height) * 4)
-        << "writePng: inconsistent image " << image.width << "x" << image.height;
+        << "encodePng: inconsistent image " << image.width << "x" << image.height;
     std::string bytes;
     auto append = [](void* context, void* data, int size) {
         static_cast<std::string*>(context)->append(static_cast<const char*>(data), std::size_t(size));
     };
     CT_CHECK(stbi_write_png_to_func(append, &bytes, image.width, image.height, 4, image.rgba.data(), image.width * 4) != 0)
-        << "PNG encoding failed for " << path.string();
-    writeFileAtomic(path, bytes);
+        << "PNG encoding failed for a " << image.width << "x" << image.height << " image";
+    return bytes;
 }
+
+void writePng(const std::filesystem::path& path, const Image& image) { writeFileAtomic(path, encodePng(image)); }
 
 Image readImage(const std::filesystem::path& path) {
     int w = 0, h = 0, n = 0;

@@ -1,0 +1,312 @@
+// Tracing one ray through one probe's depth profile (DESIGN.md, "Tracing a ray through one
+// probe"). The ray P(t) = O + t D is taken into probe space (o = O - C); r(t) = |o + t D|.
+//
+// Cube faces follow OpenGL's table (common/cube.glsl, src/passes/cube_math.h): on face f with
+// major axis M_f, the face coordinates of a point p are sc = (p . S_f) / (p . M_f) and
+// tc = (p . T_f) / (p . M_f), texel (i, j) = floor((sc, tc) * 0.5 + 0.5) * N. Along the ray
+// each coordinate is (a + b t) / (c + e t): monotone in t, and the t where it crosses a texel
+// boundary b is closed-form: t = (b (o.M) - o.S) / (D.S - b (D.M)).
+//
+// Finest test (shared by every variant): a texel's surface is the plane through its stored
+// point (distance along the texel centre's direction) with its stored normal. With
+// g(t) = (o + t D - S) . n, positive on the probe's side, the ray is in front where g > 0.
+//  - inside a texel: g goes from >= 0 to < 0 -> hit at the plane crossing;
+//  - at a texel boundary, in front of the previous texel's plane and behind the next one's:
+//    the crossing lies on the boundary. The two planes, evaluated along the boundary
+//    direction, agree to within PROBE_CONTINUITY (relative) on a continuous surface: hit at
+//    the boundary, so no ray slips between two texels (watertight). Otherwise the ray passed
+//    behind a depth discontinuity (a silhouette): what lies there is hidden from C -> unknown.
+//  - behind the first texel's plane at the ray origin -> unknown (the origin is hidden from C);
+//  - a sky texel (+inf) is always in front; entering a finite texel from a sky texel while
+//    behind it is a silhouette against the sky -> unknown;
+//  - the walk ends when the ray's direction from C stops changing (t -> inf): in a sky texel
+//    the ray leaves the scene -> sky.
+// docs/tracing.md explains the rule and its one constant.
+
+#ifndef PROBE_CONTINUITY
+#define PROBE_CONTINUITY 0.02
+#endif
+
+#define PROBE_UNKNOWN 0
+#define PROBE_HIT 1
+#define PROBE_SKY 2
+#define PROBE_BEYOND 3  // reached tLimit (a nearer exact hit, e.g. the reflector itself) first
+
+#define T_INF 3.0e38
+
+layout(binding = 3) uniform samplerCubeArray uProbeRadiance;  // linear filter, seamless
+layout(binding = 4) uniform sampler2DArray uProbeDistance;    // view of the cube map array: layer 6 p + f
+layout(binding = 5) uniform sampler2DArray uProbeNormal;      // xyz normal facing C, w = material
+
+struct ProbeInfo {
+    vec4 center;  // xyz world centre, w = far distance (beyond every surface the probe stored)
+};
+layout(std430, binding = 5) readonly buffer Probes {
+    ProbeInfo probes[];
+};
+uniform int uProbeSize;  // face resolution N
+
+struct ProbeResult {
+    int status;
+    float t;       // ray parameter of the hit (world units along the unit direction)
+    vec3 normal;   // stored unit normal at the hit (world space)
+    uint material;
+    int face;
+    ivec2 texel;
+};
+
+const vec3 kFaceM[6] = vec3[6](vec3(1, 0, 0), vec3(-1, 0, 0), vec3(0, 1, 0), vec3(0, -1, 0), vec3(0, 0, 1), vec3(0, 0, -1));
+const vec3 kFaceS[6] = vec3[6](vec3(0, 0, -1), vec3(0, 0, 1), vec3(1, 0, 0), vec3(1, 0, 0), vec3(1, 0, 0), vec3(-1, 0, 0));
+const vec3 kFaceT[6] = vec3[6](vec3(0, -1, 0), vec3(0, -1, 0), vec3(0, 0, 1), vec3(0, 0, -1), vec3(0, -1, 0), vec3(0, -1, 0));
+
+int faceOfAxis(vec3 m) {  // m = +-unit axis
+    if (m.x != 0.0) return m.x > 0.0 ? 0 : 1;
+    if (m.y != 0.0) return m.y > 0.0 ? 2 : 3;
+    return m.z > 0.0 ? 4 : 5;
+}
+
+int faceOf(vec3 p) {
+    vec3 a = abs(p);
+    if (a.x >= a.y && a.x >= a.z) return p.x >= 0.0 ? 0 : 1;
+    if (a.y >= a.z) return p.y >= 0.0 ? 2 : 3;
+    return p.z >= 0.0 ? 4 : 5;
+}
+
+vec2 faceCoords(int f, vec3 p) { return vec2(dot(p, kFaceS[f]), dot(p, kFaceT[f])) / dot(p, kFaceM[f]); }
+
+ivec2 texelOf(vec2 sc) { return clamp(ivec2(floor((sc * 0.5 + 0.5) * float(uProbeSize))), ivec2(0), ivec2(uProbeSize - 1)); }
+
+// Unnormalized direction through the centre of texel (i, j) of face f.
+vec3 texelDirection(int f, ivec2 ij) {
+    vec2 sc = (vec2(ij) + 0.5) / float(uProbeSize) * 2.0 - 1.0;
+    return kFaceM[f] + sc.x * kFaceS[f] + sc.y * kFaceT[f];
+}
+
+// One texel's reconstructed surface: the plane through S with normal n (probe space).
+struct TexelPlane {
+    bool sky;
+    vec3 point;
+    vec3 normal;
+    uint material;
+};
+
+TexelPlane fetchTexel(int probe, int f, ivec2 ij, inout uint fetches) {
+    TexelPlane s;
+    float d = texelFetch(uProbeDistance, ivec3(ij, probe * 6 + f), 0).r;
+    ++fetches;
+    s.sky = isinf(d);
+    s.point = vec3(0.0);
+    s.normal = vec3(0.0);
+    s.material = 0u;
+    if (s.sky) return s;
+    vec4 nm = texelFetch(uProbeNormal, ivec3(ij, probe * 6 + f), 0);
+    ++fetches;
+    s.point = normalize(texelDirection(f, ij)) * d;
+    s.normal = normalize(nm.xyz);
+    s.material = uint(nm.w + 0.5);
+    return s;
+}
+
+// g(t) = (o + t D - S) . n: > 0 in front of the plane (on the probe's side).
+float planeG(TexelPlane s, vec3 o, vec3 d, float t) { return dot(o + t * d - s.point, s.normal); }
+
+// Distance from C along unit direction w to the plane (+inf when w runs parallel or away).
+float planeDepth(TexelPlane s, vec3 w) {
+    float den = dot(w, s.normal);
+    float num = dot(s.point, s.normal);
+    return (den < 0.0 && num < 0.0) ? num / den : T_INF;
+}
+
+// Whether two texels' planes describe one continuous surface where the ray crosses from one
+// to the other (direction w from C).
+bool continuousAcross(TexelPlane a, TexelPlane b, vec3 w) {
+    float la = planeDepth(a, w), lb = planeDepth(b, w);
+    return la < T_INF && lb < T_INF && abs(la - lb) <= PROBE_CONTINUITY * min(la, lb);
+}
+
+ProbeResult probeResult(int status, float t, TexelPlane s, int f, ivec2 ij) {
+    ProbeResult r;
+    r.status = status;
+    r.t = t;
+    r.normal = s.normal;
+    r.material = s.material;
+    r.face = f;
+    r.texel = ij;
+    return r;
+}
+
+// The finest test over one texel for t in [t0, t1] (t1 may be T_INF). Returns PROBE_HIT or
+// PROBE_UNKNOWN when the walk ends here, -1 to go on. `prev` is the texel the ray came from.
+int testTexel(TexelPlane s, TexelPlane prev, bool first, vec3 o, vec3 d, float t0, float t1, out float tHit) {
+    tHit = t0;
+    if (s.sky) return -1;
+#ifdef SELF_PROBE
+    // --self probe: the ray leaves a mirror the probe stored. Its own texel holds that very
+    // surface, so the walk starts past the origin's texel footprint instead of using a bias.
+    if (first && isMirrorMaterial(s.material)) return -1;
+#endif
+    float g0 = planeG(s, o, d, t0);
+    if (g0 < 0.0) {
+        if (first) return PROBE_UNKNOWN;    // the ray starts hidden from C
+        if (prev.sky) return PROBE_UNKNOWN;  // silhouette against the sky
+        return continuousAcross(prev, s, normalize(o + t0 * d)) ? PROBE_HIT : PROBE_UNKNOWN;
+    }
+    float gd = dot(d, s.normal);
+    if (gd >= 0.0) return -1;  // moving away from (or along) the plane: stays in front
+    float t = t0 + g0 / -gd;   // g(t) = 0
+    if (t > t1) return -1;
+    tHit = t;
+    return PROBE_HIT;
+}
+
+#ifdef CUBETRACE_LINEAR
+#ifndef LINEAR_STEPS
+#define LINEAR_STEPS 256
+#endif
+#define LINEAR_SECANT_ITERATIONS 4
+
+// Plane function of the texel the direction of p falls into.
+TexelPlane texelAt(int probe, vec3 p, inout uint fetches, out int f, out ivec2 ij) {
+    f = faceOf(p);
+    ij = texelOf(faceCoords(f, p));
+    return fetchTexel(probe, f, ij, fetches);
+}
+
+float gAt(TexelPlane s, vec3 o, vec3 d, float t) { return s.sky ? T_INF : planeG(s, o, d, t); }
+
+// cubetrace-linear: the thesis' basic method — LINEAR_STEPS fixed steps in t up to where the
+// ray leaves the probe's far sphere, the same in-front test at each sample (the plane of the
+// texel under the sample), then secant refinement between the last sample in front and the
+// first behind, and the same continuity rule between the two texels that bracket the crossing.
+ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uint fetches) {
+    vec3 o = origin - probes[probe].center.xyz;
+    float far = probes[probe].center.w;
+    float b = dot(o, dir), c = dot(o, o) - far * far;
+    float tMax = -b + sqrt(max(b * b - c, 0.0));
+    TexelPlane none;
+    none.sky = true;
+    int f;
+    ivec2 ij;
+    TexelPlane prev = texelAt(probe, length(o) > 0.0 ? o : dir, fetches, f, ij);
+    float gPrev = gAt(prev, o, dir, 0.0);
+    if (gPrev < 0.0) return probeResult(PROBE_UNKNOWN, 0.0, prev, f, ij);
+    float tPrev = 0.0;
+    float dt = max(tMax, 0.0) / float(LINEAR_STEPS);
+    for (int k = 1; k <= LINEAR_STEPS; ++k) {
+        float t = float(k) * dt;
+        if (t > tLimit) return probeResult(PROBE_BEYOND, tLimit, none, f, ij);
+        TexelPlane s = texelAt(probe, o + t * dir, fetches, f, ij);
+        float g = gAt(s, o, dir, t);
+        if (g >= 0.0) {
+            prev = s;
+            gPrev = g;
+            tPrev = t;
+            continue;
+        }
+        // Crossing in (tPrev, t]: refine with the secant rule on the texel-plane function.
+        float ta = tPrev, tb = t, ga = gPrev, gb = g;
+        TexelPlane sa = prev, sb = s;
+        int fb = f;
+        ivec2 ijb = ij;
+        for (int it = 0; it < LINEAR_SECANT_ITERATIONS; ++it) {
+            float tm = ga >= T_INF ? 0.5 * (ta + tb) : ta + (tb - ta) * ga / (ga - gb);
+            int fm;
+            ivec2 ijm;
+            TexelPlane sm = texelAt(probe, o + tm * dir, fetches, fm, ijm);
+            float gm = gAt(sm, o, dir, tm);
+            if (gm < 0.0) {
+                tb = tm;
+                gb = gm;
+                sb = sm;
+                fb = fm;
+                ijb = ijm;
+            } else {
+                ta = tm;
+                ga = gm;
+                sa = sm;
+            }
+        }
+        float tHit = ga >= T_INF ? tb : ta + (tb - ta) * ga / (ga - gb);
+        bool sameSurface = !sa.sky && (sa.point == sb.point || continuousAcross(sa, sb, normalize(o + tHit * dir)));
+        if (!sameSurface) return probeResult(PROBE_UNKNOWN, tHit, sb, fb, ijb);
+        if (tHit > tLimit) return probeResult(PROBE_BEYOND, tLimit, none, fb, ijb);
+        return probeResult(PROBE_HIT, tHit, sb, fb, ijb);
+    }
+    return probeResult(prev.sky ? PROBE_SKY : PROBE_UNKNOWN, tMax, prev, f, ij);
+}
+
+#else  // the exact texel walk (cubetrace-dda)
+
+// cubetrace-dda: visits every texel the ray passes, in order, exactly once (across face edges
+// too), applying the finest test in each over the exact t interval the ray spends in it.
+ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uint fetches) {
+    vec3 o = origin - probes[probe].center.xyz;
+    int N = uProbeSize;
+    vec3 p0 = dot(o, o) > 0.0 ? o : dir;
+    int f = faceOf(p0);
+    ivec2 ij = texelOf(faceCoords(f, p0));
+    TexelPlane prev;
+    prev.sky = true;
+    bool first = true;
+    float t0 = 0.0;
+    // A ray crosses each face's N + N boundaries at most once per face it visits, and visits
+    // at most 4 faces (a line sees at most half the sphere of directions plus the start).
+    int maxSteps = 8 * N + 8;
+    for (int step = 0; step < maxSteps; ++step) {
+        vec3 M = kFaceM[f], S = kFaceS[f], T = kFaceT[f];
+        float oM = dot(o, M), dM = dot(dir, M);
+        float oS = dot(o, S), dS = dot(dir, S), oT = dot(o, T), dT = dot(dir, T);
+        // Direction in which sc and tc move (sign of their t-derivative, constant in a face).
+        float signS = dS * oM - oS * dM, signT = dT * oM - oT * dM;
+        float tS = T_INF, tT = T_INF;
+        if (signS != 0.0) {
+            float bnd = float(signS > 0.0 ? ij.x + 1 : ij.x) * 2.0 / float(N) - 1.0;
+            float den = dS - bnd * dM;
+            if (den != 0.0) tS = (bnd * oM - oS) / den;
+            if (!(tS >= t0)) tS = tS < t0 ? t0 : T_INF;  // rounding: never step back in t
+        }
+        if (signT != 0.0) {
+            float bnd = float(signT > 0.0 ? ij.y + 1 : ij.y) * 2.0 / float(N) - 1.0;
+            float den = dT - bnd * dM;
+            if (den != 0.0) tT = (bnd * oM - oT) / den;
+            if (!(tT >= t0)) tT = tT < t0 ? t0 : T_INF;
+        }
+        float t1 = min(tS, tT);
+
+        if (t0 > tLimit) return probeResult(PROBE_BEYOND, tLimit, prev, f, ij);
+        TexelPlane s = fetchTexel(probe, f, ij, fetches);
+        float tHit;
+        int r = testTexel(s, prev, first, o, dir, t0, t1, tHit);
+        if (r >= 0) {
+            if (r == PROBE_HIT && tHit > tLimit) return probeResult(PROBE_BEYOND, tLimit, s, f, ij);
+            return probeResult(r, tHit, s, f, ij);
+        }
+        if (t1 >= T_INF) return probeResult(s.sky ? PROBE_SKY : PROBE_UNKNOWN, T_INF, s, f, ij);
+        prev = s;
+        first = false;
+        t0 = t1;
+        // Step to the neighbouring texel; past the face's edge, onto the adjacent face, whose
+        // major axis is the axis (S or T, signed) of the edge crossed.
+        if (tS <= tT) {
+            ij.x += signS > 0.0 ? 1 : -1;
+            if (ij.x < 0 || ij.x >= N) {
+                f = faceOfAxis(signS > 0.0 ? S : -S);
+                ij = texelOf(faceCoords(f, o + t0 * dir));
+            }
+        } else {
+            ij.y += signT > 0.0 ? 1 : -1;
+            if (ij.y < 0 || ij.y >= N) {
+                f = faceOfAxis(signT > 0.0 ? T : -T);
+                ij = texelOf(faceCoords(f, o + t0 * dir));
+            }
+        }
+    }
+    return probeResult(PROBE_UNKNOWN, t0, prev, f, ij);
+}
+#endif
+
+// Linear radiance the probe stored toward the hit (bilinear, across faces).
+vec3 probeRadiance(int probe, vec3 worldPoint, inout uint fetches) {
+    ++fetches;
+    return textureLod(uProbeRadiance, vec4(worldPoint - probes[probe].center.xyz, float(probe)), 0.0).rgb;
+}

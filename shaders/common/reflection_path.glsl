@@ -1,0 +1,171 @@
+// One reflected path for a mirror pixel through the probes: the shared core of the fragment
+// and compute paths of the cubetrace methods (methods/cubetrace.cpp).
+//
+// Per segment: the reflector is tested exactly first (SELF_EXACT: the mirrors' own BVH, root
+// uMirrorRoot; the probes then store no mirror), and the probes answer for the rest of the
+// scene, nearest probe to the segment's origin first; the first hit or sky wins, a nearer
+// mirror hit wins over any probe answer and bounces. With SELF_PROBE, mirrors are in the
+// probes (but for probes inside them) and a hit on a mirror texel bounces with the stored
+// normal. A segment no probe can decide is unresolved and handled by UNRESOLVED_POLICY:
+// 0 envmap fill, 1 flag colour, 2 exact (traced through the whole scene's BVH, root 0, from
+// there on, so the image is exact).
+#include "common/shading.glsl"
+#include "common/rays.glsl"
+#include "common/bvh.glsl"
+#include "common/surface_textures.glsl"
+#include "common/probe_trace.glsl"
+
+#ifndef UNRESOLVED_POLICY
+#define UNRESOLVED_POLICY 2
+#endif
+#define MAX_PROBES 16
+
+uniform int uBounces;      // mirror surfaces a path may reflect off, the G-buffer's included
+uniform int uProbeCount;
+uniform int uMirrorRoot;   // root of the mirrors' BVH in the shared BVH buffers (-1: none)
+
+struct PathResult {
+    vec3 color;       // linear radiance, the first mirror's reflectance not applied (compose does)
+    vec3 hit;         // final hit point
+    float status;     // STATUS_*
+    uint fetches;     // probe texture fetches
+    int probe;        // probe that answered the last segment, -1 for none
+    int bounces;      // extra mirror bounces after the G-buffer mirror
+    bool fallback;    // some segment was resolved by the exact fallback
+};
+
+const vec3 kFlagColor = vec3(1.0, 0.0, 1.0);
+
+// Exact continuation through the whole scene (UNRESOLVED_POLICY 2), mirrors followed.
+void exactContinuation(vec3 origin, vec3 dir, vec3 throughput, int mirrors, inout PathResult res) {
+    for (;;) {
+        BvhHit h = bvhClosestHitFrom(0, origin, dir, T_INF);
+        if (h.triangle < 0) {
+            res.color = throughput * skyRadiance(dir);
+            res.status = STATUS_SKY;
+            res.hit = vec3(0.0);
+            return;
+        }
+        BvhSurface s = bvhSurface(h);
+        vec3 sn = dot(s.normal, dir) > 0.0 ? -s.normal : s.normal;
+        res.hit = s.position;
+        res.status = STATUS_HIT;
+        if (isMirrorMaterial(s.material)) {
+            if (mirrors >= uBounces) {
+                res.color = vec3(0.0);
+                return;
+            }
+            ++mirrors;
+            ++res.bounces;
+            throughput *= materials[s.material].reflectance.rgb;
+            origin = s.position + rayOffset(s.position) * sn;
+            dir = normalize(reflect(dir, sn));
+            continue;
+        }
+        res.color = throughput * shadeSurface(materialAlbedo(s.material, surfaceTexel(s.material, s.uv)), sn);
+        return;
+    }
+}
+
+PathResult tracePath(vec3 origin, vec3 dir) {
+    PathResult res;
+    res.color = vec3(0.0);
+    res.hit = vec3(0.0);
+    res.status = STATUS_UNRESOLVED;
+    res.fetches = 0u;
+    res.probe = -1;
+    res.bounces = 0;
+    res.fallback = false;
+    vec3 throughput = vec3(1.0);
+    int mirrors = 1;
+    for (;;) {
+        // The reflector, exactly.
+        float tMirror = T_INF;
+        BvhHit mirrorHit;
+        mirrorHit.triangle = -1;
+#ifdef SELF_EXACT
+        mirrorHit = bvhClosestHitFrom(uMirrorRoot, origin, dir, T_INF);
+        if (mirrorHit.triangle >= 0) tMirror = mirrorHit.t;
+#endif
+        // Probes nearest to the segment's origin first.
+        int order[MAX_PROBES];
+        int count = min(uProbeCount, MAX_PROBES);
+        for (int i = 0; i < count; ++i) {  // insertion sort by distance: a handful of probes
+            float di = distance(origin, probes[i].center.xyz);
+            int k = i;
+            for (; k > 0 && distance(origin, probes[order[k - 1]].center.xyz) > di; --k) order[k] = order[k - 1];
+            order[k] = i;
+        }
+        ProbeResult pr;
+        pr.status = PROBE_UNKNOWN;
+        int answered = -1;
+        for (int k = 0; k < count; ++k) {
+            pr = traceProbe(order[k], origin, dir, tMirror, res.fetches);
+            if (pr.status != PROBE_UNKNOWN) {
+                answered = order[k];
+                break;
+            }
+        }
+        res.probe = answered;
+
+        bool bounce = false;
+        vec3 n;
+        vec3 p;
+        uint material;
+        if (pr.status == PROBE_BEYOND) {
+            // The reflector is nearer than anything the probes answered: it wins and bounces.
+            BvhSurface s = bvhSurface(mirrorHit);
+            p = s.position;
+            n = dot(s.normal, dir) > 0.0 ? -s.normal : s.normal;
+            material = s.material;
+            bounce = true;
+            res.probe = -1;
+        } else if (pr.status == PROBE_HIT) {
+            p = origin + pr.t * dir;
+            n = dot(pr.normal, dir) > 0.0 ? -pr.normal : pr.normal;
+            material = pr.material;
+            bounce = isMirrorMaterial(material);
+            res.hit = p;
+            res.status = STATUS_HIT;
+            if (!bounce) {
+                res.color = throughput * probeRadiance(answered, p, res.fetches);
+                return res;
+            }
+        } else if (pr.status == PROBE_SKY) {
+            res.color = throughput * skyRadiance(dir);
+            res.hit = vec3(0.0);
+            res.status = STATUS_SKY;
+            return res;
+        } else {
+            // No probe could decide.
+#if UNRESOLVED_POLICY == 2
+            res.fallback = true;
+            exactContinuation(origin, dir, throughput, mirrors, res);
+#elif UNRESOLVED_POLICY == 1
+            res.color = kFlagColor;
+            res.status = STATUS_UNRESOLVED;
+#else
+            // Fill from the nearest probe as an environment map (sky where it stored none).
+            int pe = count > 0 ? order[0] : 0;
+            int f = faceOf(dir);
+            TexelPlane s = fetchTexel(pe, f, texelOf(faceCoords(f, dir)), res.fetches);
+            res.color = throughput * (s.sky ? skyRadiance(dir) : probeRadiance(pe, probes[pe].center.xyz + dir, res.fetches));
+            res.status = STATUS_UNRESOLVED;
+#endif
+            return res;
+        }
+        // A mirror: reflect, or end dark when the budget is spent (the reference's rule).
+        res.hit = p;
+        res.status = STATUS_HIT;
+        if (mirrors >= uBounces) {
+            res.color = vec3(0.0);
+            return res;
+        }
+        ++mirrors;
+        ++res.bounces;
+        throughput *= materials[material].reflectance.rgb;
+        origin = p + rayOffset(p) * n;
+        dir = normalize(reflect(dir, n));
+    }
+    return res;
+}

@@ -1,0 +1,22 @@
+#version 450 core
+// Cubemap tracing, fragment path: a full-screen pass over the mirror mask.
+#include "common/reflection_path.glsl"
+
+layout(binding = 1) uniform sampler2D uPosition;
+layout(binding = 2) uniform sampler2D uNormal;
+
+layout(location = 0) out vec4 outColor;
+layout(location = 1) out vec4 outHit;
+layout(location = 2) out uvec2 outInfo;
+
+void main() {
+    ivec2 px = ivec2(gl_FragCoord.xy);
+    vec4 n = texelFetch(uNormal, px, 0);
+    if (n.w < 0.5) discard;  // not a mirror pixel: left as cleared
+    vec3 origin, dir;
+    reflectionRay(texelFetch(uPosition, px, 0).xyz, n.xyz, camera.eye.xyz, origin, dir);
+    PathResult r = tracePath(origin, dir);
+    outColor = vec4(r.color, 1.0);
+    outHit = vec4(r.hit, r.status);
+    outInfo = uvec2(r.fetches, packRayInfo(r.status, r.probe, r.bounces) | (r.fallback ? RAY_INFO_FALLBACK : 0u));
+}

@@ -1,0 +1,122 @@
+#include "methods/cubetrace.h"
+
+#include <string>
+
+#include <cubetrace/error.h>
+
+namespace cubetrace {
+
+namespace {
+// Storage buffer bindings of reflection_path.glsl / probe_trace.glsl / cubetrace*.comp.glsl.
+constexpr unsigned kSsboProbes = 5;
+constexpr unsigned kSsboRayList = 6;
+
+struct GpuProbe {  // std430 ProbeInfo
+    glm::vec4 center;
+};
+
+std::vector<std::size_t> mirrorMeshes(const Scene& scene) {
+    std::vector<std::size_t> out;
+    for (std::size_t i = 0; i < scene.meshes.size(); ++i)
+        if (scene.isMirror(scene.meshes[i])) out.push_back(i);
+    return out;
+}
+}  // namespace
+
+CubetraceOptions cubetraceOptions(ProbeWalk walk, const RenderOptions& o) {
+    return {.walk = walk,
+            .selfExact = o.self == "exact",
+            .unresolvedPolicy = o.unresolved == "envmap" ? 0 : o.unresolved == "flag" ? 1 : 2,
+            .computePath = o.path == "compute",
+            .steps = o.steps,
+            .bounces = o.bounces};
+}
+
+CubetraceMethod::CubetraceMethod(const gl::ShaderSources& shaders, const Scene& scene, const CubetraceOptions& options)
+    : options_(options), emptyVao_("cubetrace fullscreen"), radianceSampler_("sampler:cubetrace radiance") {
+    CT_CHECK_AS(ErrorKind::Usage, options.bounces >= 1) << "--bounces must be at least 1";
+    gl::Defines defines = {{"UNRESOLVED_POLICY", std::to_string(options.unresolvedPolicy)},
+                           {"BVH_STACK_SIZE", std::to_string(kBvhMaxDepth)}};
+    defines.push_back({options.selfExact ? "SELF_EXACT" : "SELF_PROBE", "1"});
+    if (options.walk == ProbeWalk::Linear) {
+        defines.push_back({"CUBETRACE_LINEAR", "1"});
+        defines.push_back({"LINEAR_STEPS", std::to_string(options.steps)});
+    }
+    const std::string label(name());
+    if (options.computePath) {
+        compact_ = gl::buildProgram(shaders, {.label = label + " compact", .stages = {"cubetrace_compact.comp.glsl"}});
+        dispatch_ = gl::buildProgram(shaders, {.label = label + " dispatch", .stages = {"cubetrace_dispatch.comp.glsl"}});
+        compute_ = gl::buildProgram(shaders, {.label = label, .stages = {"cubetrace.comp.glsl"}, .defines = defines});
+    } else {
+        fragment_ = gl::buildProgram(shaders, {.label = label, .stages = {"fullscreen.vert.glsl", "cubetrace.frag.glsl"},
+                                               .defines = defines});
+    }
+    glSamplerParameteri(radianceSampler_.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glSamplerParameteri(radianceSampler_.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    bvh_ = GpuBvh(scene, {gatherTriangles(scene), gatherTriangles(scene, mirrorMeshes(scene))}, label + " bvh");
+    textures_ = SurfaceTextures(scene);
+}
+
+void CubetraceMethod::bindInputs(const FrameInputs& in) {
+    const ProbeSet& probes = *in.probes;
+    if (viewedDistance_ != probes.distance.id()) {
+        distanceView_ = gl::Texture::view("probes:distance as 2D array", probes.distance, GL_TEXTURE_2D_ARRAY);
+        normalView_ = gl::Texture::view("probes:normal as 2D array", probes.normal, GL_TEXTURE_2D_ARRAY);
+        viewedDistance_ = probes.distance.id();
+        std::vector<GpuProbe> info;
+        for (const Probe& p : probes.probes) info.push_back({glm::vec4(p.center, probes.far)});
+        probeInfo_ = gl::Buffer("cubetrace probes", info.size() * sizeof(GpuProbe), info.data(), 0);
+    }
+    in.scene.bind();
+    bvh_.bind();
+    textures_.bind();
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kSsboProbes, probeInfo_.id());
+    glBindTextureUnit(1, in.gbuffer.position.id());
+    glBindTextureUnit(2, in.gbuffer.normal.id());
+    glBindTextureUnit(3, probes.radiance.id());
+    glBindSampler(3, radianceSampler_.id());
+    glBindTextureUnit(4, distanceView_.id());
+    glBindTextureUnit(5, normalView_.id());
+    const GLuint program = options_.computePath ? compute_.id() : fragment_.id();
+    glProgramUniform1i(program, glGetUniformLocation(program, "uBounces"), options_.bounces);
+    glProgramUniform1i(program, glGetUniformLocation(program, "uProbeCount"), GLint(probes.probes.size()));
+    glProgramUniform1i(program, glGetUniformLocation(program, "uProbeSize"), probes.size);
+    glProgramUniform1i(program, glGetUniformLocation(program, "uMirrorRoot"), bvh_.root(1));
+}
+
+void CubetraceMethod::trace(const FrameInputs& in, ReflectionTarget& target) {
+    CT_CHECK(in.probes != nullptr) << name() << " needs probes";
+    bindInputs(in);
+    if (!options_.computePath) {
+        glBindFramebuffer(GL_FRAMEBUFFER, target.framebuffer.id());
+        glViewport(0, 0, target.width, target.height);
+        glUseProgram(fragment_.id());
+        glBindVertexArray(emptyVao_.id());
+        glDrawArrays(GL_TRIANGLES, 0, 3);
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    } else {
+        const std::size_t bytes = (4 + std::size_t(target.width) * std::size_t(target.height)) * sizeof(std::uint32_t);
+        if (rayList_.size() != bytes) rayList_ = gl::Buffer("cubetrace ray list", bytes, nullptr, GL_DYNAMIC_STORAGE_BIT);
+        const std::uint32_t zero[4] = {0, 0, 0, 0};
+        rayList_.upload(zero, sizeof zero);
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kSsboRayList, rayList_.id());
+        glUseProgram(compact_.id());
+        glDispatchCompute(GLuint((target.width + 7) / 8), GLuint((target.height + 7) / 8), 1);
+        glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+        glUseProgram(dispatch_.id());
+        glDispatchCompute(1, 1, 1);
+        glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT);
+        glBindImageTexture(0, target.color.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA16F);
+        glBindImageTexture(1, target.hit.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+        glBindImageTexture(2, target.info.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RG32UI);
+        glUseProgram(compute_.id());
+        glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, rayList_.id());
+        glDispatchComputeIndirect(sizeof(std::uint32_t));  // dispatch[3] follows rayCount
+        glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);
+        glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT |
+                        GL_FRAMEBUFFER_BARRIER_BIT);
+    }
+    glBindSampler(3, 0);
+}
+
+}  // namespace cubetrace

@@ -1,0 +1,56 @@
+// The cubemap tracing methods: every mirror pixel's reflected ray traced through the probes'
+// depth profiles (shaders/common/probe_trace.glsl), the reflector itself tested exactly
+// (--self exact) and rays no probe can decide handled by a policy (--unresolved).
+//   cubetrace-dda     exact texel walk: every texel the ray passes, once
+//   cubetrace-linear  the thesis' fixed steps + secant refinement (baseline)
+// Both share one GLSL core, selected by #define, and run as a fragment pass over the mirror
+// mask or as a compute dispatch over a compacted ray list (--path).
+#pragma once
+
+#include <optional>
+
+#include "methods/bvh.h"
+#include "methods/exact.h"
+#include "methods/method.h"
+
+namespace cubetrace {
+
+enum class ProbeWalk { Dda, Linear };
+
+struct CubetraceOptions {
+    ProbeWalk walk = ProbeWalk::Dda;
+    bool selfExact = true;        ///< --self exact (default) or probe
+    int unresolvedPolicy = 2;     ///< 0 envmap, 1 flag, 2 exact (shaders/common/reflection_path.glsl)
+    bool computePath = false;     ///< --path compute
+    int steps = 256;              ///< cubetrace-linear
+    int bounces = 3;
+};
+
+/// Parses the RenderOptions strings (validated by validateRenderOptions) into options.
+CubetraceOptions cubetraceOptions(ProbeWalk walk, const RenderOptions& options);
+
+class CubetraceMethod final : public ReflectionMethod {
+public:
+    CubetraceMethod(const gl::ShaderSources& shaders, const Scene& scene, const CubetraceOptions& options);
+    std::string_view name() const override { return options_.walk == ProbeWalk::Dda ? "cubetrace-dda" : "cubetrace-linear"; }
+    bool usesProbes() const override { return true; }
+    bool probesExcludeMirrors() const override { return options_.selfExact; }
+    bool countsFetches() const override { return true; }
+    void trace(const FrameInputs& inputs, ReflectionTarget& target) override;
+
+private:
+    void bindInputs(const FrameInputs& inputs);
+
+    CubetraceOptions options_;
+    gl::Program fragment_, compact_, dispatch_, compute_;
+    gl::VertexArray emptyVao_;
+    gl::Sampler radianceSampler_;
+    GpuBvh bvh_;  ///< part 0: the whole scene (exact fallback), part 1: the mirrors (self exact)
+    SurfaceTextures textures_;
+    gl::Buffer probeInfo_, rayList_;
+    // Views of the probe set's cube map arrays as 2D arrays, remade when the set changes.
+    GLuint viewedDistance_ = 0;
+    gl::Texture distanceView_, normalView_;
+};
+
+}  // namespace cubetrace
