@@ -124,6 +124,22 @@ bool continuousAcross(TexelPlane a, TexelPlane b, vec3 w) {
     return la < T_INF && lb < T_INF && abs(la - lb) <= PROBE_CONTINUITY * min(la, lb);
 }
 
+// Whether texel (f, ij) lies on a silhouette: one of its four neighbours (across face edges
+// too) does not continue its surface. Inside such a texel the true edge runs somewhere
+// through the texel, so its plane may extend past the object: a hit there is not trusted.
+bool onSilhouette(int probe, int f, ivec2 ij, TexelPlane s, inout uint fetches) {
+    const ivec2 steps[4] = ivec2[4](ivec2(1, 0), ivec2(-1, 0), ivec2(0, 1), ivec2(0, -1));
+    vec3 w0 = normalize(texelDirection(f, ij));
+    for (int k = 0; k < 4; ++k) {
+        // texelDirection beyond the face's edge points into the adjacent face.
+        vec3 w = texelDirection(f, ij + steps[k]);
+        int fn = faceOf(w);
+        TexelPlane nb = fetchTexel(probe, fn, texelOf(faceCoords(fn, w)), fetches);
+        if (nb.sky || !continuousAcross(s, nb, normalize(w0 + normalize(w)))) return true;
+    }
+    return false;
+}
+
 ProbeResult probeResult(int status, float t, TexelPlane s, int f, ivec2 ij) {
     ProbeResult r;
     r.status = status;
@@ -137,7 +153,8 @@ ProbeResult probeResult(int status, float t, TexelPlane s, int f, ivec2 ij) {
 
 // The finest test over one texel for t in [t0, t1] (t1 may be T_INF). Returns PROBE_HIT or
 // PROBE_UNKNOWN when the walk ends here, -1 to go on. `prev` is the texel the ray came from.
-int testTexel(TexelPlane s, TexelPlane prev, bool first, vec3 o, vec3 d, float t0, float t1, out float tHit) {
+int testTexel(int probe, int f, ivec2 ij, TexelPlane s, TexelPlane prev, bool first, vec3 o, vec3 d, float t0, float t1,
+              out float tHit, inout uint fetches) {
     tHit = t0;
     if (s.sky) return -1;
 #ifdef SELF_PROBE
@@ -149,14 +166,15 @@ int testTexel(TexelPlane s, TexelPlane prev, bool first, vec3 o, vec3 d, float t
     if (g0 < 0.0) {
         if (first) return PROBE_UNKNOWN;    // the ray starts hidden from C
         if (prev.sky) return PROBE_UNKNOWN;  // silhouette against the sky
-        return continuousAcross(prev, s, normalize(o + t0 * d)) ? PROBE_HIT : PROBE_UNKNOWN;
+        if (!continuousAcross(prev, s, normalize(o + t0 * d))) return PROBE_UNKNOWN;
+        return onSilhouette(probe, f, ij, s, fetches) ? PROBE_UNKNOWN : PROBE_HIT;
     }
     float gd = dot(d, s.normal);
     if (gd >= 0.0) return -1;  // moving away from (or along) the plane: stays in front
     float t = t0 + g0 / -gd;   // g(t) = 0
     if (t > t1) return -1;
     tHit = t;
-    return PROBE_HIT;
+    return onSilhouette(probe, f, ij, s, fetches) ? PROBE_UNKNOWN : PROBE_HIT;
 }
 
 #ifdef CUBETRACE_LINEAR
@@ -228,7 +246,7 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
         }
         float tHit = ga >= T_INF ? tb : ta + (tb - ta) * ga / (ga - gb);
         bool sameSurface = !sa.sky && (sa.point == sb.point || continuousAcross(sa, sb, normalize(o + tHit * dir)));
-        if (!sameSurface) return probeResult(PROBE_UNKNOWN, tHit, sb, fb, ijb);
+        if (!sameSurface || onSilhouette(probe, fb, ijb, sb, fetches)) return probeResult(PROBE_UNKNOWN, tHit, sb, fb, ijb);
         if (tHit > tLimit) return probeResult(PROBE_BEYOND, tLimit, none, fb, ijb);
         return probeResult(PROBE_HIT, tHit, sb, fb, ijb);
     }
@@ -236,6 +254,14 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
 }
 
 #else  // the exact texel walk (cubetrace-dda)
+
+// The crossing of the boundary ahead at t, as seen from t0. A solution before t0 means the
+// coordinate never gets there (it approaches an asymptote first: the ray's own direction), so
+// the boundary is never crossed; one a rounding error before t0 is the boundary the ray is on.
+float aheadOf(float t, float t0) {
+    if (t >= t0) return t;
+    return t > t0 - 1e-5 * (1.0 + t0) ? t0 : T_INF;
+}
 
 // cubetrace-dda: visits every texel the ray passes, in order, exactly once (across face edges
 // too), applying the finest test in each over the exact t interval the ray spends in it.
@@ -263,20 +289,20 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
             float bnd = float(signS > 0.0 ? ij.x + 1 : ij.x) * 2.0 / float(N) - 1.0;
             float den = dS - bnd * dM;
             if (den != 0.0) tS = (bnd * oM - oS) / den;
-            if (!(tS >= t0)) tS = tS < t0 ? t0 : T_INF;  // rounding: never step back in t
+            tS = aheadOf(tS, t0);
         }
         if (signT != 0.0) {
             float bnd = float(signT > 0.0 ? ij.y + 1 : ij.y) * 2.0 / float(N) - 1.0;
             float den = dT - bnd * dM;
             if (den != 0.0) tT = (bnd * oM - oT) / den;
-            if (!(tT >= t0)) tT = tT < t0 ? t0 : T_INF;
+            tT = aheadOf(tT, t0);
         }
         float t1 = min(tS, tT);
 
         if (t0 > tLimit) return probeResult(PROBE_BEYOND, tLimit, prev, f, ij);
         TexelPlane s = fetchTexel(probe, f, ij, fetches);
         float tHit;
-        int r = testTexel(s, prev, first, o, dir, t0, t1, tHit);
+        int r = testTexel(probe, f, ij, s, prev, first, o, dir, t0, t1, tHit, fetches);
         if (r >= 0) {
             if (r == PROBE_HIT && tHit > tLimit) return probeResult(PROBE_BEYOND, tLimit, s, f, ij);
             return probeResult(r, tHit, s, f, ij);
