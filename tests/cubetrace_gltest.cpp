@@ -1,0 +1,165 @@
+// Cubemap tracing against the exact reference: watertightness, accuracy thresholds at CI sizes,
+// unresolved policies, fragment/compute identity and bounce counting.
+#include <gtest/gtest.h>
+
+#include <cubetrace/compare.h>
+
+#include "methods/method.h"
+#include "passes/gbuffer.h"
+#include "reference/embree_tracer.h"
+#include "reference/rays.h"
+#include "scene/mesh_builder.h"
+#include "testsupport/gl_fixture.h"
+
+namespace cubetrace {
+namespace {
+
+class CubetraceGlTest : public test::GlTest {};
+
+/// A mirror sphere in an empty closed cube room: every reflected ray meets a wall the probe at
+/// the sphere's centre sees directly.
+Scene sphereInEmptyRoom() {
+    Scene s;
+    s.name = "analytic-room";
+    s.materials.push_back({.name = "wall", .baseColor = glm::vec4(0.7f, 0.6f, 0.5f, 1.0f)});
+    s.materials.push_back({.name = "chrome", .mirror = true});
+    for (Mesh m : makeRoom(glm::vec3(3.0f))) {
+        m.material = 0;
+        s.meshes.push_back(std::move(m));
+    }
+    Mesh sphere = makeUvSphere(1.0f, 64, 32);
+    sphere.name = "mirror-sphere";
+    sphere.material = 1;
+    s.meshes.push_back(std::move(sphere));
+    s.camera = {.position = {0.5f, 0.8f, 2.6f}, .target = {0.0f, 0.0f, 0.0f}, .fovYDegrees = 50.0f};
+    s.probes = {glm::vec3(0.0f)};
+    return s;
+}
+
+TEST_F(CubetraceGlTest, ClosedRoomIsWatertight) {
+    // Every ray must end as a hit on the reconstructed walls: none slips between two texels
+    // (seams, face edges, room corners included), none is called unknown.
+    const Scene scene = sphereInEmptyRoom();
+    for (int probeSize : {32, 64}) {
+        const CompareResult r = compareWithReference(
+            scene, {.width = 64, .height = 64, .probeSize = probeSize, .method = "cubetrace-dda", .unresolved = "flag"});
+        ASSERT_GT(r.mirrorPixels, 500u);
+        EXPECT_EQ(r.unresolved, 0.0) << probeSize;
+        EXPECT_EQ(r.falseHits, 0.0) << probeSize;
+        EXPECT_EQ(r.hitAccuracy, 1.0) << probeSize;
+    }
+}
+
+TEST_F(CubetraceGlTest, SphereRoomAccuracyAtCiSize) {
+    // Issue target at 256² / 512²: >= 0.995 and <= 0.001 false hits. At 64² with 128² probes
+    // each texel spans 4x more: the silhouettes of the boxes cover more rays; measured 1.0 /
+    // 0.0 here, thresholds keep the issue's figures.
+    const Scene scene = loadScene("sphere-room");
+    for (const char* method : {"cubetrace-dda", "cubetrace-linear"}) {
+        const CompareResult r = compareWithReference(scene, {.width = 64, .height = 64, .probeSize = 128, .method = method});
+        EXPECT_GE(r.hitAccuracy, 0.995) << method;
+        EXPECT_LE(r.falseHits, 0.001) << method;
+        ASSERT_TRUE(r.fetchesMean.has_value());
+        EXPECT_GT(*r.fetchesMean, 1.0);
+    }
+}
+
+TEST_F(CubetraceGlTest, OccludersReportUnknownsNotFalseHits) {
+    // One probe at the ellipsoid's centre cannot see behind the pillars: those rays must come
+    // back unresolved (flag), not as hits on the pillars; the exact fallback then resolves them.
+    const Scene scene = loadScene("occluders");
+    const RenderOptions flag{.width = 64, .height = 64, .probeSize = 128, .method = "cubetrace-dda", .unresolved = "flag"};
+    const CompareResult r = compareWithReference(scene, flag);
+    EXPECT_GT(r.unresolved, 0.01);
+    EXPECT_LE(r.falseHits, 0.005);
+    RenderOptions exact = flag;
+    exact.unresolved = "exact";
+    const CompareResult e = compareWithReference(scene, exact);
+    EXPECT_EQ(e.unresolved, 0.0);
+    EXPECT_GE(e.hitAccuracy, 0.995);  // 0.999 at 256² / 512² (closing note); one ray is 0.0008 here
+}
+
+TEST_F(CubetraceGlTest, UnresolvedPoliciesFillFlagOrTraceExactly) {
+    const Scene scene = loadScene("occluders");
+    const RenderOptions base{.width = 48, .height = 48, .probeSize = 64, .method = "cubetrace-dda"};
+    int magenta[3] = {0, 0, 0};
+    const char* policies[3] = {"flag", "envmap", "exact"};
+    double unresolved[3];
+    for (int k = 0; k < 3; ++k) {
+        RenderOptions o = base;
+        o.unresolved = policies[k];
+        const CompareResult r = compareWithReference(scene, o);
+        unresolved[k] = r.unresolved;
+        for (std::size_t i = 0; i < r.image.rgba.size(); i += 4)
+            magenta[k] += r.image.rgba[i] > 200 && r.image.rgba[i + 1] < 30 && r.image.rgba[i + 2] > 200;
+    }
+    EXPECT_GT(unresolved[0], 0.0);
+    EXPECT_EQ(unresolved[0], unresolved[1]);  // the same rays, filled differently
+    EXPECT_EQ(unresolved[2], 0.0);
+    EXPECT_GT(magenta[0], 0);  // flag paints (mirror reflectance times) magenta
+    EXPECT_EQ(magenta[1], 0);
+    EXPECT_EQ(magenta[2], 0);
+}
+
+TEST_F(CubetraceGlTest, FragmentAndComputePathsGiveTheSameImage) {
+    const Scene scene = loadScene("torus");
+    for (const char* method : {"cubetrace-dda", "cubetrace-linear"}) {
+        RenderOptions o{.width = 48, .height = 48, .probeSize = 64, .method = method};
+        Image fragment, compute;
+        {
+            Renderer r(scene, o);
+            fragment = r.render();
+        }
+        o.path = "compute";
+        {
+            Renderer r(scene, o);
+            compute = r.render();
+        }
+        EXPECT_TRUE(fragment.rgba == compute.rgba) << method;
+    }
+}
+
+TEST_F(CubetraceGlTest, BouncesBetweenFacingMirrorsMatchTheReference) {
+    // Two parallel mirrors facing each other in a room: the reference says how many times each
+    // ray bounces; the method must report the same count (and the same final hit).
+    Scene s;
+    s.name = "facing-mirrors";
+    s.materials.push_back({.name = "wall", .baseColor = glm::vec4(0.6f, 0.7f, 0.5f, 1.0f)});
+    s.materials.push_back({.name = "chrome", .mirror = true, .reflectance = glm::vec3(0.8f)});
+    for (Mesh m : makeRoom(glm::vec3(4.0f, 2.5f, 4.0f))) {
+        m.material = 0;
+        s.meshes.push_back(std::move(m));
+    }
+    for (float x : {-1.0f, 1.0f}) {
+        Mesh q = makeQuad(1.6f, 1.6f);  // XZ plane facing +Y; stand it up facing -+X
+        q.name = x < 0 ? "mirror-left" : "mirror-right";
+        q.material = 1;
+        q.worldFromObject = makeTransform({.translation = {x, 0.0f, 0.0f}, .rotationDegrees = {0.0f, 0.0f, x < 0 ? -90.0f : 90.0f}});
+        s.meshes.push_back(std::move(q));
+    }
+    s.camera = {.position = {0.3f, 0.2f, 0.9f}, .target = {-1.0f, 0.0f, 0.0f}, .fovYDegrees = 40.0f};
+    s.probes = {glm::vec3(0.0f, 0.0f, 0.0f)};
+    validateScene(s);
+
+    const RenderOptions o{.width = 48, .height = 48, .probeSize = 64, .method = "cubetrace-dda", .bounces = 4};
+    FrameCapture capture;
+    {
+        Renderer r(s, o);
+        r.render(nullptr, &capture);
+    }
+    GBufferData g{capture.width, capture.height, capture.position, capture.normal, capture.ids};
+    const std::vector<ReflectionRay> rays = reflectionRays(g, capture.eye);
+    ASSERT_GT(rays.size(), 100u);
+    const std::vector<ReferenceHit> ref = ReferenceTracer(s).trace(rays, {.maxBounces = 4});
+    std::size_t agree = 0, multi = 0;
+    for (std::size_t i = 0; i < rays.size(); ++i) {
+        const RayInfo info = unpackRayInfo(capture.info[rays[i].pixel].y);
+        agree += info.bounces == ref[i].bounces && info.status == ref[i].status;
+        multi += ref[i].bounces >= 2;
+    }
+    EXPECT_GT(multi, 40u) << "the view should show repeated reflections";  // 80 of 2160 seen
+    EXPECT_GE(double(agree), 0.99 * double(rays.size()));
+}
+
+}  // namespace
+}  // namespace cubetrace
