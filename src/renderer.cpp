@@ -10,6 +10,7 @@
 #include "passes/gbuffer.h"
 #include "passes/gpu_scene.h"
 #include "passes/probes.h"
+#include "probe_placement.h"
 
 namespace cubetrace {
 
@@ -28,6 +29,7 @@ void validateRenderOptions(const RenderOptions& o) {
     CT_CHECK_AS(ErrorKind::Usage, o.unresolved == "exact" || o.unresolved == "envmap" || o.unresolved == "flag")
         << "--unresolved " << o.unresolved << ": must be exact, envmap or flag";
     CT_CHECK_AS(ErrorKind::Usage, o.path == "fragment" || o.path == "compute") << "--path " << o.path << ": must be fragment or compute";
+    CT_CHECK_AS(ErrorKind::Usage, o.probeCount >= 1 && o.probeCount <= 16) << "--probe-count " << o.probeCount << ": must be 1..16";
     CT_CHECK_AS(ErrorKind::Usage, o.steps >= 2 && o.steps <= 65536) << "--steps " << o.steps << ": must be 2..65536";
     bool known = false;
     for (const MethodInfo& m : reflectionMethods()) known |= m.name == o.method;
@@ -76,7 +78,8 @@ struct Renderer::Impl {
         method = makeReflectionMethod(options.method, shaders, scene, options);
         // A scene without mirrors has no reflection to compute: no probes, no trace.
         if (method->usesProbes() && scene.mirrorCount() > 0) {
-            const std::vector<glm::vec3> centers = options.probes.empty() ? defaultProbeCenters(scene) : options.probes;
+            const std::vector<glm::vec3> centers =
+                options.probes.empty() ? placeProbes(scene, {.probesPerMirror = options.probeCount}) : options.probes;
             probes = bakePass.makeTarget(scene, makeProbes(scene, centers, method->probesExcludeMirrors()), options.probeSize);
         }
     }

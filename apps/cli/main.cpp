@@ -22,6 +22,7 @@
 #include <cubetrace/scene.h>
 
 #include "args.h"
+#include "bench.h"
 
 namespace ct = cubetrace;
 namespace fs = std::filesystem;
@@ -64,6 +65,7 @@ struct FrameArgs {
     int bounces = 3;
     std::string self = "exact", unresolved = "exact", path = "fragment";
     int steps = 256;
+    int probeCount = 1;
 
     void add(CLI::App* app) {
         std::string methods;
@@ -80,6 +82,7 @@ struct FrameArgs {
         app->add_option("--path", path, "cubemap tracing: fragment pass or compute dispatch over compacted rays")
             ->capture_default_str();
         app->add_option("--steps", steps, "cubetrace-linear: fixed steps along each ray")->capture_default_str();
+        app->add_option("--probe-count", probeCount, "automatic placement: probes per mirror (1..16)")->capture_default_str();
         app->add_option("--probes", probes, "probe centres x,y,z[;x,y,z...] (default: the scene's own, else each mirror's centre)");
         app->add_option("--shader-dir", shaderDir, "read shaders from this folder first (development; also CUBETRACE_SHADER_DIR)");
     }
@@ -94,6 +97,7 @@ struct FrameArgs {
         o.unresolved = unresolved;
         o.path = path;
         o.steps = steps;
+        o.probeCount = probeCount;
         if (!probes.empty()) o.probes = ct::cli::parseVec3List(probes, "--probes");
         if (!shaderDir.empty()) o.shaderDir = shaderDir;
         ct::validateRenderOptions(o);
@@ -259,6 +263,7 @@ int main(int argc, char** argv) {
 
     CLI::App* scenes = app.add_subcommand("scenes", "list the built-in scenes");
     CLI::App* methods = app.add_subcommand("methods", "list the reflection methods");
+    ct::cli::BenchCommand bench(app);
 
     try {
         app.parse(argc, argv);
@@ -270,6 +275,7 @@ int main(int argc, char** argv) {
     try {
         if (render->parsed()) return runRender(sceneArgs, frameArgs, out, statsPath);
         if (compare->parsed()) return runCompare(compareSceneArgs, compareFrameArgs, outDir);
+        if (bench.parsed()) return bench.run();
         if (scenes->parsed()) return runScenes();
         if (methods->parsed()) {
             for (const ct::MethodInfo& m : ct::reflectionMethods())

@@ -31,7 +31,9 @@ struct RenderOptions {
     int height = 512;
     int probeSize = 512;             ///< probe face resolution in texels
     std::string method = std::string(kDefaultMethod);
-    std::vector<glm::vec3> probes = {};  ///< probe centres; empty = the scene's default placement
+    std::vector<glm::vec3> probes = {};  ///< probe centres; empty = automatic placement
+    /// Automatic placement: probes per mirror (docs/tracing.md, "Probe placement").
+    int probeCount = 1;
     /// Reflections a path may have, the first mirror's included (methods that bounce).
     int bounces = 3;
     /// Cubemap tracing: how a ray meets the reflector itself — "exact" (its own BVH; the probes

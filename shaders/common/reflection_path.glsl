@@ -87,22 +87,28 @@ PathResult tracePath(vec3 origin, vec3 dir) {
         mirrorHit = bvhClosestHitFrom(uMirrorRoot, origin, dir, T_INF);
         if (mirrorHit.triangle >= 0) tMirror = mirrorHit.t;
 #endif
-        // Probes nearest to the segment's origin first.
-        int order[MAX_PROBES];
+        // Probes nearest to the segment's origin first: pick the nearest untried one each time
+        // (a handful of probes; a bit mask instead of a sorted local array).
         int count = min(uProbeCount, MAX_PROBES);
-        for (int i = 0; i < count; ++i) {  // insertion sort by distance: a handful of probes
-            float di = distance(origin, probes[i].center.xyz);
-            int k = i;
-            for (; k > 0 && distance(origin, probes[order[k - 1]].center.xyz) > di; --k) order[k] = order[k - 1];
-            order[k] = i;
-        }
         ProbeResult pr;
         pr.status = PROBE_UNKNOWN;
-        int answered = -1;
+        int answered = -1, nearest = -1;
+        uint tried = 0u;
         for (int k = 0; k < count; ++k) {
-            pr = traceProbe(order[k], origin, dir, tMirror, res.fetches);
+            int next = -1;
+            float best = T_INF;
+            for (int i = 0; i < count; ++i) {
+                float di = distance(origin, probes[i].center.xyz);
+                if ((tried & (1u << uint(i))) == 0u && di < best) {
+                    best = di;
+                    next = i;
+                }
+            }
+            tried |= 1u << uint(next);
+            if (k == 0) nearest = next;
+            pr = traceProbe(next, origin, dir, tMirror, res.fetches);
             if (pr.status != PROBE_UNKNOWN) {
-                answered = order[k];
+                answered = next;
                 break;
             }
         }
@@ -146,7 +152,7 @@ PathResult tracePath(vec3 origin, vec3 dir) {
             res.status = STATUS_UNRESOLVED;
 #else
             // Fill from the nearest probe as an environment map (sky where it stored none).
-            int pe = count > 0 ? order[0] : 0;
+            int pe = max(nearest, 0);
             int f = faceOf(dir);
             TexelPlane s = fetchTexel(pe, f, texelOf(faceCoords(f, dir)), res.fetches);
             res.color = throughput * (s.sky ? skyRadiance(dir) : probeRadiance(pe, probes[pe].center.xyz + dir, res.fetches));
