@@ -2,6 +2,7 @@
 // library, writes files and prints a summary. Exit codes: 0 ok, 1 internal error, 2 bad usage,
 // 3 bad input, 4 no suitable OpenGL.
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 
 #include <unistd.h>
@@ -15,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cubetrace/compare.h>
+#include <cubetrace/debug_views.h>
 #include <cubetrace/error.h>
 #include <cubetrace/headless_context.h>
 #include <cubetrace/image_io.h>
@@ -137,13 +139,39 @@ void ensureParent(const fs::path& path) {
     }
 }
 
-int runRender(const SceneArgs& sceneArgs, const FrameArgs& frameArgs, std::string out, std::string statsPath) {
+std::vector<std::string> splitList(const std::string& text) {
+    std::vector<std::string> out;
+    std::size_t start = 0;
+    while (start <= text.size()) {
+        const std::size_t comma = text.find(',', start);
+        out.push_back(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+        if (comma == std::string::npos) break;
+        start = comma + 1;
+    }
+    return out;
+}
+
+int runRender(const SceneArgs& sceneArgs, const FrameArgs& frameArgs, std::string out, std::string statsPath,
+              const std::string& debug) {
     const ct::RenderOptions options = frameArgs.options();
+    const std::vector<std::string> debugKinds = debug.empty() ? std::vector<std::string>{} : splitList(debug);
+    for (const std::string& kind : debugKinds)
+        if (std::find(ct::debugViewKinds().begin(), ct::debugViewKinds().end(), kind) == ct::debugViewKinds().end()) {
+            std::string valid;
+            for (std::string_view k : ct::debugViewKinds()) valid += std::string(valid.empty() ? "" : ", ") + std::string(k);
+            throw ct::Error(ct::ErrorKind::Usage, "--debug " + kind + ": unknown view (valid: " + valid + ")");
+        }
     const auto start = std::chrono::steady_clock::now();
     const ct::Scene scene = sceneArgs.load();
     if (out.empty()) out = "out/" + scene.name + "-" + options.method + ".png";
     if (statsPath.empty()) statsPath = fs::path(out).replace_extension(".json").string();
-    for (const std::string& p : {out, statsPath}) {
+    auto debugPath = [&](const std::string& kind) {
+        fs::path p(out);
+        return (p.parent_path() / (p.stem().string() + "-" + kind + ".png")).string();
+    };
+    std::vector<std::string> outputs = {out, statsPath};
+    for (const std::string& kind : debugKinds) outputs.push_back(debugPath(kind));
+    for (const std::string& p : outputs) {
         ensureParent(p);
         ct::checkWritable(p);
     }
@@ -151,8 +179,10 @@ int runRender(const SceneArgs& sceneArgs, const FrameArgs& frameArgs, std::strin
     ct::HeadlessContext context;
     ct::Renderer renderer(scene, options);
     ct::FrameStats stats;
-    const ct::Image image = renderer.render(&stats);
+    ct::FrameCapture capture;
+    const ct::Image image = renderer.render(&stats, debugKinds.empty() ? nullptr : &capture);
     ct::writePng(out, image);
+    for (const std::string& kind : debugKinds) ct::writePng(debugPath(kind), ct::debugView(kind, scene, capture, stats, image));
     const nlohmann::json j = statsJson(scene, stats);
     ct::writeFileAtomic(statsPath, j.dump(2) + "\n");
     const double wall = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -167,7 +197,9 @@ int runRender(const SceneArgs& sceneArgs, const FrameArgs& frameArgs, std::strin
     std::printf("  time      ");
     for (const auto& [name, ms] : stats.timeMs) std::printf("%s %.1f ms  ", name.c_str(), ms);
     std::printf("(%s; wall %.0f ms incl. setup)\n", stats.timing.c_str(), wall);
-    std::printf("  wrote     %s, %s\n", out.c_str(), statsPath.c_str());
+    std::printf("  wrote     %s, %s", out.c_str(), statsPath.c_str());
+    for (const std::string& kind : debugKinds) std::printf(", %s", debugPath(kind).c_str());
+    std::printf("\n");
     return 0;
 }
 
@@ -251,6 +283,10 @@ int main(int argc, char** argv) {
     frameArgs.add(render);
     render->add_option("--out", out, "output PNG (default out/<scene>-<method>.png)");
     render->add_option("--stats", statsPath, "stats JSON (default: the PNG's path with .json)");
+    std::string debug;
+    render->add_option("--debug", debug,
+                       "also write debug views beside the PNG (<out>-<view>.png): status, fetches, normal, position, mirror, probes "
+                       "(comma-separated)");
 
     SceneArgs compareSceneArgs;
     FrameArgs compareFrameArgs;
@@ -273,7 +309,7 @@ int main(int argc, char** argv) {
     }
 
     try {
-        if (render->parsed()) return runRender(sceneArgs, frameArgs, out, statsPath);
+        if (render->parsed()) return runRender(sceneArgs, frameArgs, out, statsPath, debug);
         if (compare->parsed()) return runCompare(compareSceneArgs, compareFrameArgs, outDir);
         if (bench.parsed()) return bench.run();
         if (scenes->parsed()) return runScenes();
