@@ -9,6 +9,7 @@
 #include "passes/compose.h"
 #include "passes/gbuffer.h"
 #include "passes/gpu_scene.h"
+#include "passes/probe_hierarchy.h"
 #include "passes/probes.h"
 #include "probe_placement.h"
 
@@ -46,6 +47,7 @@ struct Renderer::Impl {
     gl::ShaderSources shaders;
     GBufferPass gbufferPass;
     ProbeBakePass bakePass;
+    ProbeHierarchyPass hierarchyPass;
     ComposePass composePass;
     GBuffer gbuffer;
     ReflectionTarget reflection;
@@ -61,6 +63,7 @@ struct Renderer::Impl {
           shaders(o.shaderDir),
           gbufferPass(shaders),
           bakePass(shaders),
+          hierarchyPass(shaders),
           composePass(shaders),
           gbuffer(gbufferPass.makeTarget(o.width, o.height)),
           reflection(makeReflectionTarget(o.width, o.height)),
@@ -105,6 +108,11 @@ Image Renderer::render(FrameStats* stats, FrameCapture* capture) {
         timer.begin("bake");
         r.bakePass.run(*r.gpuScene, *r.probes);
         timer.end();
+        if (r.method->usesHierarchy()) {
+            timer.begin("hierarchy");
+            r.hierarchyPass.run(*r.probes);
+            timer.end();
+        }
     }
     timer.begin("reflection");
     const float zero[4] = {0, 0, 0, 0};

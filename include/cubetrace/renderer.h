@@ -24,7 +24,7 @@ struct MethodInfo {
 const std::vector<MethodInfo>& reflectionMethods();
 
 /// The method the tools use when none is named: the most accurate one the library has.
-inline constexpr std::string_view kDefaultMethod = "cubetrace-dda";
+inline constexpr std::string_view kDefaultMethod = "cubetrace";
 
 struct RenderOptions {
     int width = 512;

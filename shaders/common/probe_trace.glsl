@@ -177,6 +177,14 @@ int testTexel(int probe, int f, ivec2 ij, TexelPlane s, TexelPlane prev, bool fi
     return onSilhouette(probe, f, ij, s, fetches) ? PROBE_UNKNOWN : PROBE_HIT;
 }
 
+// The crossing of the boundary ahead at t, as seen from t0. A solution before t0 means the
+// coordinate never gets there (it approaches an asymptote first: the ray's own direction), so
+// the boundary is never crossed; one a rounding error before t0 is the boundary the ray is on.
+float aheadOf(float t, float t0) {
+    if (t >= t0) return t;
+    return t > t0 - 1e-5 * (1.0 + t0) ? t0 : T_INF;
+}
+
 #ifdef CUBETRACE_LINEAR
 #ifndef LINEAR_STEPS
 #define LINEAR_STEPS 256
@@ -253,15 +261,164 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
     return probeResult(prev.sky ? PROBE_SKY : PROBE_UNKNOWN, tMax, prev, f, ij);
 }
 
-#else  // the exact texel walk (cubetrace-dda)
+#elif defined(CUBETRACE_HIER)
 
-// The crossing of the boundary ahead at t, as seen from t0. A solution before t0 means the
-// coordinate never gets there (it approaches an asymptote first: the ray's own direction), so
-// the boundary is never crossed; one a rounding error before t0 is the boundary the ray is on.
-float aheadOf(float t, float t0) {
-    if (t >= t0) return t;
-    return t > t0 - 1e-5 * (1.0 + t0) ? t0 : T_INF;
+layout(binding = 6) uniform sampler2DArray uProbeHierarchy;  // RG32F min/max, mip l = 2^l texels
+uniform int uHierarchyLevels;                               // log2(N) + 1
+
+float rayDistance(vec3 o, vec3 d, float t) { return t >= T_INF ? T_INF : length(o + t * d); }
+
+// Exit t of the ray from the square of texels [lo, lo + size) of face f, seen from t0, and
+// which axis it leaves through (0: S, 1: T).
+float cellExit(vec3 o, vec3 d, int f, ivec2 lo, int size, float t0, out int axis, out float signS, out float signT) {
+    vec3 M = kFaceM[f], S = kFaceS[f], T = kFaceT[f];
+    float oM = dot(o, M), dM = dot(d, M);
+    float oS = dot(o, S), dS = dot(d, S), oT = dot(o, T), dT = dot(d, T);
+    signS = dS * oM - oS * dM;
+    signT = dT * oM - oT * dM;
+    float N = float(uProbeSize);
+    float tS = T_INF, tT = T_INF;
+    if (signS != 0.0) {
+        // Cell boundaries k * 2^l * 2 / N - 1 are exact in float for power-of-two N, so coarse
+        // and fine levels agree on them bit for bit.
+        float bnd = float(signS > 0.0 ? lo.x + size : lo.x) * 2.0 / N - 1.0;
+        float den = dS - bnd * dM;
+        if (den != 0.0) tS = aheadOf((bnd * oM - oS) / den, t0);
+    }
+    if (signT != 0.0) {
+        float bnd = float(signT > 0.0 ? lo.y + size : lo.y) * 2.0 / N - 1.0;
+        float den = dT - bnd * dM;
+        if (den != 0.0) tT = aheadOf((bnd * oM - oT) / den, t0);
+    }
+    axis = tS <= tT ? 0 : 1;
+    return min(tS, tT);
 }
+
+// cubetrace: the texel walk over the min/max hierarchy, Hi-Z style. A cell whose minimum
+// distance the ray stays below over its whole passage through the cell (r is convex in t, so
+// its maximum there is at an end) cannot hold a crossing: skip it and climb; otherwise first
+// advance to where r reaches the cell's minimum, then descend. At the finest level the same
+// finest test as cubetrace-dda. Same answers, far fewer fetches.
+ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uint fetches) {
+    vec3 o = origin - probes[probe].center.xyz;
+    int N = uProbeSize;
+    int top = uHierarchyLevels - 1;
+    vec3 p0 = dot(o, o) > 0.0 ? o : dir;
+    int f = faceOf(p0);
+    ivec2 ij = texelOf(faceCoords(f, p0));
+    TexelPlane prev;
+    prev.sky = true;
+    bool prevPending = false;  // prev is the texel at (prevFace, prevTexel), not fetched yet
+    bool prevNone = false;     // entered mid-texel: there is no previous texel
+    int prevFace = f;
+    ivec2 prevTexel = ij;
+    bool first = true;
+    float t0 = 0.0;
+    int lvl = top;  // start at the coarsest level of the face
+    int maxSteps = 16 * N + 64;
+    for (int step = 0; step < maxSteps; ++step) {
+        if (t0 > tLimit) return probeResult(PROBE_BEYOND, tLimit, prev, f, ij);
+        if (lvl > 0) {
+            int size = 1 << lvl;
+            ivec2 cell = ij >> lvl;
+            ivec2 lo = cell * size;
+            vec2 mm = texelFetch(uProbeHierarchy, ivec3(cell, probe * 6 + f), lvl).rg;
+            ++fetches;
+            int axis;
+            float signS, signT;
+            float tc1 = cellExit(o, dir, f, lo, size, t0, axis, signS, signT);
+            float r0 = rayDistance(o, dir, t0), r1 = rayDistance(o, dir, tc1);
+            if (max(r0, r1) < mm.x) {
+                // Wholly in front of everything the cell holds: skip it.
+                prevFace = f;
+                prevTexel = clamp(texelOf(faceCoords(f, o + tc1 * dir)), lo, lo + size - 1);
+                prevPending = true;
+                prevNone = false;
+                first = false;
+                t0 = tc1;
+                ivec2 next = texelOf(faceCoords(f, o + t0 * dir));
+                if (axis == 0) next.x = signS > 0.0 ? lo.x + size : lo.x - 1;
+                else next.y = signT > 0.0 ? lo.y + size : lo.y - 1;
+                next = axis == 0 ? ivec2(next.x, clamp(next.y, lo.y, lo.y + size - 1)) : ivec2(clamp(next.x, lo.x, lo.x + size - 1), next.y);
+                if (next.x < 0 || next.x >= N || next.y < 0 || next.y >= N) {
+                    vec3 edge = axis == 0 ? (signS > 0.0 ? kFaceS[f] : -kFaceS[f]) : (signT > 0.0 ? kFaceT[f] : -kFaceT[f]);
+                    f = faceOfAxis(edge);
+                    ij = texelOf(faceCoords(f, o + t0 * dir));
+                    lvl = top;  // a new face: start again at its coarsest level
+                } else {
+                    // Climb only when the edge crossed is also the parent cell's edge.
+                    if (lvl < top && (next >> (lvl + 1)) != (cell >> 1)) ++lvl;
+                    ij = next;
+                }
+                continue;
+            }
+            if (mm.x >= T_INF) {
+                // Only sky in this cell, and the ray stays in it for good: it leaves the scene.
+                if (tc1 >= T_INF) return probeResult(PROBE_SKY, T_INF, prev, f, ij);
+            }
+            // Advance to where the ray's distance reaches the cell's minimum (nothing in the
+            // cell is nearer), then look closer.
+            if (r0 < mm.x && mm.x < T_INF) {
+                float b = dot(o, dir), c = dot(o, o) - mm.x * mm.x;
+                float tAdv = -b + sqrt(max(b * b - c, 0.0));  // r rises through the minimum here
+                if (tAdv > t0 && tAdv < tc1) {
+                    t0 = tAdv;
+                    ij = clamp(texelOf(faceCoords(f, o + t0 * dir)), lo, lo + size - 1);
+                    first = false;
+                    prevNone = true;
+                    prevPending = false;
+                }
+            }
+            --lvl;
+            continue;
+        }
+        // Finest level: the texel walk's step.
+        vec3 M = kFaceM[f], S = kFaceS[f], T = kFaceT[f];
+        int axis;
+        float signS, signT;
+        float t1 = cellExit(o, dir, f, ij, 1, t0, axis, signS, signT);
+        TexelPlane s = fetchTexel(probe, f, ij, fetches);
+        if (!s.sky && !first && planeG(s, o, dir, t0) < 0.0) {
+            // Behind this texel at its entry: the continuity rule needs the texel before.
+            if (prevNone) prev = s;  // entered mid-texel at the cell minimum: on the surface
+            else if (prevPending) prev = fetchTexel(probe, prevFace, prevTexel, fetches);
+        }
+        prevPending = false;
+        float tHit;
+        int r = testTexel(probe, f, ij, s, prev, first, o, dir, t0, t1, tHit, fetches);
+        if (r >= 0) {
+            if (r == PROBE_HIT && tHit > tLimit) return probeResult(PROBE_BEYOND, tLimit, s, f, ij);
+            return probeResult(r, tHit, s, f, ij);
+        }
+        if (t1 >= T_INF) return probeResult(s.sky ? PROBE_SKY : PROBE_UNKNOWN, T_INF, s, f, ij);
+        prev = s;
+        prevNone = false;
+        first = false;
+        t0 = t1;
+        ivec2 old = ij;
+        if (axis == 0) {
+            ij.x += signS > 0.0 ? 1 : -1;
+            if (ij.x < 0 || ij.x >= N) {
+                f = faceOfAxis(signS > 0.0 ? S : -S);
+                ij = texelOf(faceCoords(f, o + t0 * dir));
+                lvl = top;
+                continue;
+            }
+        } else {
+            ij.y += signT > 0.0 ? 1 : -1;
+            if (ij.y < 0 || ij.y >= N) {
+                f = faceOfAxis(signT > 0.0 ? T : -T);
+                ij = texelOf(faceCoords(f, o + t0 * dir));
+                lvl = top;
+                continue;
+            }
+        }
+        if (top > 0 && (ij >> 1) != (old >> 1)) lvl = 1;  // into a new level-1 cell: try skipping again
+    }
+    return probeResult(PROBE_UNKNOWN, t0, prev, f, ij);
+}
+
+#else  // the exact texel walk (cubetrace-dda)
 
 // cubetrace-dda: visits every texel the ray passes, in order, exactly once (across face edges
 // too), applying the finest test in each over the exact t interval the ray spends in it.

@@ -38,6 +38,7 @@ CubetraceMethod::CubetraceMethod(const gl::ShaderSources& shaders, const Scene& 
     gl::Defines defines = {{"UNRESOLVED_POLICY", std::to_string(options.unresolvedPolicy)},
                            {"BVH_STACK_SIZE", std::to_string(kBvhMaxDepth)}};
     defines.push_back({options.selfExact ? "SELF_EXACT" : "SELF_PROBE", "1"});
+    if (options.walk == ProbeWalk::Hierarchical) defines.push_back({"CUBETRACE_HIER", "1"});
     if (options.walk == ProbeWalk::Linear) {
         defines.push_back({"CUBETRACE_LINEAR", "1"});
         defines.push_back({"LINEAR_STEPS", std::to_string(options.steps)});
@@ -55,6 +56,15 @@ CubetraceMethod::CubetraceMethod(const gl::ShaderSources& shaders, const Scene& 
     glSamplerParameteri(radianceSampler_.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
     bvh_ = GpuBvh(scene, {gatherTriangles(scene), gatherTriangles(scene, mirrorMeshes(scene))}, label + " bvh");
     textures_ = SurfaceTextures(scene);
+}
+
+std::string_view CubetraceMethod::name() const {
+    switch (options_.walk) {
+        case ProbeWalk::Hierarchical: return "cubetrace";
+        case ProbeWalk::Dda: return "cubetrace-dda";
+        case ProbeWalk::Linear: return "cubetrace-linear";
+    }
+    return "cubetrace";
 }
 
 void CubetraceMethod::bindInputs(const FrameInputs& in) {
@@ -82,6 +92,11 @@ void CubetraceMethod::bindInputs(const FrameInputs& in) {
     glProgramUniform1i(program, glGetUniformLocation(program, "uProbeCount"), GLint(probes.probes.size()));
     glProgramUniform1i(program, glGetUniformLocation(program, "uProbeSize"), probes.size);
     glProgramUniform1i(program, glGetUniformLocation(program, "uMirrorRoot"), bvh_.root(1));
+    if (options_.walk == ProbeWalk::Hierarchical) {
+        CT_CHECK(bool(probes.hierarchy)) << "the probe hierarchy was not built";
+        glBindTextureUnit(6, probes.hierarchy.id());
+        glProgramUniform1i(program, glGetUniformLocation(program, "uHierarchyLevels"), probes.hierarchy.desc().levels);
+    }
 }
 
 void CubetraceMethod::trace(const FrameInputs& in, ReflectionTarget& target) {

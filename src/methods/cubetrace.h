@@ -1,6 +1,7 @@
 // The cubemap tracing methods: every mirror pixel's reflected ray traced through the probes'
 // depth profiles (shaders/common/probe_trace.glsl), the reflector itself tested exactly
 // (--self exact) and rays no probe can decide handled by a policy (--unresolved).
+//   cubetrace         the texel walk over the min/max hierarchy (default): same answers, few fetches
 //   cubetrace-dda     exact texel walk: every texel the ray passes, once
 //   cubetrace-linear  the thesis' fixed steps + secant refinement (baseline)
 // Both share one GLSL core, selected by #define, and run as a fragment pass over the mirror
@@ -15,7 +16,7 @@
 
 namespace cubetrace {
 
-enum class ProbeWalk { Dda, Linear };
+enum class ProbeWalk { Hierarchical, Dda, Linear };
 
 struct CubetraceOptions {
     ProbeWalk walk = ProbeWalk::Dda;
@@ -32,10 +33,11 @@ CubetraceOptions cubetraceOptions(ProbeWalk walk, const RenderOptions& options);
 class CubetraceMethod final : public ReflectionMethod {
 public:
     CubetraceMethod(const gl::ShaderSources& shaders, const Scene& scene, const CubetraceOptions& options);
-    std::string_view name() const override { return options_.walk == ProbeWalk::Dda ? "cubetrace-dda" : "cubetrace-linear"; }
+    std::string_view name() const override;
     bool usesProbes() const override { return true; }
     bool probesExcludeMirrors() const override { return options_.selfExact; }
     bool countsFetches() const override { return true; }
+    bool usesHierarchy() const override { return options_.walk == ProbeWalk::Hierarchical; }
     void trace(const FrameInputs& inputs, ReflectionTarget& target) override;
 
 private:

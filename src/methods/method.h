@@ -60,6 +60,8 @@ public:
     /// Whether the probes must leave out every mirror (the method traces mirrors exactly),
     /// rather than only mirrors that contain the probe centre.
     virtual bool probesExcludeMirrors() const { return false; }
+    /// Whether the method walks the probes' min/max hierarchy (built after the bake).
+    virtual bool usesHierarchy() const { return false; }
     /// Whether the method counts texture fetches per ray in ReflectionTarget::info.x.
     virtual bool countsFetches() const { return false; }
     virtual void trace(const FrameInputs& inputs, ReflectionTarget& target) = 0;

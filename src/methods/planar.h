@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 
 #include "methods/method.h"
 
@@ -21,10 +22,15 @@ struct MirrorPlane {
     double maxDeviation = 0.0;  ///< largest distance of a mirror vertex from the plane
 };
 
-/// Fits the plane of the scene's one mirror. Throws Error(Usage) "planar needs a planar
-/// mirror" when there is more than one mirror, or the mirror is not flat within 1e-4 of its
-/// bounds' diagonal; std::nullopt-like empty result (mesh = SIZE_MAX) when there is none.
-MirrorPlane fitMirrorPlane(const Scene& scene);
+/// Fits the plane of the scene's one mirror; std::nullopt when the scene has no mirror. Throws
+/// Error(Usage) "planar needs a planar mirror" when there is more than one mirror, or the
+/// mirror is not flat within kPlanarTolerance of its bounds' diagonal.
+std::optional<MirrorPlane> fitMirrorPlane(const Scene& scene);
+
+/// Flatness tolerance, relative to the mirror's bounds diagonal: far above float rounding of
+/// transformed vertices (~1e-7), far below any curvature that shows (the `panel` mirror
+/// bulges by about a tenth of its size).
+inline constexpr double kPlanarTolerance = 1e-4;
 
 class PlanarMethod final : public ReflectionMethod {
 public:
@@ -32,7 +38,8 @@ public:
     std::string_view name() const override { return "planar"; }
     bool usesProbes() const override { return false; }
     void trace(const FrameInputs& inputs, ReflectionTarget& target) override;
-    const MirrorPlane& plane() const { return plane_; }
+    /// The mirror's plane; std::nullopt for a scene without a mirror (nothing to trace).
+    const std::optional<MirrorPlane>& plane() const { return plane_; }
 
 private:
     /// Pass 1's target, made at the reflection target's size on first use.
@@ -47,7 +54,8 @@ private:
 
     gl::Program mirroredProgram_, resolveProgram_;
     gl::VertexArray emptyVao_;
-    MirrorPlane plane_;
+    const Scene& scene_;
+    std::optional<MirrorPlane> plane_;
     MirroredView view_;
 };
 

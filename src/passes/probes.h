@@ -37,6 +37,9 @@ struct ProbeSet {
     gl::Texture distance;  ///< R32F cube map array: |P - C|, +inf = sky
     gl::Texture normal;    ///< RGBA16F cube map array: unit normal facing C, w = material index
     gl::Texture depth;     ///< DEPTH_COMPONENT32F cube map array, for visibility while baking
+    /// RG32F 2D array (layer 6 p + f), full mip chain: (min, max) distance per cell; made by
+    /// ProbeHierarchyPass for methods that walk it, empty otherwise.
+    gl::Texture hierarchy;
     gl::Framebuffer framebuffer;
 };
 

@@ -1,0 +1,53 @@
+#include "passes/probe_hierarchy.h"
+
+#include <bit>
+
+#include <cubetrace/error.h>
+
+namespace cubetrace {
+
+ProbeHierarchyPass::ProbeHierarchyPass(const gl::ShaderSources& shaders)
+    : base_(gl::buildProgram(shaders, {.label = "hierarchy base", .stages = {"probe_hierarchy_base.comp.glsl"}})),
+      reduce_(gl::buildProgram(shaders, {.label = "hierarchy reduce", .stages = {"probe_hierarchy_reduce.comp.glsl"}})) {}
+
+void ProbeHierarchyPass::run(ProbeSet& probes) {
+    CT_CHECK_AS(ErrorKind::Usage, std::has_single_bit(unsigned(probes.size)))
+        << "--probe-size " << probes.size << ": the hierarchical method needs a power of two";
+    const int levels = std::bit_width(unsigned(probes.size));
+    const int layers = 6 * int(probes.probes.size());
+    if (!probes.hierarchy) {
+        probes.hierarchy = gl::Texture("probes:hierarchy", {.target = GL_TEXTURE_2D_ARRAY, .format = GL_RG32F, .width = probes.size,
+                                                            .height = probes.size, .layers = layers, .levels = levels});
+    }
+    if (viewed_ != probes.distance.id()) {
+        distanceView_ = gl::Texture::view("hierarchy:distance as 2D array", probes.distance, GL_TEXTURE_2D_ARRAY);
+        normalView_ = gl::Texture::view("hierarchy:normal as 2D array", probes.normal, GL_TEXTURE_2D_ARRAY);
+        viewed_ = probes.distance.id();
+    }
+    glBindTextureUnit(4, distanceView_.id());
+    glBindTextureUnit(5, normalView_.id());
+    glUseProgram(base_.id());
+    glProgramUniform1i(base_.id(), glGetUniformLocation(base_.id(), "uProbeSize"), probes.size);
+    glBindImageTexture(0, probes.hierarchy.id(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RG32F);
+    const GLuint groups = GLuint((probes.size + 7) / 8);
+    glDispatchCompute(groups, groups, GLuint(layers));
+    glUseProgram(reduce_.id());
+    for (int level = 1; level < levels; ++level) {
+        glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+        glBindImageTexture(0, probes.hierarchy.id(), level - 1, GL_TRUE, 0, GL_READ_ONLY, GL_RG32F);
+        glBindImageTexture(1, probes.hierarchy.id(), level, GL_TRUE, 0, GL_WRITE_ONLY, GL_RG32F);
+        const GLuint g = GLuint(((probes.size >> level) + 7) / 8);
+        glDispatchCompute(g, g, GLuint(layers));
+    }
+    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+}
+
+std::vector<glm::vec2> ProbeHierarchyPass::read(const ProbeSet& probes, int probe, int face, int level) {
+    const int size = probes.size >> level;
+    std::vector<glm::vec2> out(std::size_t(size) * std::size_t(size));
+    glGetTextureSubImage(probes.hierarchy.id(), level, 0, 0, probe * 6 + face, size, size, 1, GL_RG, GL_FLOAT,
+                         GLsizei(out.size() * sizeof(glm::vec2)), out.data());
+    return out;
+}
+
+}  // namespace cubetrace

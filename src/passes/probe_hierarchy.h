@@ -1,0 +1,28 @@
+// The min/max distance hierarchy of the probes, built on the GPU right after the bake: per
+// probe and face a mip chain of (min, max) distance (RG32F), conservative for the finest
+// test's surface reconstruction (shaders/probe_hierarchy_base.comp.glsl).
+#pragma once
+
+#include <vector>
+
+#include "gl/objects.h"
+#include "gl/shader.h"
+#include "passes/probes.h"
+
+namespace cubetrace {
+
+class ProbeHierarchyPass {
+public:
+    explicit ProbeHierarchyPass(const gl::ShaderSources& shaders);
+    /// Allocates probes.hierarchy on first use (probe sizes must be powers of two) and builds it.
+    void run(ProbeSet& probes);
+    /// Level `level` of one face, (min, max) per cell, row 0 = t = 0 (for tests).
+    static std::vector<glm::vec2> read(const ProbeSet& probes, int probe, int face, int level);
+
+private:
+    gl::Program base_, reduce_;
+    GLuint viewed_ = 0;
+    gl::Texture distanceView_, normalView_;
+};
+
+}  // namespace cubetrace
