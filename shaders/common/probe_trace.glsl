@@ -124,6 +124,10 @@ bool continuousAcross(TexelPlane a, TexelPlane b, vec3 w) {
     return la < T_INF && lb < T_INF && abs(la - lb) <= PROBE_CONTINUITY * min(la, lb);
 }
 
+// The ray leaves the scene in front of everything the probe stored: sky, unless an exact hit
+// (tLimit, e.g. the reflector itself) lies ahead on it.
+ProbeResult leaves(float tLimit, TexelPlane s, int f, ivec2 ij);
+
 // Whether texel (f, ij) lies on a silhouette: one of its four neighbours (across face edges
 // too) does not continue its surface. Inside such a texel the true edge runs somewhere
 // through the texel, so its plane may extend past the object: a hit there is not trusted.
@@ -149,6 +153,10 @@ ProbeResult probeResult(int status, float t, TexelPlane s, int f, ivec2 ij) {
     r.face = f;
     r.texel = ij;
     return r;
+}
+
+ProbeResult leaves(float tLimit, TexelPlane s, int f, ivec2 ij) {
+    return probeResult(tLimit < T_INF ? PROBE_BEYOND : PROBE_SKY, tLimit < T_INF ? tLimit : T_INF, s, f, ij);
 }
 
 // The finest test over one texel for t in [t0, t1] (t1 may be T_INF). Returns PROBE_HIT or
@@ -258,7 +266,7 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
         if (tHit > tLimit) return probeResult(PROBE_BEYOND, tLimit, none, fb, ijb);
         return probeResult(PROBE_HIT, tHit, sb, fb, ijb);
     }
-    return probeResult(prev.sky ? PROBE_SKY : PROBE_UNKNOWN, tMax, prev, f, ij);
+    return prev.sky ? leaves(tLimit, prev, f, ij) : probeResult(PROBE_UNKNOWN, tMax, prev, f, ij);
 }
 
 #elif defined(CUBETRACE_HIER)
@@ -354,7 +362,7 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
             }
             if (mm.x >= T_INF) {
                 // Only sky in this cell, and the ray stays in it for good: it leaves the scene.
-                if (tc1 >= T_INF) return probeResult(PROBE_SKY, T_INF, prev, f, ij);
+                if (tc1 >= T_INF) return leaves(tLimit, prev, f, ij);
             }
             // Advance to where the ray's distance reaches the cell's minimum (nothing in the
             // cell is nearer), then look closer.
@@ -390,7 +398,7 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
             if (r == PROBE_HIT && tHit > tLimit) return probeResult(PROBE_BEYOND, tLimit, s, f, ij);
             return probeResult(r, tHit, s, f, ij);
         }
-        if (t1 >= T_INF) return probeResult(s.sky ? PROBE_SKY : PROBE_UNKNOWN, T_INF, s, f, ij);
+        if (t1 >= T_INF) return s.sky ? leaves(tLimit, s, f, ij) : probeResult(PROBE_UNKNOWN, T_INF, s, f, ij);
         prev = s;
         prevNone = false;
         first = false;
@@ -464,7 +472,7 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
             if (r == PROBE_HIT && tHit > tLimit) return probeResult(PROBE_BEYOND, tLimit, s, f, ij);
             return probeResult(r, tHit, s, f, ij);
         }
-        if (t1 >= T_INF) return probeResult(s.sky ? PROBE_SKY : PROBE_UNKNOWN, T_INF, s, f, ij);
+        if (t1 >= T_INF) return s.sky ? leaves(tLimit, s, f, ij) : probeResult(PROBE_UNKNOWN, T_INF, s, f, ij);
         prev = s;
         first = false;
         t0 = t1;

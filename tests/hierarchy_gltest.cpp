@@ -1,0 +1,129 @@
+// The min/max distance hierarchy and the hierarchical walk: the pyramid is conservative for the
+// texel-plane reconstruction (checked against a brute-force min/max over each texel), and the
+// `cubetrace` method gives cubetrace-dda's answers with far fewer fetches.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <cubetrace/compare.h>
+
+#include "methods/method.h"
+#include "passes/cube_math.h"
+#include "passes/probe_hierarchy.h"
+#include "passes/probes.h"
+#include "testsupport/gl_fixture.h"
+
+namespace cubetrace {
+namespace {
+
+class HierarchyGlTest : public test::GlTest {};
+
+TEST_F(HierarchyGlTest, PyramidBoundsTheReconstructedSurface) {
+    const Scene scene = loadScene("sphere-room");
+    const int size = 32;
+    GpuScene gpu(scene);
+    const gl::ShaderSources shaders;
+    ProbeBakePass bake(shaders);
+    ProbeSet probes = bake.makeTarget(scene, makeProbes(scene, defaultProbeCenters(scene), true), size);
+    bake.run(gpu, probes);
+    ProbeHierarchyPass hierarchy(shaders);
+    hierarchy.run(probes);
+    const int levels = probes.hierarchy.desc().levels;
+    ASSERT_EQ(levels, 6);
+    for (int face = 0; face < 6; ++face) {
+        const std::vector<float> dist = ProbeBakePass::readDistance(probes, 0, face);
+        std::vector<glm::vec4> normal(std::size_t(size * size));
+        glGetTextureSubImage(probes.normal.id(), 0, 0, 0, face, size, size, 1, GL_RGBA, GL_FLOAT,
+                             GLsizei(normal.size() * sizeof(glm::vec4)), normal.data());
+        const std::vector<glm::vec2> level0 = ProbeHierarchyPass::read(probes, 0, face, 0);
+        for (int j = 0; j < size; ++j)
+            for (int i = 0; i < size; ++i) {
+                const std::size_t k = std::size_t(j * size + i);
+                if (std::isinf(dist[k])) {
+                    EXPECT_TRUE(std::isinf(level0[k].x)) << "sky must not lower a minimum";
+                    continue;
+                }
+                // Brute force over a 17 x 17 grid of directions covering the texel, edges included.
+                const glm::vec3 n = glm::normalize(glm::vec3(normal[k]));
+                const glm::vec3 s = glm::normalize(cubeFaceDirection(face, (i + 0.5f) / size, (j + 0.5f) / size)) * dist[k];
+                float mn = INFINITY, mx = 0.0f;
+                for (int b = 0; b <= 16; ++b)
+                    for (int a = 0; a <= 16; ++a) {
+                        const glm::vec3 w = glm::normalize(cubeFaceDirection(face, (i + a / 16.0f) / size, (j + b / 16.0f) / size));
+                        const float den = glm::dot(w, n);
+                        const float depth = den < 0.0f ? glm::dot(s, n) / den : INFINITY;
+                        mn = std::min(mn, depth);
+                        mx = std::max(mx, depth);
+                    }
+                // Conservative: no sampled depth below the stored minimum or above the maximum.
+                EXPECT_LE(level0[k].x, mn * (1.0f + 1e-5f)) << face << " " << i << "," << j;
+                EXPECT_GE(level0[k].y, mx * (1.0f - 1e-5f)) << face << " " << i << "," << j;
+                // And tight: the exact minimum can lie between grid samples, but the grid is fine
+                // enough that it is within 0.5 % of the sampled one.
+                EXPECT_GE(level0[k].x, mn * 0.995f) << face << " " << i << "," << j;
+            }
+        // Every coarser cell holds the min and max of its four children.
+        std::vector<glm::vec2> finer = level0;
+        for (int level = 1; level < levels; ++level) {
+            const std::vector<glm::vec2> coarse = ProbeHierarchyPass::read(probes, 0, face, level);
+            const int cs = size >> level, fs = cs * 2;
+            for (int j = 0; j < cs; ++j)
+                for (int i = 0; i < cs; ++i) {
+                    const glm::vec2 c[4] = {finer[std::size_t(2 * j * fs + 2 * i)], finer[std::size_t(2 * j * fs + 2 * i + 1)],
+                                            finer[std::size_t((2 * j + 1) * fs + 2 * i)], finer[std::size_t((2 * j + 1) * fs + 2 * i + 1)]};
+                    EXPECT_EQ(coarse[std::size_t(j * cs + i)].x, std::min(std::min(c[0].x, c[1].x), std::min(c[2].x, c[3].x)));
+                    EXPECT_EQ(coarse[std::size_t(j * cs + i)].y, std::max(std::max(c[0].y, c[1].y), std::max(c[2].y, c[3].y)));
+                }
+            finer = coarse;
+        }
+    }
+}
+
+FrameCapture capture(const Scene& scene, RenderOptions o) {
+    FrameCapture c;
+    Renderer r(scene, o);
+    r.render(nullptr, &c);
+    return c;
+}
+
+class HierarchyEquivalenceGlTest : public test::GlTest, public ::testing::WithParamInterface<std::string> {};
+
+TEST_P(HierarchyEquivalenceGlTest, SameAnswersAsTheTexelWalkWithFewerFetches) {
+    // Raw probe answers (unresolved flagged, not traced exactly) of both walks on the same rays:
+    // same status and the same hit within 0.1 % of the ray length on >= 99.9 % of them.
+    const Scene scene = loadScene(GetParam());
+    RenderOptions o{.width = 48, .height = 48, .probeSize = 128, .method = "cubetrace", .unresolved = "flag"};
+    const FrameCapture hier = capture(scene, o);
+    o.method = "cubetrace-dda";
+    const FrameCapture dda = capture(scene, o);
+    std::size_t rays = 0, same = 0;
+    double hierFetches = 0.0, ddaFetches = 0.0;
+    for (std::size_t i = 0; i < hier.normal.size(); ++i) {
+        if (hier.normal[i].w < 0.5f) continue;
+        ++rays;
+        const RayInfo a = unpackRayInfo(hier.info[i].y), b = unpackRayInfo(dda.info[i].y);
+        const float length = glm::length(glm::vec3(dda.hit[i]) - glm::vec3(dda.position[i]));
+        const bool hitAgrees = a.status != RayStatus::Hit || glm::length(glm::vec3(hier.hit[i]) - glm::vec3(dda.hit[i])) <= 1e-3f * length;
+        same += a.status == b.status && a.bounces == b.bounces && hitAgrees;
+        hierFetches += hier.info[i].x;
+        ddaFetches += dda.info[i].x;
+    }
+    ASSERT_GT(rays, 100u);
+    EXPECT_GE(double(same), 0.999 * double(rays)) << same << " of " << rays;
+    // Device-independent cost: at 128² probes the texel walk needs several times more fetches
+    // (about 25x measured on sphere-room); the hierarchy's mean stays a few dozen.
+    EXPECT_LE(hierFetches / double(rays), 48.0);
+    EXPECT_GE(ddaFetches / hierFetches, 3.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(BuiltinScenes, HierarchyEquivalenceGlTest,
+                         ::testing::Values("sphere-room", "torus", "panel", "occluders", "planar", "dense"),
+                         [](const auto& info) {
+                             std::string name = info.param;
+                             for (char& ch : name)
+                                 if (ch == '-') ch = '_';
+                             return name;
+                         });
+
+}  // namespace
+}  // namespace cubetrace
