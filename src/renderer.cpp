@@ -75,10 +75,13 @@ struct Renderer::Impl {
 
     void setUpScene() {
         validateScene(scene);
-        method.reset();  // drop the old scene's GPU data before building the new one's
-        probes.reset();
+        probes.reset();  // drop the old scene's GPU data before building the new one's
+        gpuScene.reset();
         gpuScene = std::make_unique<GpuScene>(scene);
-        method = makeReflectionMethod(options.method, shaders, scene, options);
+        if (!method)
+            method = makeReflectionMethod(options.method, shaders, scene, options);
+        else
+            method->prepare(scene);  // programs stay compiled
         // A scene without mirrors has no reflection to compute: no probes, no trace.
         if (method->usesProbes() && scene.mirrorCount() > 0) {
             const std::vector<glm::vec3> centers =

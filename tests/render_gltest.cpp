@@ -41,9 +41,10 @@ TEST_F(RenderGlTest, StatsCountMirrorPixelsAndPasses) {
     const Image img = r.render(&stats);
     EXPECT_GT(stats.mirrorPixels, 64u * 64u / 20u);
     EXPECT_LT(stats.mirrorPixels, 64u * 64u);
-    ASSERT_EQ(stats.timeMs.size(), 4u);
-    EXPECT_EQ(stats.timeMs[0].first, "gbuffer");
-    EXPECT_EQ(stats.timeMs[1].first, "bake");
+    // The default method walks the probes' hierarchy, built right after the bake.
+    std::vector<std::string> passes;
+    for (const auto& [name, ms] : stats.timeMs) passes.push_back(name);
+    EXPECT_EQ(passes, (std::vector<std::string>{"gbuffer", "bake", "hierarchy", "reflection", "compose"}));
     EXPECT_EQ(stats.probes.size(), 1u);
     EXPECT_FALSE(stats.glRenderer.empty());
 }

@@ -39,6 +39,7 @@ public:
     bool countsFetches() const override { return true; }
     bool usesHierarchy() const override { return options_.walk == ProbeWalk::Hierarchical; }
     void trace(const FrameInputs& inputs, ReflectionTarget& target) override;
+    void prepare(const Scene& scene) override;
 
 private:
     void bindInputs(const FrameInputs& inputs);

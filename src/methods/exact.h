@@ -52,7 +52,7 @@ public:
     /// prepared before). trace() rebuilds by itself when the Scene it is given differs from
     /// the prepared one in address, name or mesh, triangle or material count; a caller that
     /// edits a scene in place otherwise must call this.
-    void prepare(const Scene& scene);
+    void prepare(const Scene& scene) override;
     void setBounces(int bounces);
     int bounces() const { return options_.bounces; }
     /// The BVH of the prepared scene; null before the first prepare()/trace().

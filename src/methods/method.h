@@ -65,6 +65,9 @@ public:
     /// Whether the method counts texture fetches per ray in ReflectionTarget::info.x.
     virtual bool countsFetches() const { return false; }
     virtual void trace(const FrameInputs& inputs, ReflectionTarget& target) = 0;
+    /// (Re)builds what the method derives from the scene's content (BVHs, texture arrays),
+    /// keeping its compiled programs. Called once by the registry and on Renderer::sceneChanged.
+    virtual void prepare(const Scene& scene) { (void)scene; }
 };
 
 /// Builds a method by name for a scene (which must outlive it), with the options that concern
