@@ -58,9 +58,11 @@ TEST_F(HierarchyGlTest, PyramidBoundsTheReconstructedSurface) {
                 // Conservative: no sampled depth below the stored minimum or above the maximum.
                 EXPECT_LE(level0[k].x, mn * (1.0f + 1e-5f)) << face << " " << i << "," << j;
                 EXPECT_GE(level0[k].y, mx * (1.0f - 1e-5f)) << face << " " << i << "," << j;
-                // And tight: the exact minimum can lie between grid samples, but the grid is fine
-                // enough that it is within 0.5 % of the sampled one.
-                EXPECT_GE(level0[k].x, mn * 0.995f) << face << " " << i << "," << j;
+                // And useful: the bound (shaders/probe_hierarchy_base.comp.glsl) widens the angle
+                // to the plane's nearest point by the texel's angular radius rho, which lowers the
+                // minimum by about tan(angle) * rho: at 32² (rho ~ 0.044) at most ~10 % for planes
+                // seen up to ~65 degrees off; 1024² probes have 32x less slack.
+                EXPECT_GE(level0[k].x, mn * 0.9f) << face << " " << i << "," << j;
             }
         // Every coarser cell holds the min and max of its four children.
         std::vector<glm::vec2> finer = level0;

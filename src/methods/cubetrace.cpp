@@ -15,35 +15,13 @@ struct GpuProbe {  // std430 ProbeInfo
     glm::vec4 center;
 };
 
-// Whether a closed mesh is convex: every vertex on or behind every triangle's plane (with a
-// tolerance of 1e-5 of the mesh's size for rounding). O(triangles x vertices) with an early
-// exit, which a non-convex mesh takes quickly.
-bool isConvex(const Mesh& mesh) {
-    const std::vector<glm::vec3> p = worldPositions(mesh);
-    Bounds b;
-    for (const glm::vec3& v : p) b.extend(v);
-    const float eps = 1e-5f * glm::length(b.extent());
-    const glm::vec3 centre = b.center();
-    for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
-        const glm::vec3 a = p[mesh.indices[t]], e1 = p[mesh.indices[t + 1]] - a, e2 = p[mesh.indices[t + 2]] - a;
-        glm::vec3 n = glm::cross(e1, e2);
-        const float len = glm::length(n);
-        if (len == 0.0f) continue;
-        n /= len;
-        if (glm::dot(centre - a, n) > 0.0f) n = -n;  // outward
-        for (const glm::vec3& v : p)
-            if (glm::dot(v - a, n) > eps) return false;
-    }
-    return windingNumber(mesh, centre) > 0.5f;  // closed around its centre, not an open sheet
-}
-
-// The mirrors a reflected ray must be tested against exactly. A ray that leaves a convex
-// closed mirror never meets it again, so a scene whose only mirror is convex needs none.
+// The mirrors a reflected ray is tested against exactly: all of them. Even a convex mirror
+// can meet its own rays again: reflection uses the interpolated shading normal, so near a
+// silhouette a reflected ray can dip under the tessellated surface (the reference sees that).
 std::vector<std::size_t> selfTestMirrors(const Scene& scene) {
     std::vector<std::size_t> out;
     for (std::size_t i = 0; i < scene.meshes.size(); ++i)
         if (scene.isMirror(scene.meshes[i])) out.push_back(i);
-    if (out.size() == 1 && isConvex(scene.meshes[out[0]])) out.clear();
     return out;
 }
 }  // namespace
