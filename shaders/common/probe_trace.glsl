@@ -166,9 +166,11 @@ int testTexel(int probe, int f, ivec2 ij, TexelPlane s, TexelPlane prev, bool fi
     tHit = t0;
     if (s.sky) return -1;
 #ifdef SELF_PROBE
-    // --self probe: the ray leaves a mirror the probe stored. Its own texel holds that very
-    // surface, so the walk starts past the origin's texel footprint instead of using a bias.
-    if (first && isMirrorMaterial(s.material)) return -1;
+    // --self probe: the ray leaves a mirror the probe stored. When the origin's own texel holds
+    // that very surface (the origin lies on its plane, to the continuity tolerance), the walk
+    // starts past the texel's footprint instead of using a bias; when it holds a nearer
+    // surface, the origin is hidden from the probe and the rule below says unknown.
+    if (first && isMirrorMaterial(s.material) && abs(planeG(s, o, d, t0)) <= PROBE_CONTINUITY * length(o)) return -1;
 #endif
     float g0 = planeG(s, o, d, t0);
     if (g0 < 0.0) {
