@@ -195,6 +195,48 @@ float aheadOf(float t, float t0) {
     return t > t0 - 1e-5 * (1.0 + t0) ? t0 : T_INF;
 }
 
+float rayDistance(vec3 o, vec3 d, float t) { return t >= T_INF ? T_INF : length(o + t * d); }
+
+// Exit t of the ray from the square of texels [lo, lo + size) of face f, seen from t0, and
+// which axis it leaves through (0: S, 1: T).
+float cellExit(vec3 o, vec3 d, int f, ivec2 lo, int size, float t0, out int axis, out float signS, out float signT) {
+    vec3 M = kFaceM[f], S = kFaceS[f], T = kFaceT[f];
+    float oM = dot(o, M), dM = dot(d, M);
+    float oS = dot(o, S), dS = dot(d, S), oT = dot(o, T), dT = dot(d, T);
+    signS = dS * oM - oS * dM;
+    signT = dT * oM - oT * dM;
+    float N = float(uProbeSize);
+    float tS = T_INF, tT = T_INF;
+    if (signS != 0.0) {
+        // Cell boundaries k * 2^l * 2 / N - 1 are exact in float for power-of-two N, so coarse
+        // and fine levels agree on them bit for bit.
+        float bnd = float(signS > 0.0 ? lo.x + size : lo.x) * 2.0 / N - 1.0;
+        float den = dS - bnd * dM;
+        if (den != 0.0) tS = aheadOf((bnd * oM - oS) / den, t0);
+    }
+    if (signT != 0.0) {
+        float bnd = float(signT > 0.0 ? lo.y + size : lo.y) * 2.0 / N - 1.0;
+        float den = dT - bnd * dM;
+        if (den != 0.0) tT = aheadOf((bnd * oM - oT) / den, t0);
+    }
+    axis = tS <= tT ? 0 : 1;
+    return min(tS, tT);
+}
+
+// Steps texel (f, ij) to its neighbour across the boundary the ray crosses at t along `axis`
+// (0: S, 1: T) in the direction signS / signT; past the face's edge, onto the adjacent face,
+// whose major axis is the (signed) axis of the edge crossed. Returns true on a face change.
+bool stepTexel(vec3 o, vec3 d, float t, int axis, float signS, float signT, inout int f, inout ivec2 ij) {
+    int N = uProbeSize;
+    if (axis == 0) ij.x += signS > 0.0 ? 1 : -1;
+    else ij.y += signT > 0.0 ? 1 : -1;
+    if (ij.x >= 0 && ij.x < N && ij.y >= 0 && ij.y < N) return false;
+    vec3 edge = axis == 0 ? (signS > 0.0 ? kFaceS[f] : -kFaceS[f]) : (signT > 0.0 ? kFaceT[f] : -kFaceT[f]);
+    f = faceOfAxis(edge);
+    ij = texelOf(faceCoords(f, o + t * d));
+    return true;
+}
+
 #ifdef CUBETRACE_LINEAR
 #ifndef LINEAR_STEPS
 #define LINEAR_STEPS 256
@@ -276,34 +318,6 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
 layout(binding = 6) uniform sampler2DArray uProbeHierarchy;  // RG32F min/max, mip l = 2^l texels
 uniform int uHierarchyLevels;                               // log2(N) + 1
 
-float rayDistance(vec3 o, vec3 d, float t) { return t >= T_INF ? T_INF : length(o + t * d); }
-
-// Exit t of the ray from the square of texels [lo, lo + size) of face f, seen from t0, and
-// which axis it leaves through (0: S, 1: T).
-float cellExit(vec3 o, vec3 d, int f, ivec2 lo, int size, float t0, out int axis, out float signS, out float signT) {
-    vec3 M = kFaceM[f], S = kFaceS[f], T = kFaceT[f];
-    float oM = dot(o, M), dM = dot(d, M);
-    float oS = dot(o, S), dS = dot(d, S), oT = dot(o, T), dT = dot(d, T);
-    signS = dS * oM - oS * dM;
-    signT = dT * oM - oT * dM;
-    float N = float(uProbeSize);
-    float tS = T_INF, tT = T_INF;
-    if (signS != 0.0) {
-        // Cell boundaries k * 2^l * 2 / N - 1 are exact in float for power-of-two N, so coarse
-        // and fine levels agree on them bit for bit.
-        float bnd = float(signS > 0.0 ? lo.x + size : lo.x) * 2.0 / N - 1.0;
-        float den = dS - bnd * dM;
-        if (den != 0.0) tS = aheadOf((bnd * oM - oS) / den, t0);
-    }
-    if (signT != 0.0) {
-        float bnd = float(signT > 0.0 ? lo.y + size : lo.y) * 2.0 / N - 1.0;
-        float den = dT - bnd * dM;
-        if (den != 0.0) tT = aheadOf((bnd * oM - oT) / den, t0);
-    }
-    axis = tS <= tT ? 0 : 1;
-    return min(tS, tT);
-}
-
 // cubetrace: the texel walk over the min/max hierarchy, Hi-Z style. A cell whose minimum
 // distance the ray stays below over its whole passage through the cell (r is convex in t, so
 // its maximum there is at an end) cannot hold a crossing: skip it and climb; otherwise first
@@ -383,7 +397,6 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
             continue;
         }
         // Finest level: the texel walk's step.
-        vec3 M = kFaceM[f], S = kFaceS[f], T = kFaceT[f];
         int axis;
         float signS, signT;
         float t1 = cellExit(o, dir, f, ij, 1, t0, axis, signS, signT);
@@ -406,24 +419,8 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
         first = false;
         t0 = t1;
         ivec2 old = ij;
-        if (axis == 0) {
-            ij.x += signS > 0.0 ? 1 : -1;
-            if (ij.x < 0 || ij.x >= N) {
-                f = faceOfAxis(signS > 0.0 ? S : -S);
-                ij = texelOf(faceCoords(f, o + t0 * dir));
-                lvl = top;
-                continue;
-            }
-        } else {
-            ij.y += signT > 0.0 ? 1 : -1;
-            if (ij.y < 0 || ij.y >= N) {
-                f = faceOfAxis(signT > 0.0 ? T : -T);
-                ij = texelOf(faceCoords(f, o + t0 * dir));
-                lvl = top;
-                continue;
-            }
-        }
-        if (top > 0 && (ij >> 1) != (old >> 1)) lvl = 1;  // into a new level-1 cell: try skipping again
+        if (stepTexel(o, dir, t0, axis, signS, signT, f, ij)) lvl = top;  // a new face: from its coarsest level
+        else if (top > 0 && (ij >> 1) != (old >> 1)) lvl = 1;          // a new level-1 cell: try skipping again
     }
     return probeResult(PROBE_UNKNOWN, t0, prev, f, ij);
 }
@@ -446,26 +443,9 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
     // at most 4 faces (a line sees at most half the sphere of directions plus the start).
     int maxSteps = 8 * N + 8;
     for (int step = 0; step < maxSteps; ++step) {
-        vec3 M = kFaceM[f], S = kFaceS[f], T = kFaceT[f];
-        float oM = dot(o, M), dM = dot(dir, M);
-        float oS = dot(o, S), dS = dot(dir, S), oT = dot(o, T), dT = dot(dir, T);
-        // Direction in which sc and tc move (sign of their t-derivative, constant in a face).
-        float signS = dS * oM - oS * dM, signT = dT * oM - oT * dM;
-        float tS = T_INF, tT = T_INF;
-        if (signS != 0.0) {
-            float bnd = float(signS > 0.0 ? ij.x + 1 : ij.x) * 2.0 / float(N) - 1.0;
-            float den = dS - bnd * dM;
-            if (den != 0.0) tS = (bnd * oM - oS) / den;
-            tS = aheadOf(tS, t0);
-        }
-        if (signT != 0.0) {
-            float bnd = float(signT > 0.0 ? ij.y + 1 : ij.y) * 2.0 / float(N) - 1.0;
-            float den = dT - bnd * dM;
-            if (den != 0.0) tT = (bnd * oM - oT) / den;
-            tT = aheadOf(tT, t0);
-        }
-        float t1 = min(tS, tT);
-
+        int axis;
+        float signS, signT;
+        float t1 = cellExit(o, dir, f, ij, 1, t0, axis, signS, signT);
         if (t0 > tLimit) return probeResult(PROBE_BEYOND, tLimit, prev, f, ij);
         TexelPlane s = fetchTexel(probe, f, ij, fetches);
         float tHit;
@@ -478,21 +458,7 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
         prev = s;
         first = false;
         t0 = t1;
-        // Step to the neighbouring texel; past the face's edge, onto the adjacent face, whose
-        // major axis is the axis (S or T, signed) of the edge crossed.
-        if (tS <= tT) {
-            ij.x += signS > 0.0 ? 1 : -1;
-            if (ij.x < 0 || ij.x >= N) {
-                f = faceOfAxis(signS > 0.0 ? S : -S);
-                ij = texelOf(faceCoords(f, o + t0 * dir));
-            }
-        } else {
-            ij.y += signT > 0.0 ? 1 : -1;
-            if (ij.y < 0 || ij.y >= N) {
-                f = faceOfAxis(signT > 0.0 ? T : -T);
-                ij = texelOf(faceCoords(f, o + t0 * dir));
-            }
-        }
+        stepTexel(o, dir, t0, axis, signS, signT, f, ij);
     }
     return probeResult(PROBE_UNKNOWN, t0, prev, f, ij);
 }
