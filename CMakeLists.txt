@@ -11,6 +11,15 @@ endif()
 option(CUBETRACE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CUBETRACE_BUILD_VIEWER "Build the GLFW windowed context (and later the viewer)" ON)
 option(CUBETRACE_WERROR "Treat warnings as errors (CI turns this on)" OFF)
+option(CUBETRACE_SANITIZE "Build everything, tests included, with ASan + UBSan (preset asan, scripts/sanitize.sh)" OFF)
+option(CUBETRACE_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (needs clang; preset fuzz, scripts/fuzz.sh)" OFF)
+
+if(CUBETRACE_SANITIZE)
+  # Before any target, so the library, the tools and the tests all get it. No recovery: undefined
+  # behaviour aborts the test that hit it, and ctest reports the failure.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # ---- dependencies: Debian 12 packages only (scripts/install-deps.sh) ----------------------
 find_package(PkgConfig REQUIRED)
@@ -60,7 +69,7 @@ add_library(cubetrace_cli_args STATIC apps/cli/args.cpp)
 target_include_directories(cubetrace_cli_args PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli)
 target_link_libraries(cubetrace_cli_args PUBLIC cubetrace PRIVATE cubetrace_warnings)
 
-add_executable(cubetrace_cli apps/cli/main.cpp)
+add_executable(cubetrace_cli apps/cli/main.cpp apps/cli/bench.cpp)
 set_target_properties(cubetrace_cli PROPERTIES OUTPUT_NAME cubetrace)
 target_link_libraries(cubetrace_cli PRIVATE cubetrace cubetrace_cli_args cubetrace_warnings CLI11::CLI11
   nlohmann_json::nlohmann_json)
@@ -77,4 +86,8 @@ endif()
 if(CUBETRACE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(CUBETRACE_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()

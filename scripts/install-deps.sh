@@ -12,6 +12,9 @@ packages=(
   libcli11-dev nlohmann-json3-dev libgtest-dev
   # the windowed context (viewer) and an X server to test it without a display
   libglfw3-dev libimgui-dev xvfb xauth
+  # scripts/fuzz.sh: clang with libFuzzer and the sanitizer runtimes (GCC's ASan for
+  # scripts/sanitize.sh comes with build-essential)
+  clang libclang-rt-14-dev
 )
 
 missing=()

@@ -5,3 +5,6 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh -DCUBETRACE_WERROR=ON -DCUBETRACE_BUILD_TESTS=ON
 ctest --test-dir build --output-on-failure -j"$(nproc)"
+# Robustness (README): each fuzzer for about a minute, then the whole suite under ASan + UBSan.
+scripts/fuzz.sh
+scripts/sanitize.sh

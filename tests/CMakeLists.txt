@@ -4,8 +4,11 @@ include(GoogleTest)
 # *_test.cpp need no GL; *_gltest.cpp need a headless context and carry the ctest label "gl".
 file(GLOB CPU_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 file(GLOB GL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_gltest.cpp)
+# The bench runs the whole tool several times: its own executable and label (tests below).
+list(REMOVE_ITEM GL_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_gltest.cpp)
 
-add_library(cubetrace_testsupport STATIC testsupport/gl_fixture.cpp testsupport/temp_dir.cpp)
+add_library(cubetrace_testsupport STATIC testsupport/gl_fixture.cpp testsupport/temp_dir.cpp
+  testsupport/fuzz_seed.cpp)
 target_include_directories(cubetrace_testsupport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(cubetrace_testsupport PUBLIC cubetrace GTest::gtest cubetrace_warnings)
@@ -13,6 +16,8 @@ target_link_libraries(cubetrace_testsupport PUBLIC cubetrace GTest::gtest cubetr
 add_executable(cubetrace_tests ${CPU_TESTS})
 target_link_libraries(cubetrace_tests PRIVATE cubetrace_testsupport cubetrace_cli_args GTest::gtest_main
   nlohmann_json::nlohmann_json)
+# Inputs that once crashed a fuzzer or a tool, each run by robustness_test.cpp.
+target_compile_definitions(cubetrace_tests PRIVATE CUBETRACE_REGRESS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data/regress")
 gtest_discover_tests(cubetrace_tests PROPERTIES LABELS cpu DISCOVERY_TIMEOUT 60)
 
 add_executable(cubetrace_gltests ${GL_TESTS})
@@ -22,6 +27,20 @@ target_compile_definitions(cubetrace_gltests PRIVATE
   CUBETRACE_CLI_PATH="$<TARGET_FILE:cubetrace_cli>")
 add_dependencies(cubetrace_gltests cubetrace_cli)
 gtest_discover_tests(cubetrace_gltests PROPERTIES LABELS gl DISCOVERY_TIMEOUT 60)
+
+# `cubetrace bench --quick` and friends, through the tool (CI runs them with everything else;
+# `ctest -L bench` runs just these).
+add_executable(cubetrace_benchtests bench_gltest.cpp)
+target_link_libraries(cubetrace_benchtests PRIVATE cubetrace_testsupport GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(cubetrace_benchtests PRIVATE CUBETRACE_CLI_PATH="$<TARGET_FILE:cubetrace_cli>")
+add_dependencies(cubetrace_benchtests cubetrace_cli)
+gtest_discover_tests(cubetrace_benchtests PROPERTIES TIMEOUT 300 DISCOVERY_TIMEOUT 60)
+# CMake 3.25's gtest_discover_tests flattens list-valued properties (LABELS "gl;bench" would
+# become LABELS gl, bench = ?), so the labels are set by a script ctest runs after it has read
+# the discovered tests (TEST_INCLUDE_FILES run in the order they were added).
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/bench_labels.cmake
+  "foreach(t IN LISTS cubetrace_benchtests_TESTS)\n  set_tests_properties(\${t} PROPERTIES LABELS \"gl;bench\")\nendforeach()\n")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/bench_labels.cmake)
 
 # The windowed context needs an X server: run under xvfb-run (Debian package xvfb).
 if(CUBETRACE_BUILD_VIEWER)

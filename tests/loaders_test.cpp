@@ -22,6 +22,7 @@
 #include <cubetrace/scene.h>
 
 #include "scene/loader_util.h"
+#include "testsupport/fuzz_seed.h"
 #include "testsupport/temp_dir.h"
 
 namespace {
@@ -42,16 +43,23 @@ void expectNear(const glm::vec3& actual, const glm::vec3& expected, float eps = 
     EXPECT_NEAR(actual.z, expected.z, eps);
 }
 
+// Every file written here also seeds the loader fuzzers (scripts/fuzz.sh sets the folder).
 void writeFile(const fs::path& path, const std::string& text) {
-    std::ofstream out(path, std::ios::binary);
-    out << text;
-    ASSERT_TRUE(out.good()) << path;
+    {
+        std::ofstream out(path, std::ios::binary);
+        out << text;
+        ASSERT_TRUE(out.good()) << path;
+    }
+    cubetrace::test::saveFuzzSeed(path);
 }
 
 void writeFile(const fs::path& path, const std::vector<std::uint8_t>& bytes) {
-    std::ofstream out(path, std::ios::binary);
-    out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-    ASSERT_TRUE(out.good()) << path;
+    {
+        std::ofstream out(path, std::ios::binary);
+        out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+        ASSERT_TRUE(out.good()) << path;
+    }
+    cubetrace::test::saveFuzzSeed(path);
 }
 
 std::vector<std::uint8_t> pngBytes(int width, int height, int channels, const std::vector<std::uint8_t>& pixels) {

@@ -62,11 +62,12 @@ std::vector<glm::vec3> parseVec3List(std::string_view text, std::string_view fla
     std::vector<glm::vec3> out;
     std::size_t start = 0;
     while (true) {
+        // Checked before adding: the 1025th point is refused, not kept.
+        if (out.size() == 1024) fail(flag, text, "at most 1024 points");
         const std::size_t semi = text.find(';', start);
         out.push_back(parseVec3(text.substr(start, semi == std::string_view::npos ? semi : semi - start), flag));
         if (semi == std::string_view::npos) break;
         start = semi + 1;
-        if (out.size() > 1024) fail(flag, text, "at most 1024 points");
     }
     return out;
 }

@@ -328,7 +328,7 @@ Scene makeOrbitScene(float seconds) {
     Scene& s = b.scene();
     // Above the orbit plane, so the orbiter never passes between the camera and the sphere's
     // centre: the camera sees the sphere over it and the box in front of and behind it.
-    s.camera = {.position = {0.0f, 2.6f, 4.6f}, .target = kOrbitSphereCenter, .fovYDegrees = 45.0f};
+    s.camera = {.position = {0.0f, 2.7f, 5.2f}, .target = kOrbitSphereCenter, .fovYDegrees = 45.0f};
     s.light = {.direction = glm::normalize(glm::vec3(-0.3f, -1.0f, -0.5f)), .color = glm::vec3(1.0f)};
     s.ambient = glm::vec3(0.2f);
     s.probes = {kOrbitSphereCenter};

@@ -79,11 +79,11 @@ inline constexpr std::string_view kOrbitMovingName = "orbiter";
 inline constexpr glm::vec3 kOrbitSphereCenter{0.0f, 1.2f, 0.0f};
 inline constexpr float kOrbitSphereRadius = 1.0f;
 /// The orbiter's centre stays on this horizontal circle about the sphere's vertical axis,
-/// 0.95 m clear of the sphere (box half-diagonal in XZ is about 0.35 m), at the sphere's height.
-inline constexpr float kOrbitRadius = 2.3f;
+/// 0.65 m clear of the sphere (the box reaches 0.35 m from its centre in XZ), at the sphere's height.
+inline constexpr float kOrbitRadius = 2.0f;
 inline constexpr glm::vec3 kOrbiterHalfExtents{0.25f, 0.25f, 0.25f};
-/// One revolution every 8 s: at 60 frames per second it moves 0.75 degrees a frame, slow
-/// enough to follow in the viewer, fast enough that 500 soak frames go round five times.
+/// One revolution every 8 s: at 60 frames per second the box moves 0.75 degrees (2.6 cm) a
+/// frame, slow enough to follow in the viewer; 500 frames at 1/60 s go once round.
 inline constexpr float kOrbitPeriodSeconds = 8.0f;
 
 /// Open (single-sided) mirrors get their probe this far in front of the surface, along its

@@ -6,7 +6,9 @@
 #include <cstring>
 #include <exception>
 #include <initializer_list>
+#include <limits>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,6 +40,33 @@ bool keepEncodedImage(tinygltf::Image* image, int /*imageIndex*/, std::string* /
     image->image.assign(bytes, bytes + size);
     image->as_is = true;  // tinygltf's flag for "image holds the file's bytes, not pixels"
     return true;
+}
+
+// File access for tinygltf's external buffers and images: regular files of bounded size only,
+// so a uri naming /dev/zero, a FIFO or a huge file cannot hang the load or exhaust memory; and
+// no path expansion (older tinygltf ran wordexp on uris, i.e. shell expansion).
+bool fileExists(const std::string& file, void* /*user*/) {
+    std::error_code ec;
+    return std::filesystem::is_regular_file(file, ec);
+}
+
+std::string expandFilePath(const std::string& file, void* /*user*/) { return file; }
+
+bool readWholeFile(std::vector<unsigned char>* out, std::string* err, const std::string& file, void* /*user*/) {
+    std::string why;
+    std::optional<std::vector<std::uint8_t>> bytes = loader::readRegularFile(file, why);
+    if (!bytes) {
+        if (err) *err += why + "\n";
+        return false;
+    }
+    *out = std::move(*bytes);
+    return true;
+}
+
+bool refuseWrite(std::string* err, const std::string& file, const std::vector<unsigned char>& /*bytes*/,
+                 void* /*user*/) {
+    if (err) *err += "cubetrace does not write " + file + "\n";
+    return false;
 }
 
 int componentSize(int componentType) {
@@ -172,6 +201,7 @@ private:
     void readCamera(int nodeIndex, const glm::mat4& worldFromNode);
     void readLight(int nodeIndex, const glm::mat4& worldFromNode);
     void readPrimitive(int meshIndex, int primitiveIndex, const glm::mat4& worldFromObject);
+    void checkSceneSize(const std::vector<int>& roots) const;
     AccessorView accessor(int index, const std::string& where, std::initializer_list<int> types,
                           std::initializer_list<int> componentTypes) const;
     std::span<const std::uint8_t> bufferViewBytes(int index, const std::string& where) const;
@@ -510,10 +540,12 @@ void GltfReader::readLight(int nodeIndex, const glm::mat4& worldFromNode) {
     if (ext == node.extensions.end() || !ext->second.IsObject() || !ext->second.Has("light")) return;
     const tinygltf::Value& ref = ext->second.Get("light");
     if (!ref.IsNumber()) fail(nodeName(nodeIndex) + ": KHR_lights_punctual light is not a number");
-    const int lightIndex = ref.GetNumberAsInt();
-    if (!inRange(lightIndex, model_.lights))
-        fail(nodeName(nodeIndex) + ": light " + std::to_string(lightIndex) + " is out of range (" +
-             std::to_string(model_.lights.size()) + " lights)");
+    // Range-checked as a double: converting 1e300 to int first would be undefined behaviour.
+    const double number = ref.GetNumberAsDouble();
+    if (!(number >= 0.0 && number < double(model_.lights.size())) || number != std::floor(number))
+        fail(nodeName(nodeIndex) + ": light " + std::to_string(number) + " is not an index of the " +
+             std::to_string(model_.lights.size()) + " lights");
+    const int lightIndex = int(number);
     const tinygltf::Light& light = model_.lights[std::size_t(lightIndex)];
     if (haveLight_ || light.type != "directional") return;
 
@@ -621,43 +653,116 @@ void GltfReader::readPrimitive(int meshIndex, int primitiveIndex, const glm::mat
     scene_.meshes.push_back(std::move(mesh));
 }
 
+void GltfReader::checkSceneSize(const std::vector<int>& roots) const {
+    // What the walk will allocate, summed before it allocates anything: the vertices and
+    // indices of every triangle primitive, once for each node that places its mesh (glTF
+    // instancing), so that a small file cannot ask for a huge scene. Counts are taken as the
+    // file states them; the walk then checks each against its buffer.
+    const auto count = [&](int accessor) {
+        return inRange(accessor, model_.accessors)
+                   ? std::min(model_.accessors[std::size_t(accessor)].count, loader::kMaxElements)
+                   : std::size_t(0);
+    };
+    std::size_t total = 0;  // <= kMaxSceneElements + 2 * kMaxElements at any time: no overflow
+    std::vector<bool> seen(model_.nodes.size(), false);  // a node reached twice fails in the walk
+    std::vector<int> stack(roots.rbegin(), roots.rend());
+    while (!stack.empty()) {
+        const int index = stack.back();
+        stack.pop_back();
+        if (seen[std::size_t(index)]) continue;
+        seen[std::size_t(index)] = true;
+        const tinygltf::Node& node = model_.nodes[std::size_t(index)];
+        if (inRange(node.mesh, model_.meshes)) {
+            for (const tinygltf::Primitive& prim : model_.meshes[std::size_t(node.mesh)].primitives) {
+                if (prim.mode != -1 && prim.mode != TINYGLTF_MODE_TRIANGLES) continue;
+                const auto position = prim.attributes.find("POSITION");
+                const std::size_t n = position == prim.attributes.end() ? 0 : count(position->second);
+                total += n + (prim.indices >= 0 ? count(prim.indices) : n);
+                if (total > loader::kMaxSceneElements)
+                    fail("the meshes hold more than " + std::to_string(loader::kMaxSceneElements) +
+                         " vertices and indices together, the limit (counted up to " + nodeName(index) +
+                         "; a mesh counts once for every node that places it)");
+            }
+        }
+        for (int child : node.children) stack.push_back(child);
+    }
+}
+
 Scene GltfReader::read() {
     scene_.name = path_.stem().string();
     checkRequiredExtensions();
     checkNodeGraph();
     readMaterials();
+    const std::vector<int> roots = rootNodes();
+    checkSceneSize(roots);
     visited_.assign(model_.nodes.size(), false);
-    for (int root : rootNodes()) walk(root, glm::mat4(1.0f), 1);
+    for (int root : roots) walk(root, glm::mat4(1.0f), 1);
     if (scene_.meshes.empty()) fail("contains no triangle meshes");
     if (!haveCamera_) scene_.camera = loader::frameBounds(scene_.worldBounds());
     return std::move(scene_);
 }
 
+/// The JSON part of a GLB (its first chunk), for the nesting check; empty when the header is
+/// too short to say, and clamped to the bytes there are (tinygltf reports bad lengths).
+std::string_view glbJson(std::span<const std::uint8_t> bytes) {
+    if (bytes.size() < 20) return {};
+    const auto u32 = [&](std::size_t at) {
+        return std::uint32_t(bytes[at]) | std::uint32_t(bytes[at + 1]) << 8 | std::uint32_t(bytes[at + 2]) << 16 |
+               std::uint32_t(bytes[at + 3]) << 24;  // GLB is little-endian
+    };
+    const std::size_t length = std::min<std::size_t>(u32(12), bytes.size() - 20);
+    return {reinterpret_cast<const char*>(bytes.data() + 20), length};
+}
+
 }  // namespace
 
-Scene loadGltf(const std::filesystem::path& path) {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) throw Error(ErrorKind::Input, path.string() + ": no such file");
+namespace loader {
+
+Scene parseGltf(std::span<const std::uint8_t> bytes, bool binary, const std::filesystem::path& path) {
+    checkJsonDepth(binary ? glbJson(bytes)
+                          : std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()),
+                   path);
+    // tinygltf takes the length as an unsigned int.
+    if (bytes.size() > std::size_t(std::numeric_limits<unsigned int>::max()))
+        throw Error(ErrorKind::Input, path.string() + ": larger than 4 GiB");
 
     tinygltf::TinyGLTF parser;
     parser.SetImageLoader(keepEncodedImage, nullptr);
+    parser.SetFsCallbacks(tinygltf::FsCallbacks{.FileExists = fileExists,
+                                                .ExpandFilePath = expandFilePath,
+                                                .ReadWholeFile = readWholeFile,
+                                                .WriteWholeFile = refuseWrite,
+                                                .user_data = nullptr});
     tinygltf::Model model;
     std::string err, warnings;
+    // tinygltf resolves uris against this folder; an empty one would mean the working directory.
+    const std::string baseDir = path.has_parent_path() ? path.parent_path().string() : ".";
     bool ok = false;
     try {
-        if (loader::lowerExtension(path) == ".glb")
-            ok = parser.LoadBinaryFromFile(&model, &err, &warnings, path.string());
+        if (binary)
+            ok = parser.LoadBinaryFromMemory(&model, &err, &warnings, bytes.data(), unsigned(bytes.size()), baseDir);
         else
-            ok = parser.LoadASCIIFromFile(&model, &err, &warnings, path.string());
+            ok = parser.LoadASCIIFromString(&model, &err, &warnings, reinterpret_cast<const char*>(bytes.data()),
+                                            unsigned(bytes.size()), baseDir);
     } catch (const std::exception& e) {
         // tinygltf parses with exceptions off, but allocation and std::stoi-like helpers may throw.
         throw Error(ErrorKind::Input, path.string() + ": " + e.what());
     }
-    if (!ok)
-        throw Error(ErrorKind::Input, path.string() + ": " + (err.empty() ? "cannot parse glTF" : loader::oneLine(err)));
-    if (!warnings.empty()) loader::warn(path, loader::oneLine(warnings));
-    if (!err.empty()) loader::warn(path, loader::oneLine(err));  // tinygltf reports some problems without failing
+    if (!ok) throw Error(ErrorKind::Input, path.string() + ": " + (err.empty() ? "cannot parse glTF" : oneLine(err)));
+    if (!warnings.empty()) warn(path, oneLine(warnings));
+    if (!err.empty()) warn(path, oneLine(err));  // tinygltf reports some problems without failing
     return GltfReader(model, path).read();
+}
+
+}  // namespace loader
+
+Scene loadGltf(const std::filesystem::path& path) {
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) throw Error(ErrorKind::Input, path.string() + ": no such file");
+    std::string why;
+    const std::optional<std::vector<std::uint8_t>> bytes = loader::readRegularFile(path, why);
+    if (!bytes) throw Error(ErrorKind::Input, path.string() + ": " + why);
+    return loader::parseGltf(*bytes, loader::lowerExtension(path) == ".glb", path);
 }
 
 }  // namespace cubetrace

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
-#include <iterator>
+#include <optional>
 #include <vector>
 
 #include <stb/stb_image.h>
@@ -143,13 +143,61 @@ Texture decodeTexture(std::span<const std::uint8_t> encoded, const std::string& 
 
 Texture loadTextureFile(const std::filesystem::path& file, const std::string& name,
                         const std::filesystem::path& path) {
+    std::string why;
+    const std::optional<std::vector<std::uint8_t>> bytes = readRegularFile(file, why);
+    if (!bytes) return fallbackWithWarning(name, why, path);
+    return decodeTexture(*bytes, name, path);
+}
+
+std::optional<std::vector<std::uint8_t>> readRegularFile(const std::filesystem::path& file, std::string& why) {
     std::error_code ec;
-    if (!std::filesystem::is_regular_file(file, ec))
-        return fallbackWithWarning(name, "cannot open " + file.string(), path);
+    if (!std::filesystem::is_regular_file(file, ec)) {
+        why = std::filesystem::exists(file, ec) ? "cannot read " + file.string() + ": not a regular file"
+                                                : "cannot open " + file.string();
+        return std::nullopt;
+    }
+    const std::uintmax_t size = std::filesystem::file_size(file, ec);
+    if (ec) {
+        why = "cannot read " + file.string() + ": " + ec.message();
+        return std::nullopt;
+    }
+    if (size > kMaxFileBytes) {
+        why = file.string() + " has " + std::to_string(size) + " bytes, more than the limit of " +
+              std::to_string(kMaxFileBytes);
+        return std::nullopt;
+    }
     std::ifstream in(file, std::ios::binary);
-    std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (!in && !in.eof()) return fallbackWithWarning(name, "cannot read " + file.string(), path);
-    return decodeTexture(bytes, name, path);
+    std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
+    // Read what the size promised and no more: a file that grows meanwhile cannot push past the limit.
+    in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(size));
+    if (!in || std::uintmax_t(in.gcount()) != size) {
+        why = "cannot read " + file.string();
+        return std::nullopt;
+    }
+    return bytes;
+}
+
+void checkJsonDepth(std::string_view json, const std::filesystem::path& path) {
+    int depth = 0;
+    bool inString = false;
+    for (std::size_t i = 0; i < json.size(); ++i) {
+        const char c = json[i];
+        if (inString) {
+            if (c == '\\')
+                ++i;  // skip the escaped character, which may be a quote
+            else if (c == '"')
+                inString = false;
+        } else if (c == '"') {
+            inString = true;
+        } else if (c == '[' || c == '{') {
+            if (++depth > kMaxJsonDepth)
+                throw Error(ErrorKind::Input, path.string() + ": JSON nested deeper than " +
+                                                  std::to_string(kMaxJsonDepth) + " levels (at byte " +
+                                                  std::to_string(i) + ")");
+        } else if (c == ']' || c == '}') {
+            --depth;  // unbalanced brackets are the JSON parser's to report
+        }
+    }
 }
 
 Camera frameBounds(const Bounds& bounds) {

@@ -3,7 +3,9 @@
 // (v, vn, vt) triple becomes one vertex. tinyobjloader does not range-check indices: done here.
 #include <cmath>
 #include <cstddef>
+#include <fstream>
 #include <map>
+#include <memory>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -42,11 +44,33 @@ struct Group {
     std::vector<std::uint32_t> positionIndex;  ///< OBJ v index per vertex, for smooth normals
 };
 
+/// Hands tinyobj the MTL files an OBJ names, through an MtlSource instead of tinyobj's own
+/// file reader, which opens any path (a FIFO, /dev/zero) and splits folder names at ':'.
+class MtlReader : public tinyobj::MaterialReader {
+public:
+    explicit MtlReader(const loader::MtlSource& source) : source_(source) {}
+
+    bool operator()(const std::string& name, std::vector<tinyobj::material_t>* materials,
+                    std::map<std::string, int>* materialMap, std::string* warn, std::string* err) override {
+        std::string why;
+        std::unique_ptr<std::istream> in = source_ ? source_(name, why) : nullptr;
+        if (!in) {
+            if (warn) *warn += "material library " + name + ": " + (why.empty() ? "not found" : why) + "\n";
+            return false;
+        }
+        tinyobj::LoadMtl(materialMap, materials, in.get(), warn, err);
+        return true;
+    }
+
+private:
+    const loader::MtlSource& source_;
+};
+
 class ObjSceneReader {
 public:
     explicit ObjSceneReader(const std::filesystem::path& path) : path_(path) {}
 
-    Scene read();
+    Scene read(std::istream& obj, const loader::MtlSource& mtl);
 
 private:
     [[noreturn]] void fail(const std::string& problem) const {
@@ -187,26 +211,30 @@ void ObjSceneReader::readShape(const tinyobj::attrib_t& attrib, const tinyobj::s
     }
 }
 
-Scene ObjSceneReader::read() {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path_, ec)) fail("no such file");
+Scene ObjSceneReader::read(std::istream& obj, const loader::MtlSource& mtl) {
+    tinyobj::attrib_t attrib;
+    std::vector<tinyobj::shape_t> shapes;
+    std::vector<tinyobj::material_t> materials;
+    std::string warnings, errors;
+    MtlReader mtlReader(mtl);
+    // Triangulated by tinyobj; no vertex colours (cubetrace has no use for them).
+    const bool ok = tinyobj::LoadObj(&attrib, &shapes, &materials, &warnings, &errors, &obj, &mtlReader,
+                                     /*triangulate=*/true, /*default_vcols_fallback=*/false);
+    if (!ok) fail(errors.empty() ? "cannot parse OBJ" : loader::oneLine(errors));
+    if (!warnings.empty()) loader::warn(path_, loader::oneLine(warnings));
+    if (!errors.empty()) loader::warn(path_, loader::oneLine(errors));
 
-    tinyobj::ObjReaderConfig config;
-    config.triangulate = true;
-    config.vertex_color = false;
-    // tinyobj splits this at ':' into several folders; an empty parent means the current one.
-    config.mtl_search_path = path_.has_parent_path() ? path_.parent_path().string() : ".";
-    tinyobj::ObjReader reader;
-    if (!reader.ParseFromFile(path_.string(), config))
-        fail(reader.Error().empty() ? "cannot parse OBJ" : loader::oneLine(reader.Error()));
-    if (!reader.Warning().empty()) loader::warn(path_, loader::oneLine(reader.Warning()));
-    if (!reader.Error().empty()) loader::warn(path_, loader::oneLine(reader.Error()));
+    // Each face corner becomes one index and at most one vertex: check the whole scene's size
+    // before building any of it.
+    std::size_t corners = 0;
+    for (const tinyobj::shape_t& shape : shapes) corners += shape.mesh.indices.size();
+    if (corners > loader::kMaxSceneElements / 2)
+        fail(std::to_string(corners) + " face corners exceed the limit of " +
+             std::to_string(loader::kMaxSceneElements / 2) + " for a scene");
 
     scene_.name = path_.stem().string();
-    readMaterials(reader.GetMaterials());
-    const std::vector<tinyobj::shape_t>& shapes = reader.GetShapes();
-    for (std::size_t s = 0; s < shapes.size(); ++s)
-        readShape(reader.GetAttrib(), shapes[s], s, reader.GetMaterials().size());
+    readMaterials(materials);
+    for (std::size_t s = 0; s < shapes.size(); ++s) readShape(attrib, shapes[s], s, materials.size());
     if (scene_.meshes.empty()) fail("contains no faces");
     scene_.camera = loader::frameBounds(scene_.worldBounds());
     return std::move(scene_);
@@ -214,6 +242,45 @@ Scene ObjSceneReader::read() {
 
 }  // namespace
 
-Scene loadObj(const std::filesystem::path& path) { return ObjSceneReader(path).read(); }
+namespace loader {
+
+Scene parseObj(std::istream& obj, const MtlSource& mtl, const std::filesystem::path& path) {
+    return ObjSceneReader(path).read(obj, mtl);
+}
+
+}  // namespace loader
+
+Scene loadObj(const std::filesystem::path& path) {
+    const auto fail = [&](const std::string& problem) { throw Error(ErrorKind::Input, path.string() + ": " + problem); };
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) fail("no such file");
+    if (!std::filesystem::is_regular_file(path, ec)) fail("not a regular file");
+    if (const std::uintmax_t size = std::filesystem::file_size(path, ec); !ec && size > loader::kMaxFileBytes)
+        fail(std::to_string(size) + " bytes exceed the limit of " + std::to_string(loader::kMaxFileBytes));
+    std::ifstream in(path, std::ios::binary);
+    if (!in) fail("cannot open");
+
+    // MTL paths are relative to the OBJ's folder; the same checks as for any file a scene reads.
+    const std::filesystem::path folder = path.parent_path();
+    const loader::MtlSource mtl = [&](const std::string& name, std::string& why) -> std::unique_ptr<std::istream> {
+        const std::filesystem::path file = folder / name;
+        std::error_code fileEc;
+        if (!std::filesystem::is_regular_file(file, fileEc)) {
+            why = "cannot open " + file.string();
+            return nullptr;
+        }
+        if (std::filesystem::file_size(file, fileEc) > loader::kMaxFileBytes) {
+            why = file.string() + " is larger than " + std::to_string(loader::kMaxFileBytes) + " bytes";
+            return nullptr;
+        }
+        auto stream = std::make_unique<std::ifstream>(file, std::ios::binary);
+        if (!*stream) {
+            why = "cannot open " + file.string();
+            return nullptr;
+        }
+        return stream;
+    };
+    return loader::parseObj(in, mtl, path);
+}
 
 }  // namespace cubetrace

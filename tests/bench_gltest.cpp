@@ -1,0 +1,273 @@
+// `cubetrace bench` end to end through the tool: the quick bench CI runs (files present and
+// well formed, every row there, the report self-contained with its strips and plots), the
+// reference cache, probe-less methods run once, and usage errors. Its own test executable and
+// ctest label "bench" (tests/CMakeLists.txt): it runs the whole tool several times.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "testsupport/temp_dir.h"
+
+namespace cubetrace {
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+
+struct CliRun {
+    int code;
+    std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+CliRun cli(const std::string& args) {
+    test::TempDir tmp;
+    const std::string cmd = std::string(CUBETRACE_CLI_PATH) + " " + args + " >" + (tmp / "out").string() + " 2>" +
+                            (tmp / "err").string() + " </dev/null";
+    const int status = std::system(cmd.c_str());
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(tmp / "out"), slurp(tmp / "err")};
+}
+
+Json readJson(const fs::path& p) {
+    std::ifstream in(p);
+    return Json::parse(in);  // throws, failing the test, on malformed JSON
+}
+
+// RFC 4180 fields of one line (no line breaks inside fields in our files).
+std::vector<std::string> csvFields(const std::string& line) {
+    std::vector<std::string> out(1);
+    bool quoted = false;
+    for (std::size_t i = 0; i < line.size(); ++i) {
+        const char c = line[i];
+        if (quoted && c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+            out.back() += '"';
+            ++i;
+        } else if (c == '"') {
+            quoted = !quoted;
+        } else if (c == ',' && !quoted) {
+            out.emplace_back();
+        } else {
+            out.back() += c;
+        }
+    }
+    return out;
+}
+
+std::vector<std::vector<std::string>> readCsv(const fs::path& p) {
+    std::ifstream in(p);
+    std::vector<std::vector<std::string>> rows;
+    std::string line;
+    while (std::getline(in, line))
+        if (!line.empty()) rows.push_back(csvFields(line));
+    return rows;
+}
+
+std::string decodeBase64(std::string_view text) {
+    std::string out;
+    std::uint32_t acc = 0;
+    int bits = 0;
+    for (char c : text) {
+        int v = -1;
+        if (c >= 'A' && c <= 'Z') v = c - 'A';
+        else if (c >= 'a' && c <= 'z') v = c - 'a' + 26;
+        else if (c >= '0' && c <= '9') v = c - '0' + 52;
+        else if (c == '+') v = 62;
+        else if (c == '/') v = 63;
+        else break;  // '=' padding or the closing quote
+        acc = (acc << 6) | std::uint32_t(v);
+        bits += 6;
+        if (bits >= 8) {
+            bits -= 8;
+            out += char((acc >> bits) & 0xFF);
+        }
+    }
+    return out;
+}
+
+std::size_t countOf(const std::string& haystack, const std::string& needle) {
+    std::size_t n = 0;
+    for (std::size_t p = haystack.find(needle); p != std::string::npos; p = haystack.find(needle, p + 1)) ++n;
+    return n;
+}
+
+std::vector<std::string> methodNames() {
+    const CliRun r = cli("methods");
+    std::vector<std::string> names;
+    std::istringstream in(r.out);
+    std::string line;
+    while (std::getline(in, line))
+        if (!line.empty()) names.push_back(line.substr(0, line.find(' ')));
+    return names;
+}
+
+// The keys of `cubetrace compare`'s metrics.json, which every bench row must carry.
+Json compareMetrics() {
+    test::TempDir dir;
+    const CliRun r = cli("compare --scene planar --method envmap --size 16x16 --probe-size 16 --out-dir " + dir.path().string());
+    EXPECT_EQ(r.code, 0) << r.err;
+    return readJson(dir / "metrics.json");
+}
+
+TEST(BenchGlTest, QuickWritesWellFormedResultsAndReport) {
+    test::TempDir dir;
+    const fs::path out = dir / "b";
+    const CliRun r = cli("bench --quick --out " + out.string());
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find("hit acc."), std::string::npos) << r.out;  // the summary table
+
+    const Json j = readJson(out / "results.json");
+    const std::vector<std::string> methods = methodNames();
+    ASSERT_FALSE(methods.empty());
+    const std::set<std::string> scenes = {"sphere-room", "torus", "planar"};
+    const std::vector<int> probeSizes = {32, 64};
+    EXPECT_EQ(j["options"]["methods"].get<std::vector<std::string>>(), methods);  // all of them by default
+    EXPECT_EQ(j["options"]["probe_sizes"].get<std::vector<int>>(), probeSizes);
+
+    // One row per scene x method x probe size; one per scene x method for methods without
+    // probes; none where the method refused the scene (then it is listed under "skipped").
+    const Json metrics = compareMetrics();
+    std::map<std::pair<std::string, std::string>, std::vector<int>> runs;
+    for (const Json& row : j["rows"]) {
+        for (const auto& [key, value] : metrics.items()) EXPECT_TRUE(row.contains(key)) << "row lacks " << key;
+        EXPECT_EQ(row["width"], 64);
+        EXPECT_EQ(row["height"], 64);
+        EXPECT_EQ(row["repeats"], 1);
+        EXPECT_TRUE(scenes.count(row["scene"].get<std::string>())) << row["scene"];
+        EXPECT_TRUE(row["time_ms"].contains("reflection"));
+        EXPECT_TRUE(row["time_ms"].contains("total"));
+        const double acc = row["hit_accuracy"].get<double>();
+        EXPECT_TRUE(acc >= 0.0 && acc <= 1.0);
+        runs[{row["scene"].get<std::string>(), row["method"].get<std::string>()}].push_back(row["probe_size"].get<int>());
+    }
+    std::set<std::pair<std::string, std::string>> skipped;
+    for (const Json& s : j["skipped"]) {
+        skipped.insert({s["scene"].get<std::string>(), s["method"].get<std::string>()});
+        EXPECT_FALSE(s["reason"].get<std::string>().empty());
+    }
+    for (const std::string& scene : scenes)
+        for (const std::string& method : methods) {
+            const auto it = runs.find({scene, method});
+            if (skipped.count({scene, method})) {
+                EXPECT_EQ(it, runs.end()) << scene << " " << method << " both skipped and run";
+                continue;
+            }
+            ASSERT_NE(it, runs.end()) << scene << " " << method << " neither run nor skipped";
+            if (it->second == std::vector<int>{0}) continue;  // no probes: one run
+            EXPECT_EQ(it->second, probeSizes) << scene << " " << method;
+        }
+    EXPECT_TRUE(skipped.count({"sphere-room", "planar"}));  // planar refuses curved mirrors
+    EXPECT_FALSE(skipped.count({"planar", "planar"}));
+    for (const Json& row : j["rows"])
+        if (row["scene"] == "planar" && row["method"] == "planar") {
+            EXPECT_GE(row["hit_accuracy"].get<double>(), 0.99);
+        }
+    EXPECT_FALSE(j["summary"].empty());
+
+    // results.csv: the same rows, a column per scalar metrics key and per timed pass.
+    const auto csv = readCsv(out / "results.csv");
+    ASSERT_EQ(csv.size(), j["rows"].size() + 1);
+    const std::vector<std::string>& header = csv[0];
+    const auto column = [&](const std::string& name) { return std::find(header.begin(), header.end(), name) != header.end(); };
+    for (const auto& [key, value] : metrics.items()) {
+        if (value.is_object()) continue;  // time_ms: one column per pass, checked below
+        EXPECT_TRUE(column(key)) << "CSV lacks column " << key;
+    }
+    for (const Json& row : j["rows"])
+        for (const auto& [pass, ms] : row["time_ms"].items()) EXPECT_TRUE(column("time_ms_" + pass)) << pass;
+    for (std::size_t i = 1; i < csv.size(); ++i) {
+        EXPECT_EQ(csv[i].size(), header.size()) << "CSV line " << i;
+        EXPECT_EQ(csv[i][0], j["rows"][i - 1]["scene"].get<std::string>());
+        EXPECT_EQ(csv[i][1], j["rows"][i - 1]["method"].get<std::string>());
+    }
+
+    // report.html: self-contained, a strip of inlined PNGs and two plots per scene.
+    const std::string html = slurp(out / "report.html");
+    EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
+    EXPECT_NE(html.find("</html>"), std::string::npos);
+    EXPECT_EQ(html.find("src=\"http"), std::string::npos) << "the report must not load anything";
+    EXPECT_EQ(html.find("href=\"http"), std::string::npos);
+    bool anyFetches = false;
+    for (const Json& row : j["rows"]) anyFetches |= !row["fetches_mean"].is_null();
+    EXPECT_GE(countOf(html, "<svg"), scenes.size() * (anyFetches ? 2 : 1));
+    EXPECT_NE(html.find("Texture fetches per ray"), std::string::npos);
+    EXPECT_NE(html.find("Hit accuracy vs reflection time"), std::string::npos);
+    // Per scene: the reference, and for every method that ran its frame and its heatmap.
+    const std::string img = "<img src=\"data:image/png;base64,";
+    EXPECT_GE(countOf(html, img), scenes.size() * (1 + 2 * methods.size()) - 2 * skipped.size());
+    const std::string png = decodeBase64(std::string_view(html).substr(html.find(img) + img.size(), 64));
+    EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+    for (const std::string& s : scenes) EXPECT_NE(html.find("<h2 id=\"scene-" + s + "\""), std::string::npos) << s;
+
+    EXPECT_TRUE(fs::exists(out / "results.md"));
+    EXPECT_TRUE(fs::exists(out / "summary.txt"));
+    std::size_t cached = 0;
+    for (const auto& e : fs::directory_iterator(out / "cache")) cached += e.path().extension() == ".bin";
+    EXPECT_EQ(cached, scenes.size());
+}
+
+TEST(BenchGlTest, ProbelessMethodsRunOnceAndTheReferenceIsCached) {
+    test::TempDir dir;
+    const std::string args =
+        "bench --scenes planar --methods envmap,exact,planar --size 24x20 --probe-sizes 8,16 --repeat 2 --out " +
+        (dir / "b").string();
+    ASSERT_EQ(cli(args).code, 0);
+    Json j = readJson(dir / "b" / "results.json");
+    std::vector<std::pair<std::string, int>> rows;
+    for (const Json& row : j["rows"]) rows.emplace_back(row["method"].get<std::string>(), row["probe_size"].get<int>());
+    const std::vector<std::pair<std::string, int>> expected = {{"envmap", 8}, {"envmap", 16}, {"exact", 0}, {"planar", 0}};
+    EXPECT_EQ(rows, expected);
+    for (const Json& row : j["rows"]) {
+        EXPECT_EQ(row["repeats"], 2);
+        EXPECT_EQ(row["time_ms_samples"]["reflection"].size(), 2u);
+        EXPECT_LE(row["time_ms_min"]["reflection"].get<double>(), row["time_ms"]["reflection"].get<double>());
+        EXPECT_LE(row["time_ms"]["reflection"].get<double>(), row["time_ms_max"]["reflection"].get<double>());
+    }
+    // Traced once, for the first row; reused by the others.
+    EXPECT_FALSE(j["rows"][0]["reference_reused"].get<bool>());
+    for (std::size_t i = 1; i < j["rows"].size(); ++i) EXPECT_TRUE(j["rows"][i]["reference_reused"].get<bool>());
+    EXPECT_EQ(j["scenes"][0]["reference_source"], "traced");
+
+    // A second run into the same folder takes the reference from the cache, with the same figures.
+    ASSERT_EQ(cli(args).code, 0);
+    const Json again = readJson(dir / "b" / "results.json");
+    for (std::size_t i = 0; i < again["rows"].size(); ++i) {
+        EXPECT_TRUE(again["rows"][i]["reference_reused"].get<bool>());
+        EXPECT_EQ(again["rows"][i]["hit_accuracy"], j["rows"][i]["hit_accuracy"]);
+        EXPECT_EQ(again["rows"][i]["mae"], j["rows"][i]["mae"]);
+    }
+    EXPECT_NE(again["scenes"][0]["reference_source"].get<std::string>().find("cache"), std::string::npos);
+
+    // A damaged cache file is traced anew, not trusted.
+    for (const auto& e : fs::directory_iterator(dir / "b" / "cache")) std::ofstream(e.path(), std::ios::trunc) << "garbage";
+    ASSERT_EQ(cli(args).code, 0);
+    const Json third = readJson(dir / "b" / "results.json");
+    EXPECT_FALSE(third["rows"][0]["reference_reused"].get<bool>());
+    EXPECT_EQ(third["rows"][0]["hit_accuracy"], j["rows"][0]["hit_accuracy"]);
+}
+
+TEST(BenchGlTest, BadFlagsAreUsageErrors) {
+    test::TempDir dir;
+    const std::string out = " --out " + (dir / "b").string();
+    for (const char* args : {"--repeat 0", "--probe-sizes 0", "--probe-sizes 64,x", "--probe-sizes 64,64", "--methods nope",
+                             "--methods envmap,envmap", "--scenes nope", "--size 0x5", "--scenes ,"}) {
+        const CliRun r = cli(std::string("bench --quick ") + args + out);
+        EXPECT_EQ(r.code, 2) << args << ": " << r.err;
+        EXPECT_FALSE(r.err.empty()) << args;
+    }
+    EXPECT_EQ(cli("bench --quick").code, 2);  // --out is required
+    const CliRun r = cli("bench --quick --methods nope" + out);
+    EXPECT_NE(r.err.find("envmap"), std::string::npos) << "lists the valid methods: " << r.err;
+}
+
+}  // namespace
+}  // namespace cubetrace
