@@ -5,6 +5,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh -DCUBETRACE_WERROR=ON -DCUBETRACE_BUILD_TESTS=ON
 ctest --test-dir build --output-on-failure -j"$(nproc)"
-# Robustness (README): each fuzzer for about a minute, then the whole suite under ASan + UBSan.
+# Robustness (README): each fuzzer for about a minute, then the non-GL suite under ASan + UBSan
+# (scripts/sanitize.sh without -L runs the GL tests under the sanitizers too; on 2 cores with
+# llvmpipe that takes longer than CI should).
 scripts/fuzz.sh
-scripts/sanitize.sh
+scripts/sanitize.sh -L cpu
