@@ -5,6 +5,7 @@
 # crash, sanitizer report, leak, hang (10 s per input) or allocation over 2 GiB, and says where
 # the reproducer is and what to do with it.
 # Usage: scripts/fuzz.sh [gltf|obj|cli_args ...]   (default: all three)
+# The seeds come from the normal build's CPU tests, in CUBETRACE_BUILD_DIR (default build/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
@@ -22,12 +23,13 @@ rm -rf "$run/seeds" "$run/artifacts" "$run/logs"
 mkdir -p "$run/seeds" "$run/artifacts" "$run/logs"
 
 # Seeds: the scene files the loader and robustness tests write, from the normal build's tests.
-if [[ -f build/CMakeCache.txt ]]; then
-  cmake --build build --target cubetrace_tests -j"$jobs" >/dev/null
+build_dir=${CUBETRACE_BUILD_DIR:-build}
+if [[ -f $build_dir/CMakeCache.txt ]]; then
+  cmake --build "$build_dir" --target cubetrace_tests -j"$jobs" >/dev/null
 else
   scripts/build.sh -DCUBETRACE_BUILD_TESTS=ON >/dev/null
 fi
-CUBETRACE_FUZZ_SEED_DIR="$PWD/$run/seeds" build/tests/cubetrace_tests \
+CUBETRACE_FUZZ_SEED_DIR="$PWD/$run/seeds" "$build_dir"/tests/cubetrace_tests \
   --gtest_filter='GltfLoaderTest.*:ObjLoaderTest.*:Hostile*' >"$run/logs/seed-tests.log" 2>&1 ||
   { echo "fuzz: the tests that write the seeds failed, see $run/logs/seed-tests.log" >&2; exit 1; }
 

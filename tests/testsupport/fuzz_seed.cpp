@@ -16,6 +16,10 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string slurp(const fs::path& path) {
+    // Only regular files: the hostile-input tests put FIFOs and devices beside their scenes,
+    // and reading a FIFO with no writer blocks for ever.
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) return {};
     std::ifstream in(path, std::ios::binary);
     return std::string(std::istreambuf_iterator<char>(in), {});
 }
