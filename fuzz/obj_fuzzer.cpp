@@ -2,6 +2,7 @@
 // every mtllib line of the OBJ gets, through the loader as cubetrace render --scene file.obj
 // reads them, then validateScene. A bad file must end in cubetrace::Error; anything else is a bug.
 #include <cstdint>
+#include <iostream>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -18,6 +19,13 @@ namespace {
 constexpr const char* kPath = "/nonexistent/cubetrace-fuzz/input.obj";
 
 }  // namespace
+
+extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/) {
+    // The loaders warn on std::cerr; thousands of warnings a second would slow the fuzzer and
+    // bury its report. Sanitizer and libFuzzer reports write to fd 2 directly and still show.
+    std::cerr.rdbuf(nullptr);
+    return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     const std::string_view input(reinterpret_cast<const char*>(data), size);

@@ -67,10 +67,11 @@ for t in "${targets[@]}"; do
     echo "fuzz: $t: ok, $runs inputs, ${cov:-cov: ?} edges, corpus $(ls "$run/corpus/$t" | wc -l)"
   else
     failed+=("$t")
+    # No fuzzing log: the replay of the regression inputs failed first.
     log=$run/logs/$t.log
-    [[ -s $run/logs/$t-regress.log ]] && ! grep -q 'Executed .* in' "$run/logs/$t-regress.log" && log=$run/logs/$t-regress.log
+    [[ -f $log ]] || log=$run/logs/$t-regress.log
     echo "fuzz: $t FAILED; the end of $log:" >&2
-    tail -n 40 "$log" >&2
+    tail -n 40 "$log" >&2 || true
   fi
 done
 echo "fuzz: ${#targets[@]} target(s), $((SECONDS - start)) s"

@@ -5,8 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh -DCUBETRACE_WERROR=ON -DCUBETRACE_BUILD_TESTS=ON
 ctest --test-dir build --output-on-failure -j"$(nproc)"
-# Robustness (README): each fuzzer for about a minute, then the non-GL suite under ASan + UBSan
-# (scripts/sanitize.sh without -L runs the GL tests under the sanitizers too; on 2 cores with
-# llvmpipe that takes longer than CI should).
+# Robustness (README): each fuzzer for about a minute, then the whole suite, GL tests included,
+# under ASan + UBSan (on 2 cores: about 5 minutes to build, 2 to run; the fuzzers about 3).
 scripts/fuzz.sh
-scripts/sanitize.sh -L cpu
+scripts/sanitize.sh

@@ -6,7 +6,9 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -170,11 +172,12 @@ TEST_F(RobustnessGlTest, CameraLookingStraightDownSeesTheScene) {
 
 // ---- the tool -----------------------------------------------------------------------------------
 
-TEST_F(RobustnessGlTest, CliWithoutOpenGL45ExitsWith4ForRenderAndCompare) {
-    // Mesa offers what this variable says; both tools must name what they found and need.
+TEST_F(RobustnessGlTest, CliWithoutOpenGL45ExitsWith4ForEveryTool) {
+    // Mesa offers what this variable says; every tool that renders must name what it found and needs.
     TempDir dir;
     for (const std::string& args :
-         {"render --size 8x8 --out " + (dir / "x.png").string(), "compare --size 8x8 --out-dir " + (dir / "c").string()}) {
+         {"render --size 8x8 --out " + (dir / "x.png").string(), "compare --size 8x8 --out-dir " + (dir / "c").string(),
+          "bench --quick --out " + (dir / "b").string()}) {
         const test::CliRun r = runCli(args, "MESA_GL_VERSION_OVERRIDE=3.3");
         EXPECT_EQ(r.code, 4) << args << ": " << r.err;
         EXPECT_CONTAINS(r.err, "4.5");
@@ -244,6 +247,36 @@ TEST_F(RobustnessGlTest, SceneFileWithoutMirrorsRendersAndCompares) {
     // JSON has no NaN: a division by zero would show as null (nlohmann's rendering of NaN).
     for (const char* key : {"hit_accuracy", "hit_accuracy_strict", "false_hits", "unresolved", "mae", "ssim"})
         EXPECT_TRUE(j[key].is_number()) << key << " = " << j[key];
+}
+
+TEST_F(RobustnessGlTest, FlattenedMirrorCompares) {
+    // A mirror triangle under a node scale of (1, 1, 0): its world normals were NaN, and the
+    // Embree reference of `cubetrace compare` aborted on the NaN rays.
+    TempDir dir;
+    const float positions[9] = {-1, -1, 0, 1, -1, 0, 0, 1, 0};
+    std::string bin(sizeof positions, '\0');
+    std::memcpy(bin.data(), positions, sizeof positions);
+    static const char* const kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string b64;  // 36 bytes: a multiple of 3, no padding
+    for (std::size_t i = 0; i < bin.size(); i += 3) {
+        const std::uint32_t t = std::uint32_t(std::uint8_t(bin[i])) << 16 | std::uint32_t(std::uint8_t(bin[i + 1])) << 8 |
+                                std::uint8_t(bin[i + 2]);
+        for (int k = 3; k >= 0; --k) b64 += kAlphabet[(t >> (6 * k)) & 63];
+    }
+    const nlohmann::json doc = {
+        {"asset", {{"version", "2.0"}}},
+        {"nodes", {{{"mesh", 0}, {"scale", {1, 1, 0}}}}},
+        {"meshes", {{{"primitives", {{{"attributes", {{"POSITION", 0}}}, {"material", 0}}}}}}},
+        {"materials", {{{"pbrMetallicRoughness", {{"metallicFactor", 1}, {"roughnessFactor", 0}}}}}},
+        {"buffers", {{{"byteLength", 36}, {"uri", "data:application/octet-stream;base64," + b64}}}},
+        {"bufferViews", {{{"buffer", 0}, {"byteLength", 36}}}},
+        {"accessors", {{{"bufferView", 0}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}}}},
+    };
+    std::ofstream(dir / "flat.gltf") << doc.dump();
+    const test::CliRun r = runCli("compare --scene " + (dir / "flat.gltf").string() +
+                                  " --method exact --size 16x16 --out-dir " + (dir / "c").string());
+    EXPECT_EQ(r.code, 0) << r.err;
+    EXPECT_CONTAINS(r.err, "flattens");
 }
 
 TEST_F(RobustnessGlTest, UnwritableOutputFailsWith3BeforeRendering) {

@@ -364,6 +364,25 @@ TEST(HostileGltfTest, LightIndexBeyondIntIsInputError) {
     EXPECT_CONTAINS(inputError([&] { loadGltf(writeGltf(dir, doc)); }), "not an index");
 }
 
+TEST(HostileGltfTest, ZeroScaleIsBakedSoNormalsStayFinite) {
+    // A node scale with a 0 has no inverse transpose: the renderer's world normals came out
+    // NaN and the Embree reference aborted (assertion ray.valid()) on `cubetrace compare`.
+    TempDir dir;
+    for (const json& scale : {json{1, 1, 0}, json{0, 0, 0}}) {
+        json doc = triangleGltf();
+        doc["nodes"][0]["scale"] = scale;
+        doc["nodes"][0]["translation"] = {1, 2, 3};
+        ::testing::internal::CaptureStderr();
+        const Scene scene = loadGltf(writeGltf(dir, doc));
+        EXPECT_CONTAINS(::testing::internal::GetCapturedStderr(), "flattens");
+        ASSERT_EQ(scene.meshes.size(), 1u);
+        const Mesh& mesh = scene.meshes[0];
+        EXPECT_EQ(mesh.worldFromObject, glm::mat4(1.0f)) << "the transform is baked into the positions";
+        EXPECT_EQ(mesh.positions[1], glm::vec3(1.0f + float(scale[0]), 2.0f, 3.0f));
+        for (const glm::vec3& n : mesh.normals) EXPECT_NEAR(glm::length(n), 1.0f, 1e-6f) << scale;
+    }
+}
+
 TEST(HostileGltfTest, SceneFileThatIsNoRegularFileIsInputError) {
     TempDir dir;
     fs::create_directory(dir / "folder.gltf");

@@ -9,6 +9,7 @@
 #include <limits>
 #include <numbers>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -167,6 +168,30 @@ bool finite(const glm::mat4& m) {
     for (int c = 0; c < 4; ++c)
         for (int r = 0; r < 4; ++r)
             if (!std::isfinite(m[c][r])) return false;
+    return true;
+}
+
+/// Whether a transform squashes space so far that its inverse transpose, which carries normals,
+/// is useless: |det| below 1e-6 of the product of its axes' lengths. That ratio is 1 for every
+/// rotation and scale, however uneven, and falls toward 0 only when an axis is scaled to zero or
+/// a shear makes the axes nearly coincide.
+bool flattens(const glm::mat4& worldFromObject) {
+    const glm::dmat3 m{glm::mat3(worldFromObject)};  // double: a scale of 1e20 would overflow a float det
+    const double axes = glm::length(m[0]) * glm::length(m[1]) * glm::length(m[2]);
+    return !(std::abs(glm::determinant(m)) > 1e-6 * axes);
+}
+
+/// Whether the world-space positions and normals the renderer derives from a mesh (positions
+/// by worldFromObject, normals by its inverse transpose, as src/passes/gpu_scene.cpp does) are
+/// all finite in 32-bit floats.
+bool worldDataFinite(const Mesh& mesh) {
+    const glm::mat3 normalFromObject = glm::transpose(glm::inverse(glm::mat3(mesh.worldFromObject)));
+    for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
+        const glm::vec3 p(mesh.worldFromObject * glm::vec4(mesh.positions[i], 1.0f));
+        const glm::vec3 n = glm::normalize(normalFromObject * mesh.normals[i]);
+        for (int c = 0; c < 3; ++c)
+            if (!std::isfinite(p[c]) || !std::isfinite(n[c])) return false;
+    }
     return true;
 }
 
@@ -543,7 +568,7 @@ void GltfReader::readLight(int nodeIndex, const glm::mat4& worldFromNode) {
     // Range-checked as a double: converting 1e300 to int first would be undefined behaviour.
     const double number = ref.GetNumberAsDouble();
     if (!(number >= 0.0 && number < double(model_.lights.size())) || number != std::floor(number))
-        fail(nodeName(nodeIndex) + ": light " + std::to_string(number) + " is not an index of the " +
+        fail(nodeName(nodeIndex) + ": light " + (std::ostringstream() << number).str() + " is not an index of the " +
              std::to_string(model_.lights.size()) + " lights");
     const int lightIndex = int(number);
     const tinygltf::Light& light = model_.lights[std::size_t(lightIndex)];
@@ -648,8 +673,22 @@ void GltfReader::readPrimitive(int meshIndex, int primitiveIndex, const glm::mat
     }
 
     loader::checkFinite(mesh, path_);
-    loader::computeSmoothNormals(mesh);
-    mesh.worldFromObject = worldFromObject;
+    if (flattens(worldFromObject)) {
+        // A zero (or vanishing) scale: normals cannot go through the inverse transpose, which
+        // does not exist (they came out NaN, and Embree's reference tracer aborted on the rays).
+        // Bake the transform into the positions and take the normals of the flattened shape.
+        loader::warn(path_, where + ": its node's transform flattens it (a zero scale); normals are taken from the "
+                                    "flattened shape");
+        for (glm::vec3& p : mesh.positions) p = glm::vec3(worldFromObject * glm::vec4(p, 1.0f));
+        mesh.normals.assign(mesh.positions.size(), glm::vec3(0.0f));
+        loader::computeSmoothNormals(mesh);
+        mesh.worldFromObject = glm::mat4(1.0f);
+    } else {
+        loader::computeSmoothNormals(mesh);
+        mesh.worldFromObject = worldFromObject;
+    }
+    if (!worldDataFinite(mesh))
+        fail(where + ": its node's transform takes it beyond 32-bit floats (non-finite world positions or normals)");
     scene_.meshes.push_back(std::move(mesh));
 }
 
