@@ -65,14 +65,22 @@ target_link_libraries(cubetrace
 
 # ---- programs -------------------------------------------------------------------------------
 # Argument parsing is its own library so the tests (and fuzzers) can reach it.
-add_library(cubetrace_cli_args STATIC apps/cli/args.cpp)
+add_library(cubetrace_cli_args STATIC apps/cli/args.cpp apps/cli/tool_args.cpp)
 target_include_directories(cubetrace_cli_args PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli)
-target_link_libraries(cubetrace_cli_args PUBLIC cubetrace PRIVATE cubetrace_warnings)
+target_link_libraries(cubetrace_cli_args PUBLIC cubetrace CLI11::CLI11 nlohmann_json::nlohmann_json
+  PRIVATE cubetrace_warnings)
 
 add_executable(cubetrace_cli apps/cli/main.cpp apps/cli/bench.cpp)
 set_target_properties(cubetrace_cli PROPERTIES OUTPUT_NAME cubetrace)
 target_link_libraries(cubetrace_cli PRIVATE cubetrace cubetrace_cli_args cubetrace_warnings CLI11::CLI11
   nlohmann_json::nlohmann_json)
+
+# The viewer's window-free part (scripts, camera, the state a frame is made from) is a library of
+# its own, so the CPU tests reach it without a display.
+add_library(cubetrace_viewer_core STATIC apps/viewer/script.cpp apps/viewer/camera_control.cpp apps/viewer/viewer.cpp)
+target_include_directories(cubetrace_viewer_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps/viewer
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(cubetrace_viewer_core PUBLIC cubetrace cubetrace_cli_args PRIVATE cubetrace_warnings)
 
 if(CUBETRACE_BUILD_VIEWER)
   find_package(glfw3 3.3 REQUIRED)
@@ -80,6 +88,14 @@ if(CUBETRACE_BUILD_VIEWER)
   target_include_directories(cubetrace_window PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps/viewer
     PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(cubetrace_window PUBLIC cubetrace PRIVATE glfw PkgConfig::EPOXY cubetrace_warnings)
+
+  # Dear ImGui: Debian's static libimgui.a carries the GLFW and OpenGL 3 backends.
+  pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+  add_executable(cubetrace_view apps/viewer/main.cpp apps/viewer/panel.cpp)
+  set_target_properties(cubetrace_view PROPERTIES OUTPUT_NAME cubetrace-view)
+  target_include_directories(cubetrace_view PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(cubetrace_view PRIVATE cubetrace_viewer_core cubetrace_window PkgConfig::IMGUI glfw
+    PkgConfig::EPOXY ${CMAKE_DL_LIBS} cubetrace_warnings)
 endif()
 
 # ---- tests ----------------------------------------------------------------------------------

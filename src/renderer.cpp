@@ -1,6 +1,10 @@
 // One frame, in order: G-buffer, probe bake, the chosen reflection method, compose.
 #include <cubetrace/renderer.h>
 
+#include <algorithm>
+#include <bit>
+#include <cmath>
+
 #include <cubetrace/error.h>
 #include <cubetrace/headless_context.h>
 
@@ -11,6 +15,7 @@
 #include "passes/gpu_scene.h"
 #include "passes/probe_hierarchy.h"
 #include "passes/probes.h"
+#include "passes/ray_stats.h"
 #include "probe_placement.h"
 
 namespace cubetrace {
@@ -25,6 +30,10 @@ void validateRenderOptions(const RenderOptions& o) {
         << "--size " << o.width << "x" << o.height << ": each side must be 1.." << kMaxImageSize;
     CT_CHECK_AS(ErrorKind::Usage, o.probeSize >= 1 && o.probeSize <= kMaxProbeSize)
         << "--probe-size " << o.probeSize << ": must be 1.." << kMaxProbeSize;
+    // The min/max hierarchy halves the face down to one texel (ProbeHierarchyPass).
+    CT_CHECK_AS(ErrorKind::Usage, o.method != "cubetrace" || std::has_single_bit(unsigned(o.probeSize)))
+        << "--probe-size " << o.probeSize << ": the hierarchical method (cubetrace) needs a power of two, e.g. "
+        << std::bit_floor(unsigned(o.probeSize));
     CT_CHECK_AS(ErrorKind::Usage, o.bounces >= 1 && o.bounces <= 8) << "--bounces " << o.bounces << ": must be 1..8";
     CT_CHECK_AS(ErrorKind::Usage, o.self == "exact" || o.self == "probe") << "--self " << o.self << ": must be exact or probe";
     CT_CHECK_AS(ErrorKind::Usage, o.unresolved == "exact" || o.unresolved == "envmap" || o.unresolved == "flag")
@@ -49,6 +58,7 @@ struct Renderer::Impl {
     ProbeBakePass bakePass;
     ProbeHierarchyPass hierarchyPass;
     ComposePass composePass;
+    RayStatsPass rayStatsPass;
     GBuffer gbuffer;
     ReflectionTarget reflection;
     ComposeTarget composed;
@@ -56,6 +66,8 @@ struct Renderer::Impl {
     std::unique_ptr<GpuScene> gpuScene;
     std::unique_ptr<ReflectionMethod> method;
     std::optional<ProbeSet> probes;
+    std::vector<bool> stale;  ///< per probe: bake it on the next frame
+    Bounds bounds;            ///< the scene's world bounds, kept with the GPU copy
 
     Impl(const Scene& s, const RenderOptions& o)
         : scene(s),
@@ -65,6 +77,7 @@ struct Renderer::Impl {
           bakePass(shaders),
           hierarchyPass(shaders),
           composePass(shaders),
+          rayStatsPass(shaders),
           gbuffer(gbufferPass.makeTarget(o.width, o.height)),
           reflection(makeReflectionTarget(o.width, o.height)),
           composed(composePass.makeTarget(o.width, o.height)) {
@@ -78,16 +91,61 @@ struct Renderer::Impl {
         probes.reset();  // drop the old scene's GPU data before building the new one's
         gpuScene.reset();
         gpuScene = std::make_unique<GpuScene>(scene);
+        bounds = scene.worldBounds();
         if (!method)
             method = makeReflectionMethod(options.method, shaders, scene, options);
         else
             method->prepare(scene);  // programs stay compiled
+        placeProbes({});
+    }
+
+    /// (Re)places the probes and marks stale those whose bake no longer holds: new or moved
+    /// probes, probes whose left-out meshes changed, and probes that can see a changed mesh.
+    void placeProbes(const std::vector<std::size_t>& changedMeshes) {
         // A scene without mirrors has no reflection to compute: no probes, no trace.
-        if (method->usesProbes() && scene.mirrorCount() > 0) {
-            const std::vector<glm::vec3> centers =
-                options.probes.empty() ? placeProbes(scene, {.probesPerMirror = options.probeCount}) : options.probes;
-            probes = bakePass.makeTarget(scene, makeProbes(scene, centers, method->probesExcludeMirrors()), options.probeSize);
+        if (!method->usesProbes() || scene.mirrorCount() == 0) {
+            probes.reset();
+            stale.clear();
+            return;
         }
+        const std::vector<glm::vec3> centers =
+            options.probes.empty() ? cubetrace::placeProbes(scene, {.probesPerMirror = options.probeCount}) : options.probes;
+        std::vector<Probe> next = makeProbes(scene, centers, method->probesExcludeMirrors());
+        // A set of another size, or a scene grown past the far plane, is baked anew.
+        if (!probes || probes->probes.size() != next.size() || probeFarPlane(bounds, next) > probes->far) {
+            probes.reset();
+            probes = bakePass.makeTarget(scene, std::move(next), options.probeSize);
+            stale.assign(probes->probes.size(), true);
+            return;
+        }
+        for (std::size_t i = 0; i < next.size(); ++i) {
+            const Probe& before = probes->probes[i];
+            bool changed = before.center != next[i].center || before.excludedMeshes != next[i].excludedMeshes;
+            for (std::size_t mesh : changedMeshes)
+                changed |= std::find(next[i].excludedMeshes.begin(), next[i].excludedMeshes.end(), mesh) ==
+                           next[i].excludedMeshes.end();
+            if (changed) stale[i] = true;
+        }
+        probes->probes = std::move(next);
+    }
+
+    /// Bakes what must be baked this frame; returns how many probes that was.
+    std::size_t bake(gl::PassTimer& timer) {
+        if (!probes) return 0;
+        const std::size_t count = options.rebakeEveryFrame
+                                      ? probes->probes.size()
+                                      : std::size_t(std::count(stale.begin(), stale.end(), true));
+        if (count == 0) return 0;
+        timer.begin("bake");
+        bakePass.run(*gpuScene, *probes, count == probes->probes.size() ? nullptr : &stale);
+        timer.end();
+        if (method->usesHierarchy()) {
+            timer.begin("hierarchy");
+            hierarchyPass.run(*probes);
+            timer.end();
+        }
+        stale.assign(stale.size(), false);
+        return count;
     }
 };
 
@@ -96,27 +154,61 @@ Renderer::Renderer(const Scene& scene, const RenderOptions& options) {
     impl_ = std::make_unique<Impl>(scene, options);
 }
 
-void Renderer::sceneChanged() { impl_->setUpScene(); }
-
 Renderer::~Renderer() = default;
 
-Image Renderer::render(FrameStats* stats, FrameCapture* capture) {
+void Renderer::sceneChanged() { impl_->setUpScene(); }
+
+void Renderer::meshesChanged(const std::vector<std::size_t>& meshes) {
     Impl& r = *impl_;
-    r.gpuScene->uploadCamera(makeCameraUniforms(r.scene.camera, r.scene.worldBounds(), r.options.width, r.options.height));
+    for (std::size_t m : meshes)
+        CT_CHECK_AS(ErrorKind::Usage, m < r.scene.meshes.size()) << "mesh " << m << ": the scene has " << r.scene.meshes.size();
+    validateScene(r.scene);
+    for (std::size_t m : meshes)
+        if (!r.gpuScene->updateMesh(m)) return sceneChanged();  // the mesh changed shape: rebuild all
+    r.bounds = r.scene.worldBounds();
+    r.method->prepare(r.scene);
+    r.placeProbes(meshes);
+}
+
+void Renderer::setProbes(std::vector<glm::vec3> centers) {
+    Impl& r = *impl_;
+    for (const glm::vec3& c : centers)
+        CT_CHECK_AS(ErrorKind::Usage, std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z)) << "probe centres must be finite";
+    r.options.probes = std::move(centers);
+    r.placeProbes({});
+}
+
+std::vector<glm::vec3> Renderer::probeCenters() const {
+    std::vector<glm::vec3> out;
+    if (impl_->probes)
+        for (const Probe& p : impl_->probes->probes) out.push_back(p.center);
+    return out;
+}
+
+void Renderer::invalidateProbes() { impl_->stale.assign(impl_->stale.size(), true); }
+
+const RenderOptions& Renderer::options() const { return impl_->options; }
+
+unsigned Renderer::imageFramebuffer() const { return impl_->composed.framebuffer.id(); }
+
+Image Renderer::readImage() const {
+    const Impl& r = *impl_;
+    return {r.options.width, r.options.height, ComposePass::readTopDown(r.composed)};
+}
+
+Image Renderer::render(FrameStats* stats, FrameCapture* capture) {
+    renderFrame(stats, capture);
+    return readImage();
+}
+
+void Renderer::renderFrame(FrameStats* stats, FrameCapture* capture) {
+    Impl& r = *impl_;
+    r.gpuScene->uploadCamera(makeCameraUniforms(r.scene.camera, r.bounds, r.options.width, r.options.height));
     gl::PassTimer timer(gl::PassTimer::defaultMode());
     timer.begin("gbuffer");
     r.gbufferPass.run(*r.gpuScene, r.gbuffer);
     timer.end();
-    if (r.probes) {
-        timer.begin("bake");
-        r.bakePass.run(*r.gpuScene, *r.probes);
-        timer.end();
-        if (r.method->usesHierarchy()) {
-            timer.begin("hierarchy");
-            r.hierarchyPass.run(*r.probes);
-            timer.end();
-        }
-    }
+    const std::size_t baked = r.bake(timer);
     timer.begin("reflection");
     const float zero[4] = {0, 0, 0, 0};
     glClearNamedFramebufferfv(r.reflection.framebuffer.id(), GL_COLOR, 0, zero);
@@ -129,16 +221,14 @@ Image Renderer::render(FrameStats* stats, FrameCapture* capture) {
     r.composePass.run(*r.gpuScene, r.gbuffer, r.reflection, r.composed);
     timer.end();
 
-    Image image{r.options.width, r.options.height, ComposePass::readTopDown(r.composed)};
-    std::optional<GBufferData> gbuffer;
-    if (stats || capture) gbuffer = GBufferPass::read(r.gbuffer);
     if (capture) {
+        const GBufferData gbuffer = GBufferPass::read(r.gbuffer);
         capture->width = r.options.width;
         capture->height = r.options.height;
         capture->eye = r.scene.camera.position;
-        capture->position = gbuffer->position;
-        capture->normal = gbuffer->normal;
-        capture->ids = gbuffer->ids;
+        capture->position = gbuffer.position;
+        capture->normal = gbuffer.normal;
+        capture->ids = gbuffer.ids;
         const std::size_t n = capture->position.size();
         capture->hit.resize(n);
         capture->reflection.resize(n);
@@ -155,15 +245,14 @@ Image Renderer::render(FrameStats* stats, FrameCapture* capture) {
         stats->width = r.options.width;
         stats->height = r.options.height;
         stats->probeSize = r.probes ? r.options.probeSize : 0;
-        stats->probes.clear();
-        if (r.probes)
-            for (const Probe& p : r.probes->probes) stats->probes.push_back(p.center);
-        stats->mirrorPixels = gbuffer->mirrorPixels();
+        stats->probes = probeCenters();
+        stats->rays = r.rayStatsPass.run(r.gbuffer, r.reflection);
+        stats->mirrorPixels = std::size_t(stats->rays.mirror);
+        stats->probesBaked = baked;
         stats->timeMs = timer.results();
         stats->timing = timer.modeName();
         stats->glRenderer = glRenderer();
     }
-    return image;
 }
 
 }  // namespace cubetrace

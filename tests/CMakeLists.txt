@@ -14,7 +14,7 @@ target_include_directories(cubetrace_testsupport PUBLIC ${CMAKE_CURRENT_SOURCE_D
 target_link_libraries(cubetrace_testsupport PUBLIC cubetrace GTest::gtest cubetrace_warnings)
 
 add_executable(cubetrace_tests ${CPU_TESTS})
-target_link_libraries(cubetrace_tests PRIVATE cubetrace_testsupport cubetrace_cli_args GTest::gtest_main
+target_link_libraries(cubetrace_tests PRIVATE cubetrace_testsupport cubetrace_cli_args cubetrace_viewer_core GTest::gtest_main
   nlohmann_json::nlohmann_json)
 # Inputs that once crashed a fuzzer or a tool, each run by robustness_test.cpp.
 target_compile_definitions(cubetrace_tests PRIVATE CUBETRACE_REGRESS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data/regress")
@@ -53,4 +53,17 @@ if(CUBETRACE_BUILD_VIEWER)
     add_test(NAME window.GlfwContextMatchesHeadless COMMAND $<TARGET_FILE:cubetrace_windowtest>)
   endif()
   set_tests_properties(window.GlfwContextMatchesHeadless PROPERTIES LABELS "gl;window")
+
+  # cubetrace-view in scripted mode against `cubetrace render` of the same views.
+  add_executable(cubetrace_viewertests viewer_windowtest.cpp)
+  target_link_libraries(cubetrace_viewertests PRIVATE cubetrace_testsupport GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_compile_definitions(cubetrace_viewertests PRIVATE CUBETRACE_CLI_PATH="$<TARGET_FILE:cubetrace_cli>"
+    CUBETRACE_VIEW_PATH="$<TARGET_FILE:cubetrace_view>" CUBETRACE_VIEWER_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data/viewer")
+  add_dependencies(cubetrace_viewertests cubetrace_cli cubetrace_view)
+  if(XVFB_RUN)
+    add_test(NAME window.ViewerMatchesRender COMMAND ${XVFB_RUN} -a $<TARGET_FILE:cubetrace_viewertests>)
+  else()
+    add_test(NAME window.ViewerMatchesRender COMMAND $<TARGET_FILE:cubetrace_viewertests>)
+  endif()
+  set_tests_properties(window.ViewerMatchesRender PROPERTIES LABELS "gl;window" TIMEOUT 600)
 endif()

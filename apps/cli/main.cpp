@@ -25,112 +25,16 @@
 
 #include "args.h"
 #include "bench.h"
+#include "tool_args.h"
 
 namespace ct = cubetrace;
 namespace fs = std::filesystem;
 
 namespace {
 
-/// Flags that pick and adjust a scene; shared by every subcommand that renders.
-struct SceneArgs {
-    std::string scene = "sphere-room";
-    std::string cameraPos, cameraTarget;
-    std::optional<float> fov;
-    std::vector<std::string> mirrors;
-
-    void add(CLI::App* app) {
-        app->add_option("--scene", scene, "built-in scene name (see `cubetrace scenes`) or a .gltf/.glb/.obj file")
-            ->capture_default_str();
-        app->add_option("--camera-pos", cameraPos, "camera position x,y,z (world units)");
-        app->add_option("--camera-target", cameraTarget, "point the camera looks at, x,y,z");
-        app->add_option("--fov", fov, "vertical field of view in degrees");
-        app->add_option("--mirror", mirrors, "make the mesh or material of this name a mirror (repeatable)");
-    }
-
-    ct::Scene load() const {
-        ct::Scene s = ct::loadScene(scene, {.mirrorNames = mirrors});
-        if (!cameraPos.empty()) s.camera.position = ct::cli::parseVec3(cameraPos, "--camera-pos");
-        if (!cameraTarget.empty()) s.camera.target = ct::cli::parseVec3(cameraTarget, "--camera-target");
-        if (fov) s.camera.fovYDegrees = *fov;
-        ct::validateScene(s);
-        return s;
-    }
-};
-
-/// Flags of one rendered frame.
-struct FrameArgs {
-    std::string size = "512x512";
-    int probeSize = 512;
-    std::string method = std::string(ct::kDefaultMethod);
-    std::string probes;
-    std::string shaderDir;
-    int bounces = 3;
-    std::string self = "exact", unresolved = "exact", path = "fragment";
-    int steps = 256;
-    int probeCount = 1;
-
-    void add(CLI::App* app) {
-        std::string methods;
-        for (const ct::MethodInfo& m : ct::reflectionMethods()) methods += std::string(methods.empty() ? "" : ", ") + std::string(m.name);
-        app->add_option("--method", method, "reflection method: " + methods)->capture_default_str();
-        app->add_option("--size", size, "image size WIDTHxHEIGHT (1..8192 each)")->capture_default_str();
-        app->add_option("--probe-size", probeSize, "probe face resolution in texels")->capture_default_str();
-        app->add_option("--bounces", bounces, "reflections a path may have, the first mirror's included (1..8)")
-            ->capture_default_str();
-        app->add_option("--self", self, "cubemap tracing: reflector hits traced exactly (exact) or from mirror texels in the probes (probe)")
-            ->capture_default_str();
-        app->add_option("--unresolved", unresolved, "cubemap tracing: rays no probe can decide: exact (BVH), envmap or flag (magenta)")
-            ->capture_default_str();
-        app->add_option("--path", path, "cubemap tracing: fragment pass or compute dispatch over compacted rays")
-            ->capture_default_str();
-        app->add_option("--steps", steps, "cubetrace-linear: fixed steps along each ray")->capture_default_str();
-        app->add_option("--probe-count", probeCount, "automatic placement: probes per mirror (1..16)")->capture_default_str();
-        app->add_option("--probes", probes, "probe centres x,y,z[;x,y,z...] (default: the scene's own, else each mirror's centre)");
-        app->add_option("--shader-dir", shaderDir, "read shaders from this folder first (development; also CUBETRACE_SHADER_DIR)");
-    }
-
-    ct::RenderOptions options() const {
-        ct::RenderOptions o;
-        std::tie(o.width, o.height) = ct::cli::parseSize(size, "--size", 8192);
-        o.probeSize = probeSize;
-        o.method = method;
-        o.bounces = bounces;
-        o.self = self;
-        o.unresolved = unresolved;
-        o.path = path;
-        o.steps = steps;
-        o.probeCount = probeCount;
-        if (!probes.empty()) o.probes = ct::cli::parseVec3List(probes, "--probes");
-        if (!shaderDir.empty()) o.shaderDir = shaderDir;
-        ct::validateRenderOptions(o);
-        return o;
-    }
-};
-
-nlohmann::json statsJson(const ct::Scene& scene, const ct::FrameStats& st) {
-    nlohmann::json j;
-    j["scene"] = scene.name;
-    j["method"] = st.method;
-    j["width"] = st.width;
-    j["height"] = st.height;
-    j["probe_size"] = st.probeSize;
-    j["probes"] = nlohmann::json::array();
-    for (const glm::vec3& p : st.probes) j["probes"].push_back({p.x, p.y, p.z});
-    j["mirror_pixels"] = st.mirrorPixels;
-    j["triangles"] = scene.triangleCount();
-    nlohmann::json t = nlohmann::json::object();
-    double total = 0.0;
-    for (const auto& [name, ms] : st.timeMs) {
-        t[name] = ms;
-        total += ms;
-    }
-    t["total"] = total;
-    j["time_ms"] = t;
-    j["timing"] = st.timing;
-    j["gl_renderer"] = st.glRenderer;
-    j["version"] = CUBETRACE_VERSION;
-    return j;
-}
+using ct::cli::FrameArgs;
+using ct::cli::SceneArgs;
+using ct::cli::statsJson;
 
 void ensureParent(const fs::path& path) {
     if (path.has_parent_path()) {

@@ -48,6 +48,9 @@ struct RenderOptions {
     int steps = 256;
     /// Read shaders from this folder before the embedded copies (hot reload, tests).
     std::optional<std::filesystem::path> shaderDir = std::nullopt;
+    /// Bake every probe on every frame (what `render` and `bench` measure: the cost of a fully
+    /// dynamic scene), or only the probes a change made stale (the viewer on a still scene).
+    bool rebakeEveryFrame = true;
 };
 
 /// An 8-bit sRGB RGBA image, row 0 = top row.
@@ -57,12 +60,27 @@ struct Image {
     std::vector<std::uint8_t> rgba;
 };
 
+/// What a frame's rays did, counted on the GPU over the mirror pixels.
+struct RayCounts {
+    std::uint64_t mirror = 0;      ///< mirror pixels (= rays)
+    std::uint64_t hit = 0;         ///< ended on a surface
+    std::uint64_t sky = 0;         ///< ended in the sky
+    std::uint64_t unresolved = 0;  ///< no probe could decide and the policy left them so
+    std::uint64_t fallback = 0;    ///< the exact fallback resolved part of the path
+    std::uint64_t fetches = 0;     ///< texture fetches, all rays (0 for methods that count none)
+    std::uint64_t fetchesMax = 0;  ///< the most one ray took
+    double share(std::uint64_t n) const { return mirror ? double(n) / double(mirror) : 0.0; }
+};
+
 struct FrameStats {
     std::string method;
     int width = 0, height = 0, probeSize = 0;
     std::vector<glm::vec3> probes;
     std::size_t mirrorPixels = 0;
-    std::vector<std::pair<std::string, double>> timeMs;  ///< per pass, in the order they ran
+    RayCounts rays;
+    std::size_t probesBaked = 0;  ///< probes baked this frame (0 when all were up to date)
+    /// Per pass, in the order they ran; "bake" and "hierarchy" only on frames that baked.
+    std::vector<std::pair<std::string, double>> timeMs;
     std::string timing;      ///< "glFinish+steady_clock" (software GL) or "timer_query"
     std::string glRenderer;
 };
@@ -93,12 +111,35 @@ public:
     Renderer& operator=(const Renderer&) = delete;
 
     /// Call after changing the scene's meshes, materials or probes in place: re-uploads the
-    /// scene and rebuilds what the method derived from it. Camera changes need no call.
+    /// scene, rebuilds what the method derived from it and re-bakes every probe. Camera changes
+    /// need no call.
     void sceneChanged();
 
-    /// Renders one frame (probes are re-baked every frame) and reads the image back; with
-    /// `capture`, also the G-buffer and the method's per-pixel results.
+    /// Call after moving or reshaping meshes in place (same vertex and index counts; otherwise
+    /// this falls back to sceneChanged): rewrites their vertices, rebuilds the method's BVHs,
+    /// re-places automatic probes, and marks stale only the probes that can see a changed mesh
+    /// (those that do not leave it out) or that moved. Throws Error(Usage) for a bad index.
+    void meshesChanged(const std::vector<std::size_t>& meshes);
+
+    /// New probe centres (empty: automatic placement, RenderOptions::probeCount per mirror).
+    /// Probes that keep their centre keep their bake; moved and new ones are baked next frame.
+    void setProbes(std::vector<glm::vec3> centers);
+    /// Where the probes are now (after automatic placement); empty for methods without probes.
+    std::vector<glm::vec3> probeCenters() const;
+    /// Marks every probe stale: the next frame bakes them all.
+    void invalidateProbes();
+
+    /// Renders one frame and reads the image back; with `capture`, also the G-buffer and the
+    /// method's per-pixel results. Bakes probes as RenderOptions::rebakeEveryFrame says.
     Image render(FrameStats* stats = nullptr, FrameCapture* capture = nullptr);
+    /// Renders one frame and leaves the image on the GPU (imageFramebuffer): for a window.
+    void renderFrame(FrameStats* stats = nullptr, FrameCapture* capture = nullptr);
+    /// The last frame's image, read back (row 0 = top).
+    Image readImage() const;
+    /// The framebuffer that holds the last frame's image in colour attachment 0: RGBA8,
+    /// sRGB-encoded values, GL row order, RenderOptions::width x height. Blit it to a window.
+    unsigned imageFramebuffer() const;
+    const RenderOptions& options() const;
 
 private:
     struct Impl;

@@ -76,14 +76,12 @@ std::string_view CubetraceMethod::name() const {
 
 void CubetraceMethod::bindInputs(const FrameInputs& in) {
     const ProbeSet& probes = *in.probes;
-    if (viewedDistance_ != probes.distance.id()) {
-        distanceView_ = gl::Texture::view("probes:distance as 2D array", probes.distance, GL_TEXTURE_2D_ARRAY);
-        normalView_ = gl::Texture::view("probes:normal as 2D array", probes.normal, GL_TEXTURE_2D_ARRAY);
-        viewedDistance_ = probes.distance.id();
-        std::vector<GpuProbe> info;
-        for (const Probe& p : probes.probes) info.push_back({glm::vec4(p.center, probes.far)});
-        probeInfo_ = gl::Buffer("cubetrace probes", info.size() * sizeof(GpuProbe), info.data(), 0);
-    }
+    // Every frame: the viewer moves probes within the same set.
+    std::vector<GpuProbe> info;
+    for (const Probe& p : probes.probes) info.push_back({glm::vec4(p.center, probes.far)});
+    const std::size_t bytes = info.size() * sizeof(GpuProbe);
+    if (probeInfo_.size() != bytes) probeInfo_ = gl::Buffer("cubetrace probes", bytes);
+    probeInfo_.upload(info.data(), bytes);
     in.scene.bind();
     bvh_.bind();
     textures_.bind();
@@ -92,8 +90,8 @@ void CubetraceMethod::bindInputs(const FrameInputs& in) {
     glBindTextureUnit(2, in.gbuffer.normal.id());
     glBindTextureUnit(3, probes.radiance.id());
     glBindSampler(3, radianceSampler_.id());
-    glBindTextureUnit(4, distanceView_.id());
-    glBindTextureUnit(5, normalView_.id());
+    glBindTextureUnit(4, probes.distanceLayers.id());
+    glBindTextureUnit(5, probes.normalLayers.id());
     const GLuint program = options_.computePath ? compute_.id() : fragment_.id();
     glProgramUniform1i(program, glGetUniformLocation(program, "uBounces"), options_.bounces);
     glProgramUniform1i(program, glGetUniformLocation(program, "uProbeCount"), GLint(probes.probes.size()));

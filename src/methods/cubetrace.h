@@ -51,9 +51,6 @@ private:
     GpuBvh bvh_;  ///< part 0: the whole scene (exact fallback), part 1: the mirrors (self exact)
     SurfaceTextures textures_;
     gl::Buffer probeInfo_, rayList_;
-    // Views of the probe set's cube map arrays as 2D arrays, remade when the set changes.
-    GLuint viewedDistance_ = 0;
-    gl::Texture distanceView_, normalView_;
 };
 
 }  // namespace cubetrace

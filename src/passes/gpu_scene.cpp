@@ -59,16 +59,27 @@ CameraUniforms makeCameraUniforms(const Camera& camera, const Bounds& bounds, in
     return u;
 }
 
+bool GpuScene::updateMesh(std::size_t index) {
+    CT_CHECK(index < ranges_.size()) << "mesh " << index << " of " << ranges_.size();
+    const Mesh& mesh = scene_.meshes[index];
+    const Range& r = ranges_[index];
+    if (mesh.positions.size() != r.vertexCount || mesh.indices.size() != std::size_t(r.count)) return false;
+    const std::vector<WorldVertex> world = worldVertices(mesh);
+    vertices_.upload(world.data(), world.size() * sizeof(WorldVertex), std::size_t(r.baseVertex) * sizeof(WorldVertex));
+    return true;
+}
+
 GpuScene::GpuScene(const Scene& scene) : scene_(scene), vao_("scene vertices") {
     std::vector<WorldVertex> vertices;
     std::vector<std::uint32_t> indices;
     for (const Mesh& mesh : scene.meshes) {
-        ranges_.push_back({GLint(vertices.size()), GLuint(indices.size()), GLsizei(mesh.indices.size())});
+        ranges_.push_back({GLint(vertices.size()), GLuint(indices.size()), GLsizei(mesh.indices.size()), mesh.positions.size()});
         const std::vector<WorldVertex> world = worldVertices(mesh);
         vertices.insert(vertices.end(), world.begin(), world.end());
         indices.insert(indices.end(), mesh.indices.begin(), mesh.indices.end());
     }
-    vertices_ = gl::Buffer("scene vertices", vertices.size() * sizeof(WorldVertex), vertices.data(), 0);
+    // Dynamic storage: a moved mesh's vertices are rewritten in place (updateMesh).
+    vertices_ = gl::Buffer("scene vertices", vertices.size() * sizeof(WorldVertex), vertices.data(), GL_DYNAMIC_STORAGE_BIT);
     indices_ = gl::Buffer("scene indices", indices.size() * sizeof(std::uint32_t), indices.data(), 0);
     glVertexArrayVertexBuffer(vao_.id(), 0, vertices_.id(), 0, sizeof(WorldVertex));
     glVertexArrayElementBuffer(vao_.id(), indices_.id());

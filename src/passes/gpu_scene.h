@@ -52,6 +52,9 @@ public:
     /// program and the base colour texture bound; `instances` > 1 for layered (cube) draws.
     void draw(GLuint program, const std::function<bool(std::size_t)>& include, int instances = 1) const;
     void uploadCamera(const CameraUniforms& camera);
+    /// Rewrites one mesh's world-space vertices after its transform or positions changed. False
+    /// (and nothing written) when its vertex or index count changed: build a new GpuScene then.
+    bool updateMesh(std::size_t index);
     /// The shared linear-mipmap-linear, repeat sampler of base colour textures.
     GLuint textureSampler() const { return sampler_.id(); }
 
@@ -60,6 +63,7 @@ private:
         GLint baseVertex;
         GLuint firstIndex;
         GLsizei count;
+        std::size_t vertexCount;
     };
     const Scene& scene_;
     gl::Buffer vertices_, indices_, materials_, lighting_, camera_;

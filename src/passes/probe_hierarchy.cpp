@@ -19,13 +19,8 @@ void ProbeHierarchyPass::run(ProbeSet& probes) {
         probes.hierarchy = gl::Texture("probes:hierarchy", {.target = GL_TEXTURE_2D_ARRAY, .format = GL_RG32F, .width = probes.size,
                                                             .height = probes.size, .layers = layers, .levels = levels});
     }
-    if (viewed_ != probes.distance.id()) {
-        distanceView_ = gl::Texture::view("hierarchy:distance as 2D array", probes.distance, GL_TEXTURE_2D_ARRAY);
-        normalView_ = gl::Texture::view("hierarchy:normal as 2D array", probes.normal, GL_TEXTURE_2D_ARRAY);
-        viewed_ = probes.distance.id();
-    }
-    glBindTextureUnit(4, distanceView_.id());
-    glBindTextureUnit(5, normalView_.id());
+    glBindTextureUnit(4, probes.distanceLayers.id());
+    glBindTextureUnit(5, probes.normalLayers.id());
     glUseProgram(base_.id());
     glProgramUniform1i(base_.id(), glGetUniformLocation(base_.id(), "uProbeSize"), probes.size);
     glBindImageTexture(0, probes.hierarchy.id(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RG32F);

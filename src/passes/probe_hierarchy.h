@@ -21,8 +21,6 @@ public:
 
 private:
     gl::Program base_, reduce_;
-    GLuint viewed_ = 0;
-    gl::Texture distanceView_, normalView_;
 };
 
 }  // namespace cubetrace

@@ -33,21 +33,20 @@ std::vector<Probe> makeProbes(const Scene& scene, const std::vector<glm::vec3>& 
 ProbeBakePass::ProbeBakePass(const gl::ShaderSources& shaders)
     : program_(gl::buildProgram(shaders, {.label = "probe bake", .stages = {"probe_bake.vert.glsl", "probe_bake.frag.glsl"}})) {}
 
+float probeFarPlane(const Bounds& sceneBounds, const std::vector<Probe>& probes) {
+    // The diagonal of the box around the scene and the probes bounds every probe-to-point
+    // distance, and stays put while probes move inside it (the viewer keeps its bakes then).
+    Bounds b = sceneBounds;
+    for (const Probe& p : probes) b.extend(p.center);
+    return glm::length(b.extent()) * 1.01f + 1e-3f;
+}
+
 ProbeSet ProbeBakePass::makeTarget(const Scene& scene, std::vector<Probe> probes, int size) const {
     CT_CHECK(!probes.empty()) << "a probe set needs at least one probe";
     ProbeSet s;
     s.size = size;
     s.probes = std::move(probes);
-    // Far plane past the farthest scene point from any probe; near plane 1e-5 of it, so geometry
-    // that close to a probe centre is the only thing clipped.
-    const Bounds b = scene.worldBounds();
-    float far = 0.0f;
-    for (const Probe& p : s.probes)
-        for (int corner = 0; corner < 8; ++corner) {
-            const glm::vec3 q((corner & 1) ? b.max.x : b.min.x, (corner & 2) ? b.max.y : b.min.y, (corner & 4) ? b.max.z : b.min.z);
-            far = std::max(far, glm::length(q - p.center));
-        }
-    s.far = far * 1.01f + 1e-3f;
+    s.far = probeFarPlane(scene.worldBounds(), s.probes);
     s.near = s.far * 1e-5f;
     const int layers = 6 * int(s.probes.size());
     const gl::TextureDesc cube{.target = GL_TEXTURE_CUBE_MAP_ARRAY, .width = size, .height = size, .layers = layers};
@@ -60,6 +59,8 @@ ProbeSet ProbeBakePass::makeTarget(const Scene& scene, std::vector<Probe> probes
     s.distance = gl::Texture("probes:distance", withFormat(GL_R32F));
     s.normal = gl::Texture("probes:normal", withFormat(GL_RGBA16F));
     s.depth = gl::Texture("probes:depth", withFormat(GL_DEPTH_COMPONENT32F));
+    s.distanceLayers = gl::Texture::view("probes:distance as 2D array", s.distance, GL_TEXTURE_2D_ARRAY);
+    s.normalLayers = gl::Texture::view("probes:normal as 2D array", s.normal, GL_TEXTURE_2D_ARRAY);
     s.framebuffer = gl::Framebuffer("probes");
     const GLuint fb = s.framebuffer.id();
     // Attaching a whole cube map array makes the framebuffer layered: gl_Layer selects the face.
@@ -73,14 +74,28 @@ ProbeSet ProbeBakePass::makeTarget(const Scene& scene, std::vector<Probe> probes
     return s;
 }
 
-void ProbeBakePass::run(const GpuScene& scene, ProbeSet& s) const {
+void ProbeBakePass::run(const GpuScene& scene, ProbeSet& s, const std::vector<bool>* only) const {
+    CT_CHECK(!only || only->size() == s.probes.size()) << "one flag per probe: " << only->size() << " for " << s.probes.size();
     const float inf = std::numeric_limits<float>::infinity();
     const float zero[4] = {0, 0, 0, 0};
     const float one = 1.0f;
-    glClearTexImage(s.radiance.id(), 0, GL_RGBA, GL_FLOAT, zero);
-    glClearTexImage(s.distance.id(), 0, GL_RED, GL_FLOAT, &inf);
-    glClearTexImage(s.normal.id(), 0, GL_RGBA, GL_FLOAT, zero);
-    glClearTexImage(s.depth.id(), 0, GL_DEPTH_COMPONENT, GL_FLOAT, &one);
+    // A probe's six faces are layers 6 i .. 6 i + 5 of every array.
+    auto clearProbe = [&](std::size_t i) {
+        const GLint z = GLint(6 * i);
+        glClearTexSubImage(s.radiance.id(), 0, 0, 0, z, s.size, s.size, 6, GL_RGBA, GL_FLOAT, zero);
+        glClearTexSubImage(s.distance.id(), 0, 0, 0, z, s.size, s.size, 6, GL_RED, GL_FLOAT, &inf);
+        glClearTexSubImage(s.normal.id(), 0, 0, 0, z, s.size, s.size, 6, GL_RGBA, GL_FLOAT, zero);
+        glClearTexSubImage(s.depth.id(), 0, 0, 0, z, s.size, s.size, 6, GL_DEPTH_COMPONENT, GL_FLOAT, &one);
+    };
+    if (!only) {
+        glClearTexImage(s.radiance.id(), 0, GL_RGBA, GL_FLOAT, zero);
+        glClearTexImage(s.distance.id(), 0, GL_RED, GL_FLOAT, &inf);
+        glClearTexImage(s.normal.id(), 0, GL_RGBA, GL_FLOAT, zero);
+        glClearTexImage(s.depth.id(), 0, GL_DEPTH_COMPONENT, GL_FLOAT, &one);
+    } else {
+        for (std::size_t i = 0; i < s.probes.size(); ++i)
+            if ((*only)[i]) clearProbe(i);
+    }
     glBindFramebuffer(GL_FRAMEBUFFER, s.framebuffer.id());
     glViewport(0, 0, s.size, s.size);
     glEnable(GL_DEPTH_TEST);
@@ -91,6 +106,7 @@ void ProbeBakePass::run(const GpuScene& scene, ProbeSet& s) const {
     glProgramUniform1f(prog, glGetUniformLocation(prog, "uNear"), s.near);
     glProgramUniform1f(prog, glGetUniformLocation(prog, "uFar"), s.far);
     for (std::size_t i = 0; i < s.probes.size(); ++i) {
+        if (only && !(*only)[i]) continue;
         const Probe& p = s.probes[i];
         glProgramUniform3fv(prog, glGetUniformLocation(prog, "uProbeCenter"), 1, &p.center.x);
         glProgramUniform1i(prog, glGetUniformLocation(prog, "uProbeIndex"), GLint(i));

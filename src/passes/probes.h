@@ -29,6 +29,11 @@ std::vector<glm::vec3> defaultProbeCenters(const Scene& scene);
 /// the reflection method traces mirrors exactly and the probes answer for the rest).
 std::vector<Probe> makeProbes(const Scene& scene, const std::vector<glm::vec3>& centers, bool excludeAllMirrors = false);
 
+/// The far plane of a bake: the diagonal of the box around the scene and the probes, so past
+/// every point from every probe. The near plane is 1e-5 of it, so geometry that close to a
+/// probe centre is the only thing clipped.
+float probeFarPlane(const Bounds& sceneBounds, const std::vector<Probe>& probes);
+
 struct ProbeSet {
     int size = 0;  ///< face resolution in texels
     std::vector<Probe> probes;
@@ -40,6 +45,9 @@ struct ProbeSet {
     /// RG32F 2D array (layer 6 p + f), full mip chain: (min, max) distance per cell; made by
     /// ProbeHierarchyPass for methods that walk it, empty otherwise.
     gl::Texture hierarchy;
+    /// distance and normal seen as 2D arrays (layer 6 p + f), for passes that address a face
+    /// as a layer (the hierarchy, the trace). Made with the set, so no pass keeps a stale view.
+    gl::Texture distanceLayers, normalLayers;
     gl::Framebuffer framebuffer;
 };
 
@@ -47,7 +55,9 @@ class ProbeBakePass {
 public:
     explicit ProbeBakePass(const gl::ShaderSources& shaders);
     ProbeSet makeTarget(const Scene& scene, std::vector<Probe> probes, int size) const;
-    void run(const GpuScene& scene, ProbeSet& probes) const;
+    /// Bakes every probe, or with `only`, the probes i with only[i] (one flag per probe); the
+    /// others keep what they hold.
+    void run(const GpuScene& scene, ProbeSet& probes, const std::vector<bool>* only = nullptr) const;
     /// Distances of one face (size * size, row 0 = t = 0 of the face, as GL stores it).
     static std::vector<float> readDistance(const ProbeSet& probes, int probe, int face);
 

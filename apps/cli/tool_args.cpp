@@ -1,0 +1,103 @@
+#include "tool_args.h"
+
+#include <cubetrace/error.h>
+
+#include "args.h"
+
+namespace cubetrace::cli {
+
+void SceneArgs::add(CLI::App* app) {
+    app->add_option("--scene", scene, "built-in scene name (see `cubetrace scenes`) or a .gltf/.glb/.obj file")
+        ->capture_default_str();
+    app->add_option("--camera-pos", cameraPos, "camera position x,y,z (world units)");
+    app->add_option("--camera-target", cameraTarget, "point the camera looks at, x,y,z");
+    app->add_option("--fov", fov, "vertical field of view in degrees");
+    app->add_option("--mirror", mirrors, "make the mesh or material of this name a mirror (repeatable)");
+}
+
+Scene SceneArgs::load() const {
+    Scene s = loadScene(scene, {.mirrorNames = mirrors});
+    if (!cameraPos.empty()) s.camera.position = parseVec3(cameraPos, "--camera-pos");
+    if (!cameraTarget.empty()) s.camera.target = parseVec3(cameraTarget, "--camera-target");
+    if (fov) s.camera.fovYDegrees = *fov;
+    validateScene(s);
+    return s;
+}
+
+void FrameArgs::add(CLI::App* app) {
+    std::string methods;
+    for (const MethodInfo& m : reflectionMethods()) methods += std::string(methods.empty() ? "" : ", ") + std::string(m.name);
+    app->add_option("--method", method, "reflection method: " + methods)->capture_default_str();
+    app->add_option("--size", size, "image size WIDTHxHEIGHT (1..8192 each)")->capture_default_str();
+    app->add_option("--probe-size", probeSize, "probe face resolution in texels")->capture_default_str();
+    app->add_option("--bounces", bounces, "reflections a path may have, the first mirror's included (1..8)")
+        ->capture_default_str();
+    app->add_option("--self", self, "cubemap tracing: reflector hits traced exactly (exact) or from mirror texels in the probes (probe)")
+        ->capture_default_str();
+    app->add_option("--unresolved", unresolved, "cubemap tracing: rays no probe can decide: exact (BVH), envmap or flag (magenta)")
+        ->capture_default_str();
+    app->add_option("--path", path, "cubemap tracing: fragment pass or compute dispatch over compacted rays")
+        ->capture_default_str();
+    app->add_option("--steps", steps, "cubetrace-linear: fixed steps along each ray")->capture_default_str();
+    app->add_option("--probe-count", probeCount, "automatic placement: probes per mirror (1..16)")->capture_default_str();
+    app->add_option("--probes", probes, "probe centres x,y,z[;x,y,z...] (default: the scene's own, else each mirror's centre)");
+    app->add_option("--shader-dir", shaderDir, "read shaders from this folder first (development; also CUBETRACE_SHADER_DIR)");
+}
+
+RenderOptions FrameArgs::options() const {
+    RenderOptions o;
+    std::tie(o.width, o.height) = parseSize(size, "--size", 8192);
+    o.probeSize = probeSize;
+    o.method = method;
+    o.bounces = bounces;
+    o.self = self;
+    o.unresolved = unresolved;
+    o.path = path;
+    o.steps = steps;
+    o.probeCount = probeCount;
+    if (!probes.empty()) o.probes = parseVec3List(probes, "--probes");
+    if (!shaderDir.empty()) o.shaderDir = shaderDir;
+    validateRenderOptions(o);
+    return o;
+}
+
+nlohmann::json statsJson(const Scene& scene, const FrameStats& st) {
+    auto vec3 = [](const glm::vec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); };
+    nlohmann::json j;
+    j["scene"] = scene.name;
+    j["camera"] = {{"position", vec3(scene.camera.position)},
+                   {"target", vec3(scene.camera.target)},
+                   {"up", vec3(scene.camera.up)},
+                   {"fov_y_degrees", scene.camera.fovYDegrees}};
+    j["method"] = st.method;
+    j["width"] = st.width;
+    j["height"] = st.height;
+    j["probe_size"] = st.probeSize;
+    j["probes"] = nlohmann::json::array();
+    for (const glm::vec3& p : st.probes) j["probes"].push_back(vec3(p));
+    j["probes_baked"] = st.probesBaked;
+    j["mirror_pixels"] = st.mirrorPixels;
+    const RayCounts& r = st.rays;
+    j["rays"] = {{"hit", r.hit},
+                 {"sky", r.sky},
+                 {"unresolved", r.unresolved},
+                 {"fallback", r.fallback},
+                 {"unresolved_share", r.share(r.unresolved)},
+                 {"fetches_mean", r.mirror ? double(r.fetches) / double(r.mirror) : 0.0},
+                 {"fetches_max", r.fetchesMax}};
+    j["triangles"] = scene.triangleCount();
+    nlohmann::json t = nlohmann::json::object();
+    double total = 0.0;
+    for (const auto& [name, ms] : st.timeMs) {
+        t[name] = ms;
+        total += ms;
+    }
+    t["total"] = total;
+    j["time_ms"] = t;
+    j["timing"] = st.timing;
+    j["gl_renderer"] = st.glRenderer;
+    j["version"] = CUBETRACE_VERSION;
+    return j;
+}
+
+}  // namespace cubetrace::cli

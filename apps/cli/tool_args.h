@@ -1,0 +1,50 @@
+// Flags and the stats JSON shared by the tools that render (`cubetrace render|compare`,
+// `cubetrace-view`), so the same flag means the same thing in each and a viewer screenshot's
+// JSON reads like a render's.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cubetrace/renderer.h>
+#include <cubetrace/scene.h>
+
+namespace cubetrace::cli {
+
+/// Flags that pick and adjust a scene: --scene, --camera-pos, --camera-target, --fov, --mirror.
+struct SceneArgs {
+    std::string scene = "sphere-room";
+    std::string cameraPos, cameraTarget;
+    std::optional<float> fov;
+    std::vector<std::string> mirrors;
+
+    void add(CLI::App* app);
+    /// Loads the scene with the overrides applied; throws Error(Usage/Input).
+    Scene load() const;
+};
+
+/// Flags of one rendered frame: --method, --size, --probe-size, --bounces, ...
+struct FrameArgs {
+    std::string size = "512x512";
+    int probeSize = 512;
+    std::string method = std::string(kDefaultMethod);
+    std::string probes;
+    std::string shaderDir;
+    int bounces = 3;
+    std::string self = "exact", unresolved = "exact", path = "fragment";
+    int steps = 256;
+    int probeCount = 1;
+
+    void add(CLI::App* app);
+    /// The options the flags say, validated; throws Error(Usage) naming the flag.
+    RenderOptions options() const;
+};
+
+/// The stats JSON of a frame: scene, camera, method, sizes, probes, ray counts, per-pass times.
+nlohmann::json statsJson(const Scene& scene, const FrameStats& stats);
+
+}  // namespace cubetrace::cli

@@ -1,0 +1,45 @@
+#include "camera_control.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+namespace cubetrace::viewer {
+
+namespace {
+glm::vec3 rotate(const glm::vec3& v, const glm::vec3& axis, float degrees) {
+    return glm::vec3(glm::rotate(glm::mat4(1.0f), glm::radians(degrees), axis) * glm::vec4(v, 0.0f));
+}
+}  // namespace
+
+CameraFrame cameraFrame(const Camera& camera) {
+    const glm::vec3 forward = glm::normalize(camera.target - camera.position);
+    const glm::vec3 right = glm::normalize(glm::cross(forward, glm::normalize(camera.up)));
+    return {forward, right, glm::cross(right, forward)};
+}
+
+void orbitCamera(Camera& camera, float degrees) {
+    camera.position = camera.target + rotate(camera.position - camera.target, glm::normalize(camera.up), degrees);
+}
+
+void flyCamera(Camera& camera, float forward, float right, float up) {
+    const CameraFrame f = cameraFrame(camera);
+    const glm::vec3 d = forward * f.forward + right * f.right + up * glm::normalize(camera.up);
+    camera.position += d;
+    camera.target += d;
+}
+
+void lookCamera(Camera& camera, float yawDegrees, float pitchDegrees) {
+    const glm::vec3 up = glm::normalize(camera.up);
+    const float distance = glm::length(camera.target - camera.position);
+    glm::vec3 forward = rotate(cameraFrame(camera).forward, up, yawDegrees);
+    // Pitch, kept between 1 and 179 degrees from the up axis (the frame degenerates at 0 and 180).
+    const float fromUp = glm::degrees(std::acos(std::clamp(glm::dot(forward, up), -1.0f, 1.0f)));
+    const float pitch = std::clamp(pitchDegrees, fromUp - 179.0f, fromUp - 1.0f);
+    const glm::vec3 right = glm::normalize(glm::cross(forward, up));
+    forward = glm::normalize(rotate(forward, right, pitch));
+    camera.target = camera.position + forward * distance;
+}
+
+}  // namespace cubetrace::viewer

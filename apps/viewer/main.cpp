@@ -1,0 +1,294 @@
+// cubetrace-view: the interactive viewer. Fly around a scene, move mirrors and probes, switch
+// methods and debug views, and watch what each frame costs; or run a script for a fixed
+// number of frames and take screenshots (tests, reproducible captures). docs/viewer.md has
+// the keys and the script language. Exit codes as the cubetrace tool: 0 ok, 1 internal error,
+// 2 bad usage, 3 bad input, 4 no suitable OpenGL (or no display).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include <epoxy/gl.h>  // before GLFW, which must not pull in its own GL header
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+
+#include <CLI/CLI.hpp>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
+
+#include <cubetrace/error.h>
+#include <cubetrace/headless_context.h>
+#include <cubetrace/image_io.h>
+
+#include "args.h"
+#include "camera_control.h"
+#include "glfw_window.h"
+#include "panel.h"
+#include "script.h"
+#include "tool_args.h"
+#include "viewer.h"
+
+namespace ct = cubetrace;
+namespace cv = cubetrace::viewer;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// Key presses since the last frame (GLFW calls back during glfwPollEvents).
+struct KeyQueue {
+    std::vector<int> keys;
+    double scroll = 0.0;
+};
+KeyQueue gKeys;
+
+void onKey(GLFWwindow*, int key, int, int action, int) {
+    if ((action == GLFW_PRESS || action == GLFW_REPEAT) && !ImGui::GetIO().WantCaptureKeyboard) gKeys.keys.push_back(key);
+}
+
+void onScroll(GLFWwindow*, double, double y) {
+    if (!ImGui::GetIO().WantCaptureMouse) gKeys.scroll += y;
+}
+
+struct Input {
+    bool looking = false;
+    double lastX = 0.0, lastY = 0.0;
+};
+
+/// Keys and mouse onto the viewer: continuous moves scaled by dt, presses as actions.
+void handleInput(GLFWwindow* window, cv::Viewer& viewer, cv::PanelState& panel, Input& input, double dt,
+                 const fs::path& screenshotDir, int& screenshotCount) {
+    const ImGuiIO& io = ImGui::GetIO();
+    ct::Camera& camera = viewer.camera();
+    if (!io.WantCaptureKeyboard) {
+        const float fast = glfwGetKey(window, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS ? 4.0f : 1.0f;
+        const float step = float(dt) * panel.flySpeed * fast;
+        auto down = [&](int key) { return glfwGetKey(window, key) == GLFW_PRESS ? 1.0f : 0.0f; };
+        const float forward = down(GLFW_KEY_W) - down(GLFW_KEY_S), right = down(GLFW_KEY_D) - down(GLFW_KEY_A),
+                    up = down(GLFW_KEY_E) - down(GLFW_KEY_Q);
+        if (forward != 0.0f || right != 0.0f || up != 0.0f) cv::flyCamera(camera, forward * step, right * step, up * step);
+    }
+    // Right mouse button held: look around (the left one belongs to the panel).
+    double x = 0.0, y = 0.0;
+    glfwGetCursorPos(window, &x, &y);
+    const bool looking = glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS && !io.WantCaptureMouse;
+    if (looking && input.looking) cv::lookCamera(camera, float(input.lastX - x) * 0.2f, float(input.lastY - y) * 0.2f);
+    input.looking = looking;
+    input.lastX = x;
+    input.lastY = y;
+    if (gKeys.scroll != 0.0) panel.flySpeed = std::clamp(panel.flySpeed * float(std::pow(1.2, gKeys.scroll)), 0.01f, 100.0f);
+    gKeys.scroll = 0.0;
+
+    const float moveStep = 0.05f;
+    const std::vector<std::string> views = cv::viewKinds();
+    for (int key : std::exchange(gKeys.keys, {})) {
+        try {
+            const int selected = viewer.selectedMirror();
+            std::optional<cv::MirrorEdit> edit;
+            if (selected >= 0) edit = viewer.mirrorEdit(selected);
+            const cv::CameraFrame f = cv::cameraFrame(camera);
+            // Mirror moves in the camera's horizontal plane, so "left" is left on screen.
+            glm::vec3 flatForward = f.forward - glm::dot(f.forward, glm::normalize(camera.up)) * glm::normalize(camera.up);
+            flatForward = glm::length(flatForward) > 1e-4f ? glm::normalize(flatForward) : f.up;
+            bool edited = true;
+            switch (key) {
+                case GLFW_KEY_ESCAPE: glfwSetWindowShouldClose(window, GLFW_TRUE); edited = false; break;
+                case GLFW_KEY_R: viewer.resetCamera(); edited = false; break;
+                case GLFW_KEY_H: panel.visible = !panel.visible; edited = false; break;
+                case GLFW_KEY_M: viewer.markers = !viewer.markers; edited = false; break;
+                case GLFW_KEY_SPACE: viewer.animate = !viewer.animate; edited = false; break;
+                case GLFW_KEY_B: viewer.rebakeEveryFrame = !viewer.rebakeEveryFrame; edited = false; break;
+                case GLFW_KEY_P: viewer.addProbe(camera.position); edited = false; break;
+                case GLFW_KEY_F2: panel.screenshotRequested = true; edited = false; break;
+                case GLFW_KEY_TAB:
+                    if (!viewer.mirrors().empty()) viewer.selectMirror((selected + 1) % int(viewer.mirrors().size()));
+                    edited = false;
+                    break;
+                case GLFW_KEY_LEFT: if (edit) edit->offset -= moveStep * f.right; break;
+                case GLFW_KEY_RIGHT: if (edit) edit->offset += moveStep * f.right; break;
+                case GLFW_KEY_UP: if (edit) edit->offset += moveStep * flatForward; break;
+                case GLFW_KEY_DOWN: if (edit) edit->offset -= moveStep * flatForward; break;
+                case GLFW_KEY_PAGE_UP: if (edit) edit->offset += moveStep * glm::normalize(camera.up); break;
+                case GLFW_KEY_PAGE_DOWN: if (edit) edit->offset -= moveStep * glm::normalize(camera.up); break;
+                case GLFW_KEY_LEFT_BRACKET: if (edit) edit->rotationDegrees.y -= 5.0f; break;
+                case GLFW_KEY_RIGHT_BRACKET: if (edit) edit->rotationDegrees.y += 5.0f; break;
+                case GLFW_KEY_MINUS: if (edit) edit->scale *= 0.95f; break;
+                case GLFW_KEY_EQUAL: if (edit) edit->scale *= 1.05f; break;
+                default:
+                    edited = false;
+                    if (key >= GLFW_KEY_1 && key < GLFW_KEY_1 + int(views.size())) viewer.view = views[std::size_t(key - GLFW_KEY_1)];
+            }
+            if (edited && edit) viewer.setMirrorEdit(selected, *edit);
+        } catch (const ct::Error& e) {
+            panel.lastError = e.what();
+        }
+    }
+    if (panel.screenshotRequested) {
+        panel.screenshotRequested = false;
+        char name[32];
+        std::snprintf(name, sizeof name, "view-%03d.png", screenshotCount++);
+        try {
+            viewer.screenshot(screenshotDir / name);
+            panel.lastMessage = "wrote " + (screenshotDir / name).string() + " and its .json";
+        } catch (const ct::Error& e) {
+            panel.lastError = e.what();
+        }
+    }
+}
+
+/// Dear ImGui on the window's context; its GLFW callbacks chain to ours (installed first).
+class ImGuiLayer {
+public:
+    explicit ImGuiLayer(GLFWwindow* window) {
+        IMGUI_CHECKVERSION();
+        ImGui::CreateContext();
+        ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini beside whatever folder we run in
+        ImGui::StyleColorsDark();
+        ImGui_ImplGlfw_InitForOpenGL(window, true);
+        ImGui_ImplOpenGL3_Init("#version 450 core");
+    }
+    ~ImGuiLayer() {
+        ImGui_ImplOpenGL3_Shutdown();
+        ImGui_ImplGlfw_Shutdown();
+        ImGui::DestroyContext();
+    }
+    ImGuiLayer(const ImGuiLayer&) = delete;
+    ImGuiLayer& operator=(const ImGuiLayer&) = delete;
+};
+
+struct ViewArgs {
+    ct::cli::SceneArgs scene;
+    ct::cli::FrameArgs frame;
+    int frames = -1;
+    std::string screenshot, script, screenshotDir = "out";
+    bool glDebug = false, vsync = false, noPanel = false;
+};
+
+int run(const ViewArgs& args) {
+    std::optional<cv::Script> script;
+    if (!args.script.empty()) script = cv::loadScript(args.script);
+    const ct::RenderOptions requested = args.frame.options();
+    if (!args.screenshot.empty()) {
+        // Fail before the window opens, not after the frames ran.
+        const fs::path shot(args.screenshot);
+        std::error_code ec;
+        if (shot.has_parent_path()) fs::create_directories(shot.parent_path(), ec);  // a failure shows below
+        ct::checkWritable(shot);
+    }
+    ct::Scene scene = args.scene.load();
+
+    cv::GlfwWindow window({.width = requested.width, .height = requested.height, .title = "cubetrace-view — " + scene.name,
+                           .debug = args.glDebug});
+    glfwSwapInterval(args.vsync ? 1 : 0);
+    glfwSetKeyCallback(window.handle(), onKey);
+    glfwSetScrollCallback(window.handle(), onScroll);
+    ImGuiLayer imgui(window.handle());
+    std::printf("cubetrace-view %s — %s, %s\n", CUBETRACE_VERSION, ct::glRenderer().c_str(), ct::glVersion().c_str());
+
+    // The render fills the window's framebuffer, whatever size the window system gave it.
+    ct::RenderOptions options = requested;
+    window.framebufferSize(options.width, options.height);
+    cv::Viewer viewer(std::move(scene), options, args.scene.scene);
+    cv::PanelState panel;
+    panel.visible = !args.noPanel;
+    {
+        const ct::Bounds b = viewer.scene().worldBounds();
+        panel.flySpeed = std::max(0.1f, 0.25f * glm::length(b.extent()));
+    }
+    Input input;
+    int screenshotCount = 0;
+    // Scripted runs advance the dynamic scene by a fixed 1/60 s per frame, so they repeat exactly.
+    const bool scripted = args.frames >= 0;
+    double fpsFrames = 0.0, fpsSeconds = 0.0;  // over the run, the first frames (set-up) left out
+    constexpr int kWarmUpFrames = 3;
+    auto last = std::chrono::steady_clock::now();
+    for (int frame = 0; !window.shouldClose() && (!scripted || frame < args.frames); ++frame) {
+        glfwPollEvents();
+        // Frame time: from one frame's start to the next, presenting included.
+        const auto now = std::chrono::steady_clock::now();
+        const double wall = std::chrono::duration<double>(now - last).count();
+        last = now;
+        if (frame > 0) {
+            viewer.cost.frameMs = 1000.0 * wall;
+            viewer.cost.fps = viewer.cost.fps > 0.0 ? 0.9 * viewer.cost.fps + 0.1 / wall : 1.0 / wall;
+            if (frame > kWarmUpFrames) {
+                fpsFrames += 1.0;
+                fpsSeconds += wall;
+            }
+        }
+        const double dt = scripted ? 1.0 / 60.0 : (frame > 0 ? wall : 0.0);
+
+        int width = 0, height = 0;
+        window.framebufferSize(width, height);
+        if (width == 0 || height == 0) continue;  // minimised
+        viewer.setSize(width, height);
+        if (script)
+            for (const cv::ScriptCommand* c : script->commandsAt(frame)) viewer.apply(*c, script->source);
+
+        ImGui_ImplOpenGL3_NewFrame();
+        ImGui_ImplGlfw_NewFrame();
+        ImGui::NewFrame();
+        handleInput(window.handle(), viewer, panel, input, dt, args.screenshotDir, screenshotCount);
+        viewer.renderFrame(dt);
+        glBlitNamedFramebuffer(viewer.shownFramebuffer(), 0, 0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT,
+                               GL_NEAREST);
+        drawPanel(viewer, panel);
+        drawProbeMarkers(viewer);
+        ImGui::Render();
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        glViewport(0, 0, width, height);
+        ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+        window.swapBuffers();
+        // Without vsync nothing waits for the GPU: finish here so the frame time is the frame's.
+        if (!args.vsync) glFinish();
+        for (const fs::path& p : viewer.takeScreenshotRequests()) {
+            viewer.screenshot(p);
+            std::printf("frame %d: wrote %s\n", frame, p.string().c_str());
+        }
+    }
+    if (!args.screenshot.empty()) {
+        viewer.screenshot(args.screenshot);
+        std::printf("wrote %s and %s\n", args.screenshot.c_str(), fs::path(args.screenshot).replace_extension(".json").string().c_str());
+    }
+    if (fpsFrames > 0.0 && fpsSeconds > 0.0)
+        std::printf("%.0f frames after warm-up: %.2f fps (%.1f ms per frame) at %dx%d, %s on %s\n", fpsFrames,
+                    fpsFrames / fpsSeconds, 1000.0 * fpsSeconds / fpsFrames, viewer.options().width, viewer.options().height,
+                    viewer.options().method.c_str(), viewer.scene().name.c_str());
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"cubetrace-view: the interactive viewer (keys and script language: docs/viewer.md)"};
+    app.set_version_flag("--version", std::string("cubetrace-view ") + CUBETRACE_VERSION);
+    ViewArgs args;
+    args.frame.size = "1280x720";
+    args.scene.add(&app);
+    args.frame.add(&app);
+    app.add_option("--frames", args.frames, "run this many frames, then exit (scripted mode: 1/60 s per frame)");
+    app.add_option("--script", args.script, "apply this script's commands frame by frame");
+    app.add_option("--screenshot", args.screenshot, "after the last frame, write the view here (PNG, stats JSON beside it)");
+    app.add_option("--screenshot-dir", args.screenshotDir, "folder for F2 screenshots")->capture_default_str();
+    app.add_flag("--gl-debug", args.glDebug, "debug context, GL messages to stderr");
+    app.add_flag("--vsync", args.vsync, "wait for the display's refresh (off: frames as fast as they render)");
+    app.add_flag("--no-panel", args.noPanel, "start with the panel hidden (H shows it)");
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        const int code = app.exit(e);
+        return code == 0 ? 0 : int(ct::ErrorKind::Usage);
+    }
+    try {
+        return run(args);
+    } catch (const ct::Error& e) {
+        std::fprintf(stderr, "cubetrace-view: error: %s\n", e.what());
+        return e.exitCode();
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "cubetrace-view: internal error: %s\n", e.what());
+        return int(ct::ErrorKind::Internal);
+    }
+}

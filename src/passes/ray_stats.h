@@ -1,0 +1,28 @@
+// Counts what a frame's rays did, on the GPU: mirror pixels, hits, sky, unresolved, exact
+// fallbacks, and texture fetches (sum and maximum). One small dispatch and a 32-byte read, so
+// stats can be had every frame (the viewer's live panel) without reading the G-buffer back.
+#pragma once
+
+#include <cstdint>
+
+#include <cubetrace/renderer.h>
+
+#include "gl/objects.h"
+#include "gl/shader.h"
+#include "methods/method.h"
+#include "passes/gbuffer.h"
+
+namespace cubetrace {
+
+class RayStatsPass {
+public:
+    explicit RayStatsPass(const gl::ShaderSources& shaders);
+    /// Counts the frame in `gbuffer` and `reflection` (the same size) and reads the result.
+    RayCounts run(const GBuffer& gbuffer, const ReflectionTarget& reflection);
+
+private:
+    gl::Program program_;
+    gl::Buffer counters_;
+};
+
+}  // namespace cubetrace
