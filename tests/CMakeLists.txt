@@ -21,7 +21,7 @@ target_compile_definitions(cubetrace_tests PRIVATE CUBETRACE_REGRESS_DIR="${CMAK
 gtest_discover_tests(cubetrace_tests PROPERTIES LABELS cpu DISCOVERY_TIMEOUT 60)
 
 add_executable(cubetrace_gltests ${GL_TESTS})
-target_link_libraries(cubetrace_gltests PRIVATE cubetrace_testsupport GTest::gtest_main
+target_link_libraries(cubetrace_gltests PRIVATE cubetrace_testsupport cubetrace_viewer_core GTest::gtest_main
   nlohmann_json::nlohmann_json)
 target_compile_definitions(cubetrace_gltests PRIVATE
   CUBETRACE_CLI_PATH="$<TARGET_FILE:cubetrace_cli>")

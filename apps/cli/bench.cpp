@@ -33,6 +33,7 @@
 #include <cubetrace/scene.h>
 
 #include "args.h"
+#include "tool_args.h"
 
 namespace cubetrace::cli {
 
@@ -353,6 +354,7 @@ struct Row {
     int width = 0, height = 0, bounces = 0;
     std::vector<glm::vec3> probes;
     std::size_t mirrorPixels = 0, triangles = 0;
+    Json frame;  ///< the stats JSON of the compared frame (cli::statsJson), as `compare` writes it
     std::string timing, glRenderer;
     double hitAccuracy = 0, hitAccuracyStrict = 0, falseHits = 0, unresolved = 0, mae = 0, psnr = 0, ssim = 0;
     double referenceMs = 0, referenceRaysPerSecond = 0;
@@ -392,6 +394,7 @@ Row makeRow(const Scene& scene, const CompareResult& r, const std::vector<FrameS
     row.bounces = bounces;
     row.probes = r.stats.probes;
     row.mirrorPixels = r.mirrorPixels;
+    row.frame = statsJson(scene, r.stats);
     row.triangles = scene.triangleCount();
     row.timing = r.stats.timing;
     row.glRenderer = r.stats.glRenderer;
@@ -434,16 +437,8 @@ Row makeRow(const Scene& scene, const CompareResult& r, const std::vector<FrameS
 // The keys of `cubetrace compare`'s metrics.json (time_ms holds the median of the timed
 // frames), then what only the bench knows.
 Json rowJson(const Row& r) {
-    Json j;
-    j["scene"] = r.scene;
-    j["method"] = r.method;
-    j["width"] = r.width;
-    j["height"] = r.height;
-    j["probe_size"] = r.probeSize;
-    j["probes"] = Json::array();
-    for (const glm::vec3& p : r.probes) j["probes"].push_back({p.x, p.y, p.z});
+    Json j = r.frame;
     j["mirror_pixels"] = r.mirrorPixels;
-    j["triangles"] = r.triangles;
     Json median = Json::object(), lo = Json::object(), hi = Json::object(), samples = Json::object();
     for (const PassTime& p : r.passes) {
         median[p.name] = numberOrNull(p.median);
@@ -452,9 +447,6 @@ Json rowJson(const Row& r) {
         samples[p.name] = p.samples;
     }
     j["time_ms"] = median;
-    j["timing"] = r.timing;
-    j["gl_renderer"] = r.glRenderer;
-    j["version"] = CUBETRACE_VERSION;
     j["bounces"] = r.bounces;
     j["hit_accuracy"] = r.hitAccuracy;
     j["hit_accuracy_strict"] = r.hitAccuracyStrict;
@@ -549,7 +541,7 @@ std::string numberCell(const Json& v) { return v.is_null() ? std::string() : v.i
 
 std::string resultsCsv(const std::vector<Row>& rows) {
     const std::vector<std::string> passes = passNames(rows);
-    static const char* kScalar[] = {"scene", "method", "width", "height", "probe_size", "probes", "mirror_pixels",
+    static const char* kScalar[] = {"scene", "method", "width", "height", "probe_size", "probes", "probes_baked", "mirror_pixels",
                                     "triangles", "timing", "gl_renderer", "version", "bounces", "hit_accuracy",
                                     "hit_accuracy_strict", "false_hits", "unresolved", "mae", "psnr_db", "ssim",
                                     "reference_ms", "reference_rays_per_second", "fetches_mean", "fetches_median",

@@ -159,11 +159,28 @@ public:
     ImGuiLayer& operator=(const ImGuiLayer&) = delete;
 };
 
+/// The window's back buffer as it is about to be shown, panel included (for docs, bug reports).
+void writeWindow(const fs::path& png, int width, int height) {
+    ct::Image image{width, height, std::vector<std::uint8_t>(std::size_t(width) * std::size_t(height) * 4)};
+    std::vector<std::uint8_t> rows(image.rgba.size());
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+    glReadBuffer(GL_BACK);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rows.data());
+    const std::size_t row = std::size_t(width) * 4;
+    for (int y = 0; y < height; ++y)  // GL's rows run bottom to top
+        std::copy_n(rows.begin() + std::ptrdiff_t(std::size_t(height - 1 - y) * row), row,
+                    image.rgba.begin() + std::ptrdiff_t(std::size_t(y) * row));
+    for (std::size_t i = 3; i < image.rgba.size(); i += 4) image.rgba[i] = 255;  // the window is opaque
+    ct::writePng(png, image);
+    std::printf("wrote %s (the window, panel included)\n", png.string().c_str());
+}
+
 struct ViewArgs {
     ct::cli::SceneArgs scene;
     ct::cli::FrameArgs frame;
     int frames = -1;
-    std::string screenshot, script, screenshotDir = "out";
+    std::string screenshot, windowShot, script, screenshotDir = "out";
     bool glDebug = false, vsync = false, noPanel = false;
 };
 
@@ -241,6 +258,7 @@ int run(const ViewArgs& args) {
         glBindFramebuffer(GL_FRAMEBUFFER, 0);
         glViewport(0, 0, width, height);
         ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+        if (!args.windowShot.empty() && scripted && frame + 1 == args.frames) writeWindow(args.windowShot, width, height);
         window.swapBuffers();
         // Without vsync nothing waits for the GPU: finish here so the frame time is the frame's.
         if (!args.vsync) glFinish();
@@ -272,6 +290,8 @@ int main(int argc, char** argv) {
     app.add_option("--frames", args.frames, "run this many frames, then exit (scripted mode: 1/60 s per frame)");
     app.add_option("--script", args.script, "apply this script's commands frame by frame");
     app.add_option("--screenshot", args.screenshot, "after the last frame, write the view here (PNG, stats JSON beside it)");
+    app.add_option("--window-screenshot", args.windowShot,
+                   "with --frames: also write the whole window after the last frame, panel included (PNG)");
     app.add_option("--screenshot-dir", args.screenshotDir, "folder for F2 screenshots")->capture_default_str();
     app.add_flag("--gl-debug", args.glDebug, "debug context, GL messages to stderr");
     app.add_flag("--vsync", args.vsync, "wait for the display's refresh (off: frames as fast as they render)");

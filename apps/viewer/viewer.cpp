@@ -187,6 +187,13 @@ std::vector<glm::vec3> Viewer::probes() const {
     return renderer_->probeCenters();
 }
 
+std::vector<glm::vec3> Viewer::probesToEdit() {
+    // Before the first frame (or after an option change) only a renderer knows where automatic
+    // placement puts the probes.
+    if (options_.probes.empty()) ensureRenderer();
+    return probes();
+}
+
 void Viewer::setProbes(std::vector<glm::vec3> centers) {
     CT_CHECK_AS(ErrorKind::Usage, !centers.empty())
         << "the probe list cannot be empty (probes-auto returns to automatic placement)";
@@ -196,20 +203,20 @@ void Viewer::setProbes(std::vector<glm::vec3> centers) {
 }
 
 void Viewer::addProbe(const glm::vec3& center) {
-    std::vector<glm::vec3> list = probes();
+    std::vector<glm::vec3> list = probesToEdit();
     list.push_back(center);
     setProbes(std::move(list));
 }
 
 void Viewer::moveProbe(int index, const glm::vec3& center) {
-    std::vector<glm::vec3> list = probes();
+    std::vector<glm::vec3> list = probesToEdit();
     CT_CHECK_AS(ErrorKind::Usage, index >= 0 && index < int(list.size())) << "probe " << index << ": there are " << list.size();
     list[std::size_t(index)] = center;
     setProbes(std::move(list));
 }
 
 void Viewer::removeProbe(int index) {
-    std::vector<glm::vec3> list = probes();
+    std::vector<glm::vec3> list = probesToEdit();
     CT_CHECK_AS(ErrorKind::Usage, index >= 0 && index < int(list.size())) << "probe " << index << ": there are " << list.size();
     CT_CHECK_AS(ErrorKind::Usage, list.size() > 1) << "cannot remove the last probe (probes-auto places them automatically)";
     list.erase(list.begin() + index);

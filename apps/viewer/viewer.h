@@ -119,6 +119,7 @@ public:
 private:
     void loaded();
     void ensureRenderer();
+    std::vector<glm::vec3> probesToEdit();
     void applyMirrorEdit(int index);
 
     std::unique_ptr<Scene> scene_;
