@@ -4,7 +4,7 @@
 # then fuzzing from seeds the project's tests write (tests/testsupport/fuzz_seed.h). Fails on any
 # crash, sanitizer report, leak, hang (10 s per input) or allocation over 2 GiB, and says where
 # the reproducer is and what to do with it.
-# Usage: scripts/fuzz.sh [gltf|obj|cli_args ...]   (default: all three)
+# Usage: scripts/fuzz.sh [gltf|obj|cli_args|script ...]   (default: all four)
 # The seeds come from the normal build's CPU tests, in CUBETRACE_BUILD_DIR (default build/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -12,7 +12,7 @@ scripts/install-deps.sh
 
 seconds=${FUZZ_SECONDS:-60}
 targets=("$@")
-[[ ${#targets[@]} -gt 0 ]] || targets=(gltf obj cli_args)
+[[ ${#targets[@]} -gt 0 ]] || targets=(gltf obj cli_args script)
 jobs=$(nproc)
 
 cmake --preset fuzz >/dev/null

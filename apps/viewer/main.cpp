@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 
@@ -38,15 +39,44 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// Key presses since the last frame (GLFW calls back during glfwPollEvents).
+/// Keys since the last frame (GLFW calls back during glfwPollEvents). Fly keys move the camera
+/// for as long as they were held, as far as the polls can tell: a key pressed and released
+/// between two frames (a tap, at a few frames per second on llvmpipe) flies for kTapSeconds.
 struct KeyQueue {
-    std::vector<int> keys;
+    std::vector<int> keys;              ///< presses and repeats, in order
+    std::map<int, double> pressedAt;    ///< held keys: since when (this frame's start at the latest)
+    std::map<int, double> heldSeconds;  ///< keys released since the last frame: how long they were down
     double scroll = 0.0;
 };
 KeyQueue gKeys;
+constexpr double kTapSeconds = 0.1;
 
 void onKey(GLFWwindow*, int key, int, int action, int) {
-    if ((action == GLFW_PRESS || action == GLFW_REPEAT) && !ImGui::GetIO().WantCaptureKeyboard) gKeys.keys.push_back(key);
+    const double now = glfwGetTime();
+    if (action == GLFW_RELEASE) {  // always, so that no key stays stuck behind the panel
+        if (auto it = gKeys.pressedAt.find(key); it != gKeys.pressedAt.end()) {
+            gKeys.heldSeconds[key] += std::max(now - it->second, kTapSeconds);
+            gKeys.pressedAt.erase(it);
+        }
+        return;
+    }
+    if (ImGui::GetIO().WantCaptureKeyboard) return;
+    gKeys.keys.push_back(key);
+    if (action == GLFW_PRESS) gKeys.pressedAt[key] = now;
+}
+
+/// Seconds `key` was down since the last call for it, and restarts its count.
+double heldSeconds(int key, double now) {
+    double seconds = 0.0;
+    if (auto it = gKeys.heldSeconds.find(key); it != gKeys.heldSeconds.end()) {
+        seconds = it->second;
+        gKeys.heldSeconds.erase(it);
+    }
+    if (auto it = gKeys.pressedAt.find(key); it != gKeys.pressedAt.end()) {
+        seconds += now - it->second;
+        it->second = now;
+    }
+    return seconds;
 }
 
 void onScroll(GLFWwindow*, double, double y) {
@@ -55,21 +85,56 @@ void onScroll(GLFWwindow*, double, double y) {
 
 struct Input {
     bool looking = false;
+    bool dragging = false;
+    glm::vec3 dragCenter{0.0f};  ///< the dragged mirror's centre, where the drag plane lies
     double lastX = 0.0, lastY = 0.0;
 };
 
-/// Keys and mouse onto the viewer: continuous moves scaled by dt, presses as actions.
-void handleInput(GLFWwindow* window, cv::Viewer& viewer, cv::PanelState& panel, Input& input, double dt,
+/// Left drag on the image moves the selected mirror in the plane facing the camera through its
+/// centre, so it follows the cursor; with Shift it turns the mirror instead, half a degree per
+/// pixel (across: about the vertical axis Y, up and down: about X).
+void dragMirror(GLFWwindow* window, cv::Viewer& viewer, Input& input, double dx, double dy, bool pressed) {
+    const int selected = viewer.selectedMirror();
+    if (!pressed || selected < 0) {
+        input.dragging = false;
+        return;
+    }
+    const ct::Camera& camera = viewer.scene().camera;
+    if (!input.dragging) {
+        input.dragging = true;
+        input.dragCenter = viewer.scene().worldBounds(viewer.scene().meshes[viewer.mirrors()[std::size_t(selected)]]).center();
+        return;
+    }
+    if (dx == 0.0 && dy == 0.0) return;
+    cv::MirrorEdit edit = viewer.mirrorEdit(selected);
+    const cv::CameraFrame f = cv::cameraFrame(camera);
+    if (glfwGetKey(window, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS) {
+        edit.rotationDegrees.y += float(dx) * 0.5f;
+        edit.rotationDegrees.x += float(dy) * 0.5f;
+    } else {
+        int windowWidth = 0, windowHeight = 0;
+        glfwGetWindowSize(window, &windowWidth, &windowHeight);
+        const float depth = std::max(1e-3f, glm::dot(input.dragCenter - camera.position, f.forward));
+        const float perPixel = 2.0f * depth * std::tan(glm::radians(camera.fovYDegrees) * 0.5f) / float(std::max(1, windowHeight));
+        const glm::vec3 delta = (float(dx) * f.right - float(dy) * f.up) * perPixel;
+        edit.offset += delta;
+        input.dragCenter += delta;
+    }
+    viewer.setMirrorEdit(selected, edit);
+}
+
+/// Keys and mouse onto the viewer: flying by how long keys were held, presses as actions.
+void handleInput(GLFWwindow* window, cv::Viewer& viewer, cv::PanelState& panel, Input& input,
                  const fs::path& screenshotDir, int& screenshotCount) {
     const ImGuiIO& io = ImGui::GetIO();
     ct::Camera& camera = viewer.camera();
-    if (!io.WantCaptureKeyboard) {
+    {
+        const double now = glfwGetTime();
         const float fast = glfwGetKey(window, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS ? 4.0f : 1.0f;
-        const float step = float(dt) * panel.flySpeed * fast;
-        auto down = [&](int key) { return glfwGetKey(window, key) == GLFW_PRESS ? 1.0f : 0.0f; };
-        const float forward = down(GLFW_KEY_W) - down(GLFW_KEY_S), right = down(GLFW_KEY_D) - down(GLFW_KEY_A),
-                    up = down(GLFW_KEY_E) - down(GLFW_KEY_Q);
-        if (forward != 0.0f || right != 0.0f || up != 0.0f) cv::flyCamera(camera, forward * step, right * step, up * step);
+        const float speed = panel.flySpeed * fast;
+        auto axis = [&](int plus, int minus) { return float(heldSeconds(plus, now) - heldSeconds(minus, now)) * speed; };
+        const float forward = axis(GLFW_KEY_W, GLFW_KEY_S), right = axis(GLFW_KEY_D, GLFW_KEY_A), up = axis(GLFW_KEY_E, GLFW_KEY_Q);
+        if (forward != 0.0f || right != 0.0f || up != 0.0f) cv::flyCamera(camera, forward, right, up);
     }
     // Right mouse button held: look around (the left one belongs to the panel).
     double x = 0.0, y = 0.0;
@@ -77,6 +142,13 @@ void handleInput(GLFWwindow* window, cv::Viewer& viewer, cv::PanelState& panel, 
     const bool looking = glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS && !io.WantCaptureMouse;
     if (looking && input.looking) cv::lookCamera(camera, float(input.lastX - x) * 0.2f, float(input.lastY - y) * 0.2f);
     input.looking = looking;
+    const bool dragging = glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS && (input.dragging || !io.WantCaptureMouse);
+    try {
+        dragMirror(window, viewer, input, x - input.lastX, y - input.lastY, dragging);
+    } catch (const ct::Error& e) {
+        panel.lastError = e.what();
+        input.dragging = false;
+    }
     input.lastX = x;
     input.lastY = y;
     if (gKeys.scroll != 0.0) panel.flySpeed = std::clamp(panel.flySpeed * float(std::pow(1.2, gKeys.scroll)), 0.01f, 100.0f);
@@ -213,7 +285,7 @@ int run(const ViewArgs& args) {
     panel.visible = !args.noPanel;
     {
         const ct::Bounds b = viewer.scene().worldBounds();
-        panel.flySpeed = std::max(0.1f, 0.25f * glm::length(b.extent()));
+        panel.flySpeed = std::max(0.1f, 0.1f * glm::length(b.extent()));  // a tenth of the scene per second
     }
     Input input;
     int screenshotCount = 0;
@@ -248,11 +320,12 @@ int run(const ViewArgs& args) {
         ImGui_ImplOpenGL3_NewFrame();
         ImGui_ImplGlfw_NewFrame();
         ImGui::NewFrame();
-        handleInput(window.handle(), viewer, panel, input, dt, args.screenshotDir, screenshotCount);
+        handleInput(window.handle(), viewer, panel, input, args.screenshotDir, screenshotCount);
         viewer.renderFrame(dt);
         glBlitNamedFramebuffer(viewer.shownFramebuffer(), 0, 0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT,
                                GL_NEAREST);
         drawPanel(viewer, panel);
+        if (panel.quitRequested) glfwSetWindowShouldClose(window.handle(), GLFW_TRUE);
         drawProbeMarkers(viewer);
         ImGui::Render();
         glBindFramebuffer(GL_FRAMEBUFFER, 0);

@@ -77,17 +77,47 @@ void costSection(const Viewer& viewer) {
     ImGui::Text("probes baked this frame: %zu", s.probesBaked);
 }
 
-void sceneSection(Viewer& viewer, PanelState& state) {
-    ImGui::Text("%s (%zu meshes, %zu triangles)", viewer.scene().name.c_str(), viewer.scene().meshes.size(),
-                viewer.scene().triangleCount());
-    if (ImGui::BeginCombo("built-in", "open a built-in scene")) {
-        for (const BuiltinSceneInfo& b : builtinScenes())
-            if (ImGui::Selectable(std::string(b.name).c_str())) attempt(state, [&] { viewer.openScene(std::string(b.name)); });
-        ImGui::EndCombo();
+/// File menu: open a scene (a file path typed in, or a built-in one), screenshot, quit.
+void fileMenu(Viewer& viewer, PanelState& state) {
+    bool openDialog = false;
+    if (ImGui::BeginMenuBar()) {
+        if (ImGui::BeginMenu("File")) {
+            if (ImGui::MenuItem("Open...")) openDialog = true;
+            if (ImGui::BeginMenu("Open built-in")) {
+                for (const BuiltinSceneInfo& b : builtinScenes())
+                    if (ImGui::MenuItem(std::string(b.name).c_str()))
+                        attempt(state, [&] { viewer.openScene(std::string(b.name)); });
+                ImGui::EndMenu();
+            }
+            if (ImGui::MenuItem("Screenshot", "F2")) state.screenshotRequested = true;
+            if (ImGui::MenuItem("Quit", "Esc")) state.quitRequested = true;
+            ImGui::EndMenu();
+        }
+        ImGui::EndMenuBar();
     }
-    ImGui::InputText("path", &state.openPath);
-    ImGui::SameLine();
-    if (ImGui::Button("Open")) attempt(state, [&] { viewer.openScene(state.openPath); });
+    if (openDialog) {
+        if (state.openPath.empty()) state.openPath = viewer.sceneSource();
+        ImGui::OpenPopup("Open scene");
+    }
+    if (ImGui::BeginPopupModal("Open scene", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+        ImGui::TextUnformatted("A .gltf, .glb or .obj file, or a built-in scene's name:");
+        ImGui::SetNextItemWidth(360.0f);
+        const bool entered = ImGui::InputText("##path", &state.openPath, ImGuiInputTextFlags_EnterReturnsTrue);
+        if (ImGui::Button("Open") || entered) {
+            attempt(state, [&] { viewer.openScene(state.openPath); });
+            if (state.lastError.empty()) ImGui::CloseCurrentPopup();
+        }
+        ImGui::SameLine();
+        if (ImGui::Button("Cancel")) ImGui::CloseCurrentPopup();
+        if (!state.lastError.empty()) ImGui::TextColored(ImVec4(1.0f, 0.4f, 0.4f, 1.0f), "%s", state.lastError.c_str());
+        ImGui::EndPopup();
+    }
+}
+
+void sceneSection(const Viewer& viewer) {
+    ImGui::Text("%s (%zu meshes, %zu triangles, %zu mirrors)", viewer.scene().name.c_str(), viewer.scene().meshes.size(),
+                viewer.scene().triangleCount(), viewer.mirrors().size());
+    ImGui::TextDisabled("from %s; File > Open for another", viewer.sceneSource().c_str());
 }
 
 void cameraSection(Viewer& viewer, PanelState& state) {
@@ -185,12 +215,13 @@ void drawPanel(Viewer& viewer, PanelState& state) {
     ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
     ImGui::SetNextWindowSize(ImVec2(360, 0), ImGuiCond_FirstUseEver);
     ImGui::SetNextWindowBgAlpha(0.85f);
-    if (!ImGui::Begin("cubetrace (H hides)")) {
+    if (!ImGui::Begin("cubetrace (H hides)", nullptr, ImGuiWindowFlags_MenuBar)) {
         ImGui::End();
         return;
     }
+    fileMenu(viewer, state);
     costSection(viewer);
-    if (ImGui::CollapsingHeader("Scene")) sceneSection(viewer, state);
+    if (ImGui::CollapsingHeader("Scene")) sceneSection(viewer);
     if (ImGui::CollapsingHeader("Camera")) cameraSection(viewer, state);
     if (ImGui::CollapsingHeader("Rendering", ImGuiTreeNodeFlags_DefaultOpen)) renderingSection(viewer, state);
     if (ImGui::CollapsingHeader("Mirrors")) mirrorsSection(viewer, state);

@@ -15,6 +15,7 @@ struct PanelState {
     std::string lastMessage;   ///< e.g. "wrote out/view-003.png"
     float flySpeed = 1.0f;     ///< world units per second
     bool screenshotRequested = false;
+    bool quitRequested = false;
 };
 
 /// Draws the panel (between ImGui::NewFrame and ImGui::Render) and applies what the user
