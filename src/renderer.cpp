@@ -25,6 +25,23 @@ constexpr int kMaxImageSize = 8192;
 constexpr int kMaxProbeSize = 4096;
 }  // namespace
 
+double probeBytes(std::size_t count, int size) {
+    // Per texel of a face: radiance RGBA16F 8, distance R32F 4, normal RGBA16F 8, depth 4, and
+    // the RG32F min/max hierarchy 8 with its mip chain (4/3).
+    constexpr double kBytesPerTexel = 8.0 + 4.0 + 8.0 + 4.0 + 8.0 * 4.0 / 3.0;
+    return double(count) * 6.0 * double(size) * double(size) * kBytesPerTexel;
+}
+
+namespace {
+void checkProbeBudget(std::size_t count, int size) {
+    CT_CHECK_AS(ErrorKind::Usage, count <= std::size_t(kMaxProbes))
+        << count << " probes: at most " << kMaxProbes << " (fewer per mirror with --probe-count, or a shorter --probes list)";
+    CT_CHECK_AS(ErrorKind::Usage, probeBytes(count, size) <= kMaxProbeBytes)
+        << count << " probes of " << size << "² take " << probeBytes(count, size) / (1024.0 * 1024.0 * 1024.0)
+        << " GiB, more than the " << kMaxProbeBytes / (1024.0 * 1024.0 * 1024.0) << " GiB allowed: use a smaller --probe-size or fewer probes";
+}
+}  // namespace
+
 void validateRenderOptions(const RenderOptions& o) {
     CT_CHECK_AS(ErrorKind::Usage, o.width >= 1 && o.width <= kMaxImageSize && o.height >= 1 && o.height <= kMaxImageSize)
         << "--size " << o.width << "x" << o.height << ": each side must be 1.." << kMaxImageSize;
@@ -41,6 +58,10 @@ void validateRenderOptions(const RenderOptions& o) {
     CT_CHECK_AS(ErrorKind::Usage, o.path == "fragment" || o.path == "compute") << "--path " << o.path << ": must be fragment or compute";
     CT_CHECK_AS(ErrorKind::Usage, o.probeCount >= 1 && o.probeCount <= 16) << "--probe-count " << o.probeCount << ": must be 1..16";
     CT_CHECK_AS(ErrorKind::Usage, o.steps >= 2 && o.steps <= 65536) << "--steps " << o.steps << ": must be 2..65536";
+    for (const glm::vec3& c : o.probes)
+        CT_CHECK_AS(ErrorKind::Usage, std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z))
+            << "--probes: probe centres must be finite";
+    checkProbeBudget(std::max<std::size_t>(o.probes.size(), 1), o.probeSize);
     bool known = false;
     for (const MethodInfo& m : reflectionMethods()) known |= m.name == o.method;
     if (!known) {
@@ -110,13 +131,22 @@ struct Renderer::Impl {
         }
         const std::vector<glm::vec3> centers =
             options.probes.empty() ? cubetrace::placeProbes(scene, {.probesPerMirror = options.probeCount}) : options.probes;
+        checkProbeBudget(centers.size(), options.probeSize);
         std::vector<Probe> next = makeProbes(scene, centers, method->probesExcludeMirrors());
-        // A set of another size, or a scene grown past the far plane, is baked anew.
-        if (!probes || probes->probes.size() != next.size() || probeFarPlane(bounds, next) > probes->far) {
+        // A set of another size is made anew.
+        if (!probes || probes->probes.size() != next.size()) {
             probes.reset();
             probes = bakePass.makeTarget(scene, std::move(next), options.probeSize);
             stale.assign(probes->probes.size(), true);
             return;
+        }
+        // Another far plane (the scene or the probes' box grew or shrank) changes what every
+        // bake clips and how far the trace goes (cubetrace-linear's steps): all are baked
+        // again, as a new set would be.
+        if (const float far = probeFarPlane(bounds, next); far != probes->far) {
+            probes->far = far;
+            probes->near = far * kProbeNearFraction;
+            stale.assign(stale.size(), true);
         }
         for (std::size_t i = 0; i < next.size(); ++i) {
             const Probe& before = probes->probes[i];
@@ -172,10 +202,24 @@ void Renderer::meshesChanged(const std::vector<std::size_t>& meshes) {
 
 void Renderer::setProbes(std::vector<glm::vec3> centers) {
     Impl& r = *impl_;
-    for (const glm::vec3& c : centers)
-        CT_CHECK_AS(ErrorKind::Usage, std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z)) << "probe centres must be finite";
-    r.options.probes = std::move(centers);
+    RenderOptions next = r.options;
+    next.probes = std::move(centers);
+    validateRenderOptions(next);
+    r.options = std::move(next);
     r.placeProbes({});
+}
+
+void Renderer::resize(int width, int height) {
+    Impl& r = *impl_;
+    if (width == r.options.width && height == r.options.height) return;
+    RenderOptions next = r.options;
+    next.width = width;
+    next.height = height;
+    validateRenderOptions(next);
+    r.options = std::move(next);
+    r.gbuffer = r.gbufferPass.makeTarget(width, height);
+    r.reflection = makeReflectionTarget(width, height);
+    r.composed = r.composePass.makeTarget(width, height);
 }
 
 std::vector<glm::vec3> Renderer::probeCenters() const {

@@ -3,11 +3,16 @@
 // while baking only the probes the edit made stale. And the GPU ray counts must agree with the
 // per-pixel readback they stand in for.
 #include <algorithm>
+#include <cctype>
 #include <cstddef>
+#include <ostream>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <glm/gtc/matrix_transform.hpp>
 
+#include <cubetrace/error.h>
 #include <cubetrace/renderer.h>
 #include <cubetrace/scene.h>
 
@@ -85,6 +90,108 @@ TEST_F(RendererUpdatesGlTest, MovingTheMirrorKeepsProbesThatLeaveItOut) {
     EXPECT_EQ(moved.rgba, freshRender(scene, options).rgba);
 }
 
+// Every method must pick up a moved mirror: its BVHs, its plane (planar), its proxy box
+// (parallax), and the paths and self-reflection rules of cubemap tracing.
+struct MethodCase {
+    std::string method, scene, path = "fragment", self = "exact";
+};
+void PrintTo(const MethodCase& c, std::ostream* os) { *os << c.method << " on " << c.scene << ", " << c.path << ", self " << c.self; }
+
+class RendererUpdatesEveryMethodGlTest : public test::GlTest, public ::testing::WithParamInterface<MethodCase> {};
+
+std::vector<MethodCase> everyMethod() {
+    std::vector<MethodCase> out;
+    for (const MethodInfo& m : reflectionMethods())
+        out.push_back({std::string(m.name), m.name == "planar" ? "planar" : "torus"});
+    out.push_back({"cubetrace", "torus", "compute"});
+    out.push_back({"cubetrace", "torus", "fragment", "probe"});
+    return out;
+}
+
+TEST_P(RendererUpdatesEveryMethodGlTest, MovedAndTurnedMirrorMatchesAFreshRenderer) {
+    const MethodCase& c = GetParam();
+    Scene scene = loadScene(c.scene);
+    RenderOptions options = smallOptions();
+    options.method = c.method;
+    options.path = c.path;
+    options.self = c.self;
+    Renderer renderer(scene, options);
+    renderer.render();
+    std::size_t mirror = 0;
+    while (!scene.isMirror(scene.meshes[mirror])) ++mirror;
+    Mesh& m = scene.meshes[mirror];
+    // Turned about its own centre and moved: the bounds, the plane and the BVH all change.
+    const glm::vec3 center = scene.worldBounds(m).center();
+    m.worldFromObject = glm::translate(glm::mat4(1.0f), center + glm::vec3(0.3f, 0.2f, -0.1f)) *
+                        glm::rotate(glm::mat4(1.0f), glm::radians(20.0f), glm::vec3(0, 1, 0)) *
+                        glm::scale(glm::mat4(1.0f), glm::vec3(1.3f)) * glm::translate(glm::mat4(1.0f), -center) * m.worldFromObject;
+    renderer.meshesChanged({mirror});
+    EXPECT_EQ(renderer.render().rgba, freshRender(scene, options).rgba);
+}
+
+INSTANTIATE_TEST_SUITE_P(All, RendererUpdatesEveryMethodGlTest, ::testing::ValuesIn(everyMethod()),
+                         [](const ::testing::TestParamInfo<MethodCase>& info) {
+                             std::string name = info.param.method + "_" + info.param.path + "_" + info.param.self;
+                             for (char& ch : name)
+                                 if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+                             return name;
+                         });
+
+TEST_F(RendererUpdatesGlTest, AProbeMovedOutAndBackGivesTheFirstFrameAgain) {
+    // The far plane follows the box around the scene and the probes: it grows while a probe is
+    // far out and must shrink back, or cubetrace-linear (whose steps divide the far plane) and
+    // every later bake would differ from a fresh renderer.
+    const Scene scene = loadScene("torus");
+    RenderOptions options = smallOptions();
+    options.method = "cubetrace-linear";
+    options.probes = {builtin::kTorusCenter};
+    Renderer renderer(scene, options);
+    const Image first = renderer.render();
+    renderer.setProbes({builtin::kTorusCenter + glm::vec3(0.0f, 0.0f, 40.0f)});
+    renderer.render();
+    renderer.setProbes(options.probes);
+    FrameStats stats;
+    EXPECT_EQ(renderer.render(&stats).rgba, first.rgba);
+    EXPECT_EQ(stats.probesBaked, 1u);
+}
+
+TEST_F(RendererUpdatesGlTest, ResizeMatchesARendererMadeAtThatSize) {
+    const Scene scene = loadScene("torus");
+    RenderOptions options = smallOptions();
+    Renderer renderer(scene, options);
+    renderer.render();
+    renderer.resize(48, 40);
+    FrameStats stats;
+    const Image resized = renderer.render(&stats);
+    EXPECT_EQ(resized.width, 48);
+    EXPECT_EQ(resized.height, 40);
+    EXPECT_EQ(stats.probesBaked, 0u);  // the probes do not depend on the image size
+    options.width = 48;
+    options.height = 40;
+    EXPECT_EQ(resized.rgba, freshRender(scene, options).rgba);
+    EXPECT_THROW(renderer.resize(0, 10), Error);
+}
+
+TEST_F(RendererUpdatesGlTest, TooManyProbesAreAUsageError) {
+    const Scene scene = loadScene("torus");
+    RenderOptions options = smallOptions();
+    options.probes.assign(std::size_t(kMaxProbes) + 1, builtin::kTorusCenter);
+    try {
+        Renderer renderer(scene, options);
+        FAIL() << "expected a usage error";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::Usage);
+        EXPECT_NE(std::string(e.what()).find("at most"), std::string::npos) << e.what();
+    }
+    options.probes.assign(40, builtin::kTorusCenter);
+    options.probeSize = 2048;  // 40 x 6 x 2048² texels: far past the memory budget
+    EXPECT_THROW(validateRenderOptions(options), Error);
+    options.probes.resize(1);
+    Renderer renderer(scene, smallOptions());
+    EXPECT_THROW(renderer.setProbes(std::vector<glm::vec3>(300, builtin::kTorusCenter)), Error);
+    EXPECT_EQ(renderer.probeCenters().size(), 1u);  // unchanged
+}
+
 TEST_F(RendererUpdatesGlTest, MovingOneProbeBakesOnlyThatOne) {
     const Scene scene = loadScene("occluders");
     RenderOptions options = smallOptions();
@@ -107,10 +214,13 @@ TEST_F(RendererUpdatesGlTest, MovingOneProbeBakesOnlyThatOne) {
     EXPECT_EQ(stats.probesBaked, 3u);
 }
 
-TEST_F(RendererUpdatesGlTest, GpuRayCountsMatchThePerPixelReadback) {
+class RendererRayCountsGlTest : public test::GlTest, public ::testing::WithParamInterface<std::string> {};
+
+TEST_P(RendererRayCountsGlTest, GpuRayCountsMatchThePerPixelReadback) {
     const Scene scene = loadScene("occluders");
     RenderOptions options = smallOptions();
     options.unresolved = "flag";  // leave some rays unresolved
+    options.path = GetParam();    // compute: the counts read what the method's dispatch stored
     Renderer renderer(scene, options);
     FrameStats stats;
     FrameCapture capture;
@@ -139,6 +249,8 @@ TEST_F(RendererUpdatesGlTest, GpuRayCountsMatchThePerPixelReadback) {
     EXPECT_EQ(stats.rays.fetches, expected.fetches);
     EXPECT_EQ(stats.rays.fetchesMax, expected.fetchesMax);
 }
+
+INSTANTIATE_TEST_SUITE_P(Paths, RendererRayCountsGlTest, ::testing::Values("fragment", "compute"));
 
 }  // namespace
 }  // namespace cubetrace

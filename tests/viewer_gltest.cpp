@@ -104,6 +104,38 @@ TEST_F(ViewerGlTest, BadEditsLeaveTheViewerAsItWas) {
     EXPECT_EQ(v.shownImage().rgba, fresh(v).rgba);
 }
 
+TEST_F(ViewerGlTest, AMethodThatRefusesTheSceneLeavesTheViewerWorking) {
+    // planar fits one flat mirror: sphere-room's curved one makes the renderer throw as it is
+    // built. The viewer must keep its method and go on rendering.
+    Viewer v(loadScene("sphere-room"), small(), "sphere-room");
+    run(v, "0 orbit 5\n");
+    EXPECT_THROW(run(v, "0 method planar\n"), Error);
+    EXPECT_EQ(v.options().method, "cubetrace");
+    run(v, "0 orbit 5\n");
+    EXPECT_EQ(v.shownImage().rgba, fresh(v).rgba);
+    // And a scene the current method refuses does not replace the one loaded.
+    Viewer flat(loadScene("planar"), [] {
+        RenderOptions o = small();
+        o.method = "planar";
+        return o;
+    }(), "planar");
+    run(flat, "");
+    EXPECT_THROW(flat.openScene("torus"), Error);
+    EXPECT_EQ(flat.scene().name, "planar");
+    run(flat, "0 orbit 3\n");
+    EXPECT_EQ(flat.shownImage().rgba, fresh(flat).rgba);
+}
+
+TEST_F(ViewerGlTest, ResizingKeepsTheProbes) {
+    Viewer v(loadScene("torus"), small(), "torus");
+    run(v, "");
+    v.setSize(80, 60);
+    run(v, "");
+    EXPECT_EQ(v.cost.stats.probesBaked, 0u);
+    EXPECT_EQ(v.shownImage().width, 80);
+    EXPECT_EQ(v.shownImage().rgba, fresh(v).rgba);
+}
+
 TEST_F(ViewerGlTest, OpenSceneStartsFromTheNewScenesView) {
     Viewer v(loadScene("torus"), small(), "torus");
     run(v, "0 probe-add 1,1,1\n0 orbit 30\n");

@@ -73,6 +73,7 @@ std::string renderArgsFor(const Json& j) {
       << " --bounces " << v["bounces"].get<int>() << " --self " << v["self"].get<std::string>() << " --unresolved "
       << v["unresolved"].get<std::string>() << " --path " << v["path"].get<std::string>();
     if (j["probe_size"].get<int>() > 0) s << " --probe-size " << j["probe_size"].get<int>();
+    s << " --steps " << v["steps"].get<int>();
     if (!probes.empty()) s << " --probes '" << probes << "'";
     return s.str();
 }
@@ -175,6 +176,22 @@ TEST(ViewerWindow, MethodProbeAndOptionEditsMatchTheRender) {
     for (const char* shot : {"dda.png", "added.png", "moved.png"}) expectSameAsRender(tmp / shot, tmp);
 }
 
+TEST(ViewerWindow, TheWindowShowsWhatTheRenderShows) {
+    // Through the blit into the window and ImGui's pass (panel hidden, markers off): the
+    // window's own pixels, read back before the swap, are the render's.
+    test::TempDir tmp;
+    writeScript(tmp / "s.ctscript", "0 markers off\n0-3 orbit 7\n1 method cubetrace-linear\n1 bounces 2\n");
+    const ToolRun v = view("--scene torus --frames 4 --size 128x96 --probe-size 64 --steps 64 --no-panel --script " +
+                               (tmp / "s.ctscript").string() + " --screenshot " + (tmp / "image.png").string() +
+                               " --window-screenshot " + (tmp / "window.png").string(),
+                           tmp);
+    ASSERT_EQ(v.code, 0) << v.err;
+    EXPECT_EQ(readJson(tmp / "image.json")["viewer"]["steps"], 64);
+    expectSameAsRender(tmp / "image.png", tmp);
+    int largest = 0;
+    EXPECT_EQ(pixelsApart(readImage(tmp / "window.png"), readImage(tmp / "image.png"), &largest), 0u) << largest;
+}
+
 TEST(ViewerWindow, DynamicSceneRebakesEveryFrame) {
     test::TempDir tmp;
     const ToolRun v = view("--scene orbit --frames 6 --size 96x72 --probe-size 32 --screenshot " + (tmp / "o.png").string(), tmp);
@@ -212,6 +229,12 @@ TEST(ViewerWindow, BadScriptsAndFlagsFailWithTheirLine) {
     v = view("--scene torus --probe-size 100 --frames 1", tmp);  // the hierarchy needs a power of two
     EXPECT_EQ(v.code, 2) << v.err;
     EXPECT_NE(v.err.find("power of two"), std::string::npos) << v.err;
+    v = view("--scene torus --frames 0 --screenshot " + (tmp / "none.png").string(), tmp);
+    EXPECT_EQ(v.code, 2) << v.err;
+    writeScript(tmp / "planar.ctscript", "0 orbit 5\n1 method planar\n");  // sphere-room's mirror is curved
+    v = view("--scene sphere-room --frames 3 --size 64x48 --probe-size 32 --script " + (tmp / "planar.ctscript").string(), tmp);
+    EXPECT_EQ(v.code, 2) << v.err;
+    EXPECT_NE(v.err.find("planar.ctscript:2:"), std::string::npos) << v.err;
 }
 
 }  // namespace

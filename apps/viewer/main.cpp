@@ -61,6 +61,12 @@ void onKey(GLFWwindow*, int key, int, int action, int) {
         return;
     }
     if (ImGui::GetIO().WantCaptureKeyboard) return;
+    // Held down, only the mirror edit keys repeat: a held toggle would flicker, a held P would
+    // add probes by the dozen.
+    constexpr int kRepeating[] = {GLFW_KEY_LEFT, GLFW_KEY_RIGHT, GLFW_KEY_UP, GLFW_KEY_DOWN, GLFW_KEY_PAGE_UP,
+                                  GLFW_KEY_PAGE_DOWN, GLFW_KEY_LEFT_BRACKET, GLFW_KEY_RIGHT_BRACKET, GLFW_KEY_MINUS,
+                                  GLFW_KEY_EQUAL};
+    if (action == GLFW_REPEAT && std::find(std::begin(kRepeating), std::end(kRepeating), key) == std::end(kRepeating)) return;
     gKeys.keys.push_back(key);
     if (action == GLFW_PRESS) gKeys.pressedAt[key] = now;
 }
@@ -312,16 +318,30 @@ int run(const ViewArgs& args) {
 
         int width = 0, height = 0;
         window.framebufferSize(width, height);
-        if (width == 0 || height == 0) continue;  // minimised
-        viewer.setSize(width, height);
+        if (width == 0 || height == 0) {  // minimised: wait, and do not count the frame
+            glfwWaitEvents();
+            --frame;
+            continue;
+        }
+        // A script line or a frame that fails ends a scripted run (its exit code says why); in
+        // an interactive one the panel shows the message and the viewer goes on as it was.
+        auto attempt = [&](const auto& step) {
+            try {
+                step();
+            } catch (const ct::Error& e) {
+                if (scripted) throw;
+                panel.lastError = e.what();
+            }
+        };
+        attempt([&] { viewer.setSize(width, height); });
         if (script)
-            for (const cv::ScriptCommand* c : script->commandsAt(frame)) viewer.apply(*c, script->source);
+            for (const cv::ScriptCommand* c : script->commandsAt(frame)) attempt([&] { viewer.apply(*c, script->source); });
 
         ImGui_ImplOpenGL3_NewFrame();
         ImGui_ImplGlfw_NewFrame();
         ImGui::NewFrame();
         handleInput(window.handle(), viewer, panel, input, args.screenshotDir, screenshotCount);
-        viewer.renderFrame(dt);
+        attempt([&] { viewer.renderFrame(dt); });
         glBlitNamedFramebuffer(viewer.shownFramebuffer(), 0, 0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT,
                                GL_NEAREST);
         drawPanel(viewer, panel);
@@ -360,7 +380,8 @@ int main(int argc, char** argv) {
     args.frame.size = "1280x720";
     args.scene.add(&app);
     args.frame.add(&app);
-    app.add_option("--frames", args.frames, "run this many frames, then exit (scripted mode: 1/60 s per frame)");
+    app.add_option("--frames", args.frames, "run this many frames, then exit (scripted mode: 1/60 s per frame)")
+        ->check(CLI::Range(1, 10'000'000));
     app.add_option("--script", args.script, "apply this script's commands frame by frame");
     app.add_option("--screenshot", args.screenshot, "after the last frame, write the view here (PNG, stats JSON beside it)");
     app.add_option("--window-screenshot", args.windowShot,

@@ -27,10 +27,11 @@ std::vector<std::string> viewKinds() {
 
 namespace {
 
-// Everything but the probe list: a change there needs a new renderer (programs, targets).
+// What needs a new renderer (programs, probe set) when it changes: everything but the size
+// (Renderer::resize) and the probe list (Renderer::setProbes).
 auto rendererKey(const RenderOptions& o) {
-    return std::tie(o.width, o.height, o.probeSize, o.method, o.probeCount, o.bounces, o.self, o.unresolved, o.path,
-                    o.steps, o.shaderDir, o.rebakeEveryFrame);
+    return std::tie(o.probeSize, o.method, o.probeCount, o.bounces, o.self, o.unresolved, o.path, o.steps, o.shaderDir,
+                    o.rebakeEveryFrame);
 }
 
 std::string joined(const std::vector<std::string>& names) {
@@ -75,6 +76,7 @@ Viewer::Viewer(Scene scene, RenderOptions options, std::string sceneSource)
     options_.rebakeEveryFrame = false;
     validateRenderOptions(options_);
     loaded();
+    renderer_ = std::make_unique<Renderer>(*scene_, options_);  // errors show at start, not at the first frame
 }
 
 Viewer::~Viewer() = default;
@@ -94,15 +96,19 @@ void Viewer::loaded() {
     time_ = 0.0;
     changedMeshes_.clear();
     probesChanged_ = false;
-    rebuild_ = true;
 }
 
 void Viewer::openScene(const std::string& nameOrPath) {
-    Scene next = loadScene(nameOrPath);  // throws before anything changes
-    renderer_.reset();                   // it refers to the old scene
-    *scene_ = std::move(next);
+    // Load it and build its renderer before anything changes: a scene that does not load, or
+    // that the method refuses (planar and a curved mirror), leaves the viewer as it was.
+    auto scene = std::make_unique<Scene>(loadScene(nameOrPath));
+    RenderOptions options = options_;
+    options.probes.clear();  // the old scene's probes mean nothing here
+    auto renderer = std::make_unique<Renderer>(*scene, options);
+    renderer_ = std::move(renderer);  // the old renderer goes before the scene it refers to
+    scene_ = std::move(scene);
+    options_ = std::move(options);
     sceneSource_ = nameOrPath;
-    options_.probes.clear();  // the old scene's probes mean nothing here
     loaded();
 }
 
@@ -112,8 +118,17 @@ void Viewer::setOptions(const RenderOptions& requested) {
     RenderOptions options = requested;
     options.rebakeEveryFrame = false;
     validateRenderOptions(options);
-    if (rendererKey(options) != rendererKey(options_)) rebuild_ = true;
-    if (options.probes != options_.probes) probesChanged_ = true;
+    if (rendererKey(options) != rendererKey(options_)) {
+        // Built before the old one goes: if the library refuses these options here (planar on a
+        // curved mirror), the viewer keeps its renderer and its options.
+        auto renderer = std::make_unique<Renderer>(*scene_, options);
+        renderer_ = std::move(renderer);
+        changedMeshes_.clear();  // the new renderer starts from the scene as it is
+        probesChanged_ = false;
+    } else {
+        if (options.width != options_.width || options.height != options_.height) renderer_->resize(options.width, options.height);
+        if (options.probes != options_.probes) probesChanged_ = true;
+    }
     options_ = std::move(options);
 }
 
@@ -123,15 +138,6 @@ void Viewer::setSize(int width, int height) {
     o.width = width;
     o.height = height;
     setOptions(o);
-}
-
-void Viewer::ensureRenderer() {
-    if (!rebuild_ && renderer_) return;
-    renderer_.reset();
-    renderer_ = std::make_unique<Renderer>(*scene_, options_);
-    rebuild_ = false;
-    changedMeshes_.clear();  // a new renderer starts from the scene as it is
-    probesChanged_ = false;
 }
 
 // ---- mirrors ----------------------------------------------------------------------------------
@@ -183,15 +189,8 @@ void Viewer::applyMirrorEdit(int index) {
 // ---- probes -----------------------------------------------------------------------------------
 
 std::vector<glm::vec3> Viewer::probes() const {
-    if (!options_.probes.empty() || !renderer_ || rebuild_) return options_.probes;
-    return renderer_->probeCenters();
-}
-
-std::vector<glm::vec3> Viewer::probesToEdit() {
-    // Before the first frame (or after an option change) only a renderer knows where automatic
-    // placement puts the probes.
-    if (options_.probes.empty()) ensureRenderer();
-    return probes();
+    if (!options_.probes.empty()) return options_.probes;
+    return renderer_->probeCenters();  // where automatic placement put them
 }
 
 void Viewer::setProbes(std::vector<glm::vec3> centers) {
@@ -203,20 +202,20 @@ void Viewer::setProbes(std::vector<glm::vec3> centers) {
 }
 
 void Viewer::addProbe(const glm::vec3& center) {
-    std::vector<glm::vec3> list = probesToEdit();
+    std::vector<glm::vec3> list = probes();
     list.push_back(center);
     setProbes(std::move(list));
 }
 
 void Viewer::moveProbe(int index, const glm::vec3& center) {
-    std::vector<glm::vec3> list = probesToEdit();
+    std::vector<glm::vec3> list = probes();
     CT_CHECK_AS(ErrorKind::Usage, index >= 0 && index < int(list.size())) << "probe " << index << ": there are " << list.size();
     list[std::size_t(index)] = center;
     setProbes(std::move(list));
 }
 
 void Viewer::removeProbe(int index) {
-    std::vector<glm::vec3> list = probesToEdit();
+    std::vector<glm::vec3> list = probes();
     CT_CHECK_AS(ErrorKind::Usage, index >= 0 && index < int(list.size())) << "probe " << index << ": there are " << list.size();
     CT_CHECK_AS(ErrorKind::Usage, list.size() > 1) << "cannot remove the last probe (probes-auto places them automatically)";
     list.erase(list.begin() + index);
@@ -312,7 +311,6 @@ std::vector<std::filesystem::path> Viewer::takeScreenshotRequests() { return std
 
 void Viewer::renderFrame(double dt) {
     if (animatedMesh_ && animate && dt > 0.0) setTime(time_ + dt);
-    ensureRenderer();
     if (!changedMeshes_.empty()) {
         renderer_->meshesChanged(std::vector<std::size_t>(changedMeshes_.begin(), changedMeshes_.end()));
         changedMeshes_.clear();
@@ -325,6 +323,7 @@ void Viewer::renderFrame(double dt) {
     const bool debugView = view != "final";
     FrameCapture capture;
     renderer_->renderFrame(&cost.stats, debugView ? &capture : nullptr);
+    ++frames_;
     ++cost.framesSinceBake;
     for (const auto& [pass, ms] : cost.stats.timeMs) {
         if (pass == "bake") cost.framesSinceBake = 0;
@@ -338,12 +337,11 @@ void Viewer::renderFrame(double dt) {
 }
 
 unsigned Viewer::shownFramebuffer() const {
-    CT_CHECK(renderer_) << "no frame rendered yet";
     return view == "final" ? renderer_->imageFramebuffer() : debug_->framebuffer.id();
 }
 
 Image Viewer::shownImage() const {
-    CT_CHECK(renderer_) << "no frame rendered yet";
+    CT_CHECK_AS(ErrorKind::Usage, frames_ > 0) << "no frame rendered yet: nothing to show";
     return view == "final" ? renderer_->readImage() : debug_->image;
 }
 
@@ -367,6 +365,7 @@ void Viewer::screenshot(const std::filesystem::path& png) const {
                    {"path", o.path},
                    {"probe_count", o.probeCount},
                    {"probes_automatic", o.probes.empty()},
+                   {"steps", o.steps},
                    {"time_s", time_},
                    {"frame_ms", cost.frameMs},
                    {"fps", cost.fps}};

@@ -49,16 +49,18 @@ public:
 
     // ---- scene ---------------------------------------------------------------------------
     /// Replaces the scene (File > Open, a built-in name or a .gltf/.glb/.obj path). On error
-    /// the old scene stays and the Error propagates.
+    /// (the file, or the method refusing the scene) the old scene stays and the Error propagates.
     void openScene(const std::string& nameOrPath);
     const Scene& scene() const { return *scene_; }
     const std::string& sceneSource() const { return sceneSource_; }
     Camera& camera() { return scene_->camera; }
     void resetCamera();
 
-    // ---- options (a change rebuilds the renderer before the next frame) ---------------------
+    // ---- options --------------------------------------------------------------------------
     const RenderOptions& options() const { return options_; }
-    /// Validates (Error(Usage) naming the option) and takes them.
+    /// Validates and takes them; a change other than the size and the probe list builds a new
+    /// renderer (programs, probes) at once. On any error (Error(Usage) naming the option, or a
+    /// method refusing the scene) the viewer keeps its options and renderer.
     void setOptions(const RenderOptions& options);
     void setSize(int width, int height);
 
@@ -118,16 +120,14 @@ public:
 
 private:
     void loaded();
-    void ensureRenderer();
-    std::vector<glm::vec3> probesToEdit();
     void applyMirrorEdit(int index);
 
     std::unique_ptr<Scene> scene_;
     std::string sceneSource_;
     Camera homeCamera_;
     RenderOptions options_;
-    std::unique_ptr<Renderer> renderer_;
-    bool rebuild_ = true;
+    std::unique_ptr<Renderer> renderer_;  ///< always built for scene_ and options_
+    int frames_ = 0;
     std::vector<std::size_t> mirrors_;
     std::vector<MirrorEdit> edits_;
     std::vector<glm::mat4> loadedTransforms_;  ///< per mirror, as loaded

@@ -99,6 +99,14 @@ struct FrameCapture {
     bool countsFetches = false;  ///< whether info.x holds fetch counts
 };
 
+/// Probes one frame can use: the ray info packs the answering probe in 8 bits.
+inline constexpr int kMaxProbes = 254;
+/// Probe memory a frame may take (radiance, distance, normal, depth and hierarchy of every
+/// probe): beyond it the options are refused rather than left to fail in the driver.
+inline constexpr double kMaxProbeBytes = 8.0 * 1024 * 1024 * 1024;
+/// What `count` probes of `size`² texels per face take on the GPU, in bytes.
+double probeBytes(std::size_t count, int size);
+
 /// Checks option values a user can get wrong; throws Error(Usage) naming the option.
 void validateRenderOptions(const RenderOptions& options);
 
@@ -115,8 +123,9 @@ public:
     /// need no call.
     void sceneChanged();
 
-    /// Call after moving or reshaping meshes in place (same vertex and index counts; otherwise
-    /// this falls back to sceneChanged): rewrites their vertices, rebuilds the method's BVHs,
+    /// Call after moving meshes or changing their vertex data in place (positions, normals, uvs;
+    /// the same vertex and index counts and the same indices — otherwise call sceneChanged, which
+    /// this also falls back to when a count changed): rewrites their vertices, rebuilds the method's BVHs,
     /// re-places automatic probes, and marks stale only the probes that can see a changed mesh
     /// (those that do not leave it out) or that moved. Throws Error(Usage) for a bad index.
     void meshesChanged(const std::vector<std::size_t>& meshes);
@@ -128,6 +137,10 @@ public:
     std::vector<glm::vec3> probeCenters() const;
     /// Marks every probe stale: the next frame bakes them all.
     void invalidateProbes();
+
+    /// New image size (a window was resized): reallocates the per-pixel targets only; programs,
+    /// the scene and the probes stay. Throws Error(Usage) for a size out of range.
+    void resize(int width, int height);
 
     /// Renders one frame and reads the image back; with `capture`, also the G-buffer and the
     /// method's per-pixel results. Bakes probes as RenderOptions::rebakeEveryFrame says.

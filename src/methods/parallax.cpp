@@ -5,7 +5,8 @@
 namespace cubetrace {
 
 ParallaxMethod::ParallaxMethod(const gl::ShaderSources& shaders, const Scene& scene, const ParallaxOptions& options)
-    : program_(gl::buildProgram(shaders, {.label = "parallax", .stages = {"fullscreen.vert.glsl", "parallax.frag.glsl"}})),
+    : options_(options),
+      program_(gl::buildProgram(shaders, {.label = "parallax", .stages = {"fullscreen.vert.glsl", "parallax.frag.glsl"}})),
       emptyVao_("parallax fullscreen"),
       linear_("sampler:parallax radiance"),
       nearest_("sampler:parallax distance"),

@@ -23,9 +23,12 @@ public:
     std::string_view name() const override { return "parallax"; }
     bool usesProbes() const override { return true; }
     void trace(const FrameInputs& inputs, ReflectionTarget& target) override;
+    /// Refits the default proxy box to the scene's bounds, which an edit may have changed.
+    void prepare(const Scene& scene) override { box_ = options_.box ? *options_.box : scene.worldBounds(); }
     const Bounds& box() const { return box_; }
 
 private:
+    ParallaxOptions options_;
     gl::Program program_;
     gl::VertexArray emptyVao_;
     gl::Sampler linear_, nearest_;

@@ -38,6 +38,8 @@ public:
     std::string_view name() const override { return "planar"; }
     bool usesProbes() const override { return false; }
     void trace(const FrameInputs& inputs, ReflectionTarget& target) override;
+    /// Refits the plane: the mirror may have moved or turned.
+    void prepare(const Scene& scene) override { plane_ = fitMirrorPlane(scene); }
     /// The mirror's plane; std::nullopt for a scene without a mirror (nothing to trace).
     const std::optional<MirrorPlane>& plane() const { return plane_; }
 

@@ -47,7 +47,7 @@ ProbeSet ProbeBakePass::makeTarget(const Scene& scene, std::vector<Probe> probes
     s.size = size;
     s.probes = std::move(probes);
     s.far = probeFarPlane(scene.worldBounds(), s.probes);
-    s.near = s.far * 1e-5f;
+    s.near = s.far * kProbeNearFraction;
     const int layers = 6 * int(s.probes.size());
     const gl::TextureDesc cube{.target = GL_TEXTURE_CUBE_MAP_ARRAY, .width = size, .height = size, .layers = layers};
     auto withFormat = [&](GLenum format) {

@@ -33,6 +33,7 @@ std::vector<Probe> makeProbes(const Scene& scene, const std::vector<glm::vec3>& 
 /// every point from every probe. The near plane is 1e-5 of it, so geometry that close to a
 /// probe centre is the only thing clipped.
 float probeFarPlane(const Bounds& sceneBounds, const std::vector<Probe>& probes);
+inline constexpr float kProbeNearFraction = 1e-5f;
 
 struct ProbeSet {
     int size = 0;  ///< face resolution in texels
