@@ -295,6 +295,7 @@ int run(const ViewArgs& args) {
     }
     Input input;
     int screenshotCount = 0;
+    std::string shownName = viewer.scene().name;  // in the window title
     // Scripted runs advance the dynamic scene by a fixed 1/60 s per frame, so they repeat exactly.
     const bool scripted = args.frames >= 0;
     double fpsFrames = 0.0, fpsSeconds = 0.0;  // over the run, the first frames (set-up) left out
@@ -342,6 +343,10 @@ int run(const ViewArgs& args) {
         ImGui::NewFrame();
         handleInput(window.handle(), viewer, panel, input, args.screenshotDir, screenshotCount);
         attempt([&] { viewer.renderFrame(dt); });
+        if (viewer.scene().name != shownName) {  // File > Open
+            shownName = viewer.scene().name;
+            glfwSetWindowTitle(window.handle(), ("cubetrace-view — " + shownName).c_str());
+        }
         glBlitNamedFramebuffer(viewer.shownFramebuffer(), 0, 0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT,
                                GL_NEAREST);
         drawPanel(viewer, panel);
