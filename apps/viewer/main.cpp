@@ -160,7 +160,9 @@ void handleInput(GLFWwindow* window, cv::Viewer& viewer, cv::PanelState& panel, 
     if (gKeys.scroll != 0.0) panel.flySpeed = std::clamp(panel.flySpeed * float(std::pow(1.2, gKeys.scroll)), 0.01f, 100.0f);
     gKeys.scroll = 0.0;
 
-    const float moveStep = 0.05f;
+    // A mirror edit key moves it by what a twentieth of a second of flight covers: in step with
+    // the scene's size and the speed the user picked.
+    const float moveStep = 0.05f * panel.flySpeed;
     const std::vector<std::string> views = cv::viewKinds();
     for (int key : std::exchange(gKeys.keys, {})) {
         try {
@@ -206,8 +208,10 @@ void handleInput(GLFWwindow* window, cv::Viewer& viewer, cv::PanelState& panel, 
     }
     if (panel.screenshotRequested) {
         panel.screenshotRequested = false;
+        // The next free number, so screenshots of earlier sessions stay.
         char name[32];
-        std::snprintf(name, sizeof name, "view-%03d.png", screenshotCount++);
+        do std::snprintf(name, sizeof name, "view-%03d.png", screenshotCount++);
+        while (fs::exists(screenshotDir / name) && screenshotCount < 100000);
         try {
             viewer.screenshot(screenshotDir / name);
             panel.lastMessage = "wrote " + (screenshotDir / name).string() + " and its .json";
