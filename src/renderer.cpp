@@ -196,7 +196,7 @@ void Renderer::meshesChanged(const std::vector<std::size_t>& meshes) {
     for (std::size_t m : meshes)
         if (!r.gpuScene->updateMesh(m)) return sceneChanged();  // the mesh changed shape: rebuild all
     r.bounds = r.scene.worldBounds();
-    r.method->prepare(r.scene);
+    r.method->meshesChanged(r.scene, meshes);
     r.placeProbes(meshes);
 }
 

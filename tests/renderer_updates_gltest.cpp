@@ -62,15 +62,22 @@ TEST_F(RendererUpdatesGlTest, StillSceneBakesOnceThenReusesTheProbes) {
 }
 
 TEST_F(RendererUpdatesGlTest, MovingAnObjectRebakesAndMatchesAFreshRenderer) {
-    Scene scene = builtin::makeOrbitScene(0.0f);
-    Renderer renderer(scene, smallOptions());
-    renderer.render();
-    builtin::setOrbitTime(scene, 1.7f);
-    renderer.meshesChanged({meshIndex(scene, builtin::kOrbitMovingName)});
-    FrameStats stats;
-    const Image moved = renderer.render(&stats);
-    EXPECT_EQ(stats.probesBaked, 1u);  // the probe sees the orbiter
-    EXPECT_EQ(moved.rgba, freshRender(scene, smallOptions()).rgba);
+    // cubetrace rebuilds only the BVH part that holds the box (not the mirrors' part), exact its
+    // one BVH; both keep their textures.
+    for (const char* method : {"cubetrace", "exact"}) {
+        SCOPED_TRACE(method);
+        Scene scene = builtin::makeOrbitScene(0.0f);
+        RenderOptions options = smallOptions();
+        options.method = method;
+        Renderer renderer(scene, options);
+        renderer.render();
+        builtin::setOrbitTime(scene, 1.7f);
+        renderer.meshesChanged({meshIndex(scene, builtin::kOrbitMovingName)});
+        FrameStats stats;
+        const Image moved = renderer.render(&stats);
+        EXPECT_EQ(stats.probesBaked, std::string_view(method) == "cubetrace" ? 1u : 0u);  // the probe sees the orbiter
+        EXPECT_EQ(moved.rgba, freshRender(scene, options).rgba);
+    }
 }
 
 TEST_F(RendererUpdatesGlTest, MovingTheMirrorKeepsProbesThatLeaveItOut) {

@@ -63,6 +63,15 @@ void costSection(const Viewer& viewer) {
             else
                 ImGui::Text("%.2f ms", ms);
         }
+        ImGui::TableNextRow();
+        ImGui::TableNextColumn();
+        ImGui::TextUnformatted("scene update (CPU)");
+        ImGui::TableNextColumn();
+        if (c.updateMs > 0.0)
+            ImGui::Text("%.2f ms", c.updateMs);
+        else
+            ImGui::TextDisabled("nothing moved");
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("moved meshes' vertices, the method's BVHs, probe placement");
         ImGui::EndTable();
     }
     const RayCounts& r = s.rays;

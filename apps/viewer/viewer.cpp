@@ -311,6 +311,8 @@ std::vector<std::filesystem::path> Viewer::takeScreenshotRequests() { return std
 
 void Viewer::renderFrame(double dt) {
     if (animatedMesh_ && animate && dt > 0.0) setTime(time_ + dt);
+    const auto updateStart = std::chrono::steady_clock::now();
+    const bool updating = !changedMeshes_.empty() || probesChanged_;
     if (!changedMeshes_.empty()) {
         renderer_->meshesChanged(std::vector<std::size_t>(changedMeshes_.begin(), changedMeshes_.end()));
         changedMeshes_.clear();
@@ -319,6 +321,7 @@ void Viewer::renderFrame(double dt) {
         renderer_->setProbes(options_.probes);
         probesChanged_ = false;
     }
+    cost.updateMs = updating ? std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - updateStart).count() : 0.0;
     if (rebakeEveryFrame) renderer_->invalidateProbes();
     const bool debugView = view != "final";
     FrameCapture capture;
@@ -368,6 +371,7 @@ void Viewer::screenshot(const std::filesystem::path& png) const {
                    {"steps", o.steps},
                    {"time_s", time_},
                    {"frame_ms", cost.frameMs},
+                   {"scene_update_ms", cost.updateMs},
                    {"fps", cost.fps}};
     writeFileAtomic(json, j.dump(2) + "\n");
 }

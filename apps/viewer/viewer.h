@@ -33,6 +33,9 @@ std::vector<std::string> viewKinds();
 struct FrameCost {
     double frameMs = 0.0;  ///< wall time of the whole last frame, present included (set by the caller)
     double fps = 0.0;      ///< smoothed over the last frames
+    /// CPU wall time of the last frame's scene update (moved meshes' vertices, the method's BVHs,
+    /// probe placement), 0 when nothing changed: the part of a dynamic frame no pass shows.
+    double updateMs = 0.0;
     FrameStats stats;      ///< the last frame's
     /// The last time each pass ran (bake and hierarchy run only when probes were stale).
     std::vector<std::pair<std::string, double>> lastMs;

@@ -260,31 +260,54 @@ GpuBvh::GpuBvh(const Scene& scene, const BvhBuildInput& input, std::string_view 
     : GpuBvh(scene, std::vector<BvhBuildInput>{input}, label, options) {}
 
 GpuBvh::GpuBvh(const Scene& scene, const std::vector<BvhBuildInput>& parts, std::string_view label,
-               const BvhBuildOptions& options) {
+               const BvhBuildOptions& options)
+    : label_(label), options_(options), parts_(parts.size()) {
+    for (std::size_t p = 0; p < parts.size(); ++p) buildPart(scene, parts[p], parts_[p]);
+    upload();
+}
+
+void GpuBvh::rebuild(const Scene& scene, const std::vector<BvhBuildInput>& parts, const std::vector<bool>& rebuild) {
+    CT_CHECK(parts.size() == parts_.size() && rebuild.size() == parts_.size())
+        << label_ << ": " << parts.size() << " parts and " << rebuild.size() << " flags for " << parts_.size() << " parts";
+    buildMs_ = 0.0;
+    for (std::size_t p = 0; p < parts_.size(); ++p)
+        if (rebuild[p]) buildPart(scene, parts[p], parts_[p]);
+    upload();
+}
+
+void GpuBvh::buildPart(const Scene& scene, const BvhBuildInput& input, Part& part) {
+    const auto start = std::chrono::steady_clock::now();
+    part.bvh = buildBvh(input, options_);
+    buildMs_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    part.arrays = makeBvhGpuArrays(scene, input, part.bvh);
+}
+
+void GpuBvh::upload() {
     std::vector<BvhNode> nodes;
     BvhGpuArrays all;
-    for (const BvhBuildInput& input : parts) {
-        const auto start = std::chrono::steady_clock::now();
-        FlatBvh bvh = buildBvh(input, options);
-        buildMs_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-        const BvhGpuArrays arrays = makeBvhGpuArrays(scene, input, bvh);
+    roots_.clear();
+    depth_ = 0;
+    for (const Part& part : parts_) {
         // Concatenated parts keep their own root: leaves index triangles past the earlier
         // parts' triangles, inner nodes their second child past the earlier parts' nodes (the
         // first child, at index + 1, stays right after its parent).
         const auto nodeOffset = std::int32_t(nodes.size()), triangleOffset = std::int32_t(all.triangles.size());
-        roots_.push_back(bvh.nodes.empty() ? -1 : nodeOffset);
-        for (BvhNode n : bvh.nodes) {
+        roots_.push_back(part.bvh.nodes.empty() ? -1 : nodeOffset);
+        for (BvhNode n : part.bvh.nodes) {
             n.first += n.count > 0 ? triangleOffset : nodeOffset;
             nodes.push_back(n);
         }
-        all.triangles.insert(all.triangles.end(), arrays.triangles.begin(), arrays.triangles.end());
-        all.attributes.insert(all.attributes.end(), arrays.attributes.begin(), arrays.attributes.end());
-        depth_ = std::max(depth_, bvh.depth);
+        all.triangles.insert(all.triangles.end(), part.arrays.triangles.begin(), part.arrays.triangles.end());
+        all.attributes.insert(all.attributes.end(), part.arrays.attributes.begin(), part.arrays.attributes.end());
+        depth_ = std::max(depth_, part.bvh.depth);
     }
-    const std::string name(label);
-    nodes_ = gl::Buffer(name + " nodes", nodes.size() * sizeof(BvhNode), nodes.data(), 0);
-    triangles_ = gl::Buffer(name + " triangles", all.triangles.size() * sizeof(GpuBvhTriangle), all.triangles.data(), 0);
-    attributes_ = gl::Buffer(name + " attributes", all.attributes.size() * sizeof(GpuBvhAttributes), all.attributes.data(), 0);
+    // The old buffers go first, so a rebuild never holds two copies of a large scene.
+    nodes_ = gl::Buffer();
+    triangles_ = gl::Buffer();
+    attributes_ = gl::Buffer();
+    nodes_ = gl::Buffer(label_ + " nodes", nodes.size() * sizeof(BvhNode), nodes.data(), 0);
+    triangles_ = gl::Buffer(label_ + " triangles", all.triangles.size() * sizeof(GpuBvhTriangle), all.triangles.data(), 0);
+    attributes_ = gl::Buffer(label_ + " attributes", all.attributes.size() * sizeof(GpuBvhAttributes), all.attributes.data(), 0);
     nodeCount_ = nodes.size();
     triangleCount_ = all.triangles.size();
 }

@@ -117,6 +117,10 @@ public:
     /// whole scene and the mirrors alone. root(k) is part k's root node, -1 for an empty part.
     GpuBvh(const Scene& scene, const std::vector<BvhBuildInput>& parts, std::string_view label,
            const BvhBuildOptions& options = {});
+    /// Rebuilds the parts p with rebuild[p] from parts[p] (the others keep their build; their
+    /// entries in `parts` are not read) and uploads the set again: a moved mesh costs only
+    /// the parts that hold it.
+    void rebuild(const Scene& scene, const std::vector<BvhBuildInput>& parts, const std::vector<bool>& rebuild);
     void bind() const;
     int root(std::size_t part = 0) const { return roots_.at(part); }
     std::size_t nodeCount() const { return nodeCount_; }
@@ -125,6 +129,17 @@ public:
     double buildMs() const { return buildMs_; }  ///< Embree build + flattening, CPU wall time
 
 private:
+    /// One part as built, before concatenation (its own node and triangle indices).
+    struct Part {
+        FlatBvh bvh;
+        BvhGpuArrays arrays;
+    };
+    void buildPart(const Scene& scene, const BvhBuildInput& input, Part& part);
+    void upload();
+
+    std::string label_;
+    BvhBuildOptions options_;
+    std::vector<Part> parts_;
     gl::Buffer nodes_, triangles_, attributes_;
     std::vector<std::int32_t> roots_;
     std::size_t nodeCount_ = 0, triangleCount_ = 0;

@@ -1,5 +1,7 @@
 #include "methods/cubetrace.h"
 
+#include <algorithm>
+
 #include <string>
 
 #include <cubetrace/error.h>
@@ -63,6 +65,17 @@ CubetraceMethod::CubetraceMethod(const gl::ShaderSources& shaders, const Scene& 
 void CubetraceMethod::prepare(const Scene& scene) {
     bvh_ = GpuBvh(scene, {gatherTriangles(scene), gatherTriangles(scene, selfTestMirrors(scene))}, std::string(name()) + " bvh");
     textures_ = SurfaceTextures(scene);
+}
+
+void CubetraceMethod::meshesChanged(const Scene& scene, const std::vector<std::size_t>& meshes) {
+    // Textures stay. The whole-scene part always holds a moved mesh; the mirrors' part only
+    // when a mirror moved (the orbit scene's box leaves the 16k-triangle sphere's BVH alone).
+    const std::vector<std::size_t> mirrors = selfTestMirrors(scene);
+    const bool mirrorMoved = std::any_of(meshes.begin(), meshes.end(), [&](std::size_t m) {
+        return std::find(mirrors.begin(), mirrors.end(), m) != mirrors.end();
+    });
+    bvh_.rebuild(scene, {gatherTriangles(scene), mirrorMoved ? gatherTriangles(scene, mirrors) : BvhBuildInput{}},
+                 {true, mirrorMoved});
 }
 
 std::string_view CubetraceMethod::name() const {

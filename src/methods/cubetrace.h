@@ -40,6 +40,7 @@ public:
     bool usesHierarchy() const override { return options_.walk == ProbeWalk::Hierarchical; }
     void trace(const FrameInputs& inputs, ReflectionTarget& target) override;
     void prepare(const Scene& scene) override;
+    void meshesChanged(const Scene& scene, const std::vector<std::size_t>& meshes) override;
 
 private:
     void bindInputs(const FrameInputs& inputs);

@@ -79,6 +79,13 @@ void ExactMethod::prepare(const Scene& scene) {
     prepared_ = keyOf(scene);
 }
 
+void ExactMethod::meshesChanged(const Scene& scene, const std::vector<std::size_t>& meshes) {
+    (void)meshes;  // one BVH over everything: rebuilt; the textures stay
+    if (!bvh_) return prepare(scene);
+    bvh_->rebuild(scene, {gatherTriangles(scene)}, {true});
+    prepared_ = keyOf(scene);
+}
+
 void ExactMethod::trace(const FrameInputs& in, ReflectionTarget& target) {
     if (!prepared_ || *prepared_ != keyOf(in.scene.scene())) prepare(in.scene.scene());
     CT_CHECK(in.gbuffer.width == target.width && in.gbuffer.height == target.height)

@@ -53,6 +53,7 @@ public:
     /// the prepared one in address, name or mesh, triangle or material count; a caller that
     /// edits a scene in place otherwise must call this.
     void prepare(const Scene& scene) override;
+    void meshesChanged(const Scene& scene, const std::vector<std::size_t>& meshes) override;
     void setBounces(int bounces);
     int bounces() const { return options_.bounces; }
     /// The BVH of the prepared scene; null before the first prepare()/trace().

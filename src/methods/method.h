@@ -68,6 +68,12 @@ public:
     /// (Re)builds what the method derives from the scene's content (BVHs, texture arrays),
     /// keeping its compiled programs. Called once by the registry and on Renderer::sceneChanged.
     virtual void prepare(const Scene& scene) { (void)scene; }
+    /// Meshes moved or changed their vertices in place (Renderer::meshesChanged): refits what
+    /// depends on the geometry. The default redoes all of prepare().
+    virtual void meshesChanged(const Scene& scene, const std::vector<std::size_t>& meshes) {
+        (void)meshes;
+        prepare(scene);
+    }
 };
 
 /// Builds a method by name for a scene (which must outlive it), with the options that concern
