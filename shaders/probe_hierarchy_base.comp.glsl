@@ -9,9 +9,10 @@
 
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(binding = 0, rg32f) uniform writeonly image2DArray uLevel0;
+uniform int uFirstLayer = 0;  // the dispatch covers layers uFirstLayer.. (a partial rebuild)
 
 void main() {
-    ivec3 id = ivec3(gl_GlobalInvocationID);
+    ivec3 id = ivec3(gl_GlobalInvocationID) + ivec3(0, 0, uFirstLayer);
     if (any(greaterThanEqual(id.xy, ivec2(uProbeSize)))) return;
     int probe = id.z / 6, f = id.z % 6;
     uint fetches = 0u;

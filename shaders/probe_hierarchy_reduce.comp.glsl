@@ -4,9 +4,10 @@
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(binding = 0, rg32f) uniform readonly image2DArray uFiner;
 layout(binding = 1, rg32f) uniform writeonly image2DArray uCoarser;
+uniform int uFirstLayer = 0;  // the dispatch covers layers uFirstLayer.. (a partial rebuild)
 
 void main() {
-    ivec3 id = ivec3(gl_GlobalInvocationID);
+    ivec3 id = ivec3(gl_GlobalInvocationID) + ivec3(0, 0, uFirstLayer);
     if (any(greaterThanEqual(id.xy, imageSize(uCoarser).xy))) return;
     ivec3 b = ivec3(id.xy * 2, id.z);
     vec2 a = imageLoad(uFiner, b).rg, c = imageLoad(uFiner, b + ivec3(1, 0, 0)).rg;

@@ -166,12 +166,13 @@ struct Renderer::Impl {
                                       ? probes->probes.size()
                                       : std::size_t(std::count(stale.begin(), stale.end(), true));
         if (count == 0) return 0;
+        const std::vector<bool>* only = count == probes->probes.size() ? nullptr : &stale;
         timer.begin("bake");
-        bakePass.run(*gpuScene, *probes, count == probes->probes.size() ? nullptr : &stale);
+        bakePass.run(*gpuScene, *probes, only);
         timer.end();
         if (method->usesHierarchy()) {
             timer.begin("hierarchy");
-            hierarchyPass.run(*probes);
+            hierarchyPass.run(*probes, only);
             timer.end();
         }
         stale.assign(stale.size(), false);

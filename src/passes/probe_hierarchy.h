@@ -14,8 +14,9 @@ namespace cubetrace {
 class ProbeHierarchyPass {
 public:
     explicit ProbeHierarchyPass(const gl::ShaderSources& shaders);
-    /// Allocates probes.hierarchy on first use (probe sizes must be powers of two) and builds it.
-    void run(ProbeSet& probes);
+    /// Allocates probes.hierarchy on first use (probe sizes must be powers of two) and builds it
+    /// for every probe, or with `only`, for the probes i with only[i] (the ones just baked).
+    void run(ProbeSet& probes, const std::vector<bool>* only = nullptr);
     /// Level `level` of one face, (min, max) per cell, row 0 = t = 0 (for tests).
     static std::vector<glm::vec2> read(const ProbeSet& probes, int probe, int face, int level);
 
