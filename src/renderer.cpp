@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <utility>
 
 #include <cubetrace/error.h>
 #include <cubetrace/headless_context.h>
@@ -206,8 +207,15 @@ void Renderer::setProbes(std::vector<glm::vec3> centers) {
     RenderOptions next = r.options;
     next.probes = std::move(centers);
     validateRenderOptions(next);
-    r.options = std::move(next);
-    r.placeProbes({});
+    // placeProbes checks the placed count before it changes anything: on an error the old
+    // probes and options stay.
+    RenderOptions before = std::exchange(r.options, std::move(next));
+    try {
+        r.placeProbes({});
+    } catch (...) {
+        r.options = std::move(before);
+        throw;
+    }
 }
 
 void Renderer::resize(int width, int height) {

@@ -197,6 +197,7 @@ TEST_F(RendererUpdatesGlTest, TooManyProbesAreAUsageError) {
     Renderer renderer(scene, smallOptions());
     EXPECT_THROW(renderer.setProbes(std::vector<glm::vec3>(300, builtin::kTorusCenter)), Error);
     EXPECT_EQ(renderer.probeCenters().size(), 1u);  // unchanged
+    EXPECT_TRUE(renderer.options().probes.empty());  // still automatic placement
 }
 
 TEST_F(RendererUpdatesGlTest, MovingOneProbeBakesOnlyThatOne) {

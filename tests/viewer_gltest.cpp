@@ -126,10 +126,22 @@ TEST_F(ViewerGlTest, AMethodThatRefusesTheSceneLeavesTheViewerWorking) {
     EXPECT_EQ(flat.shownImage().rgba, fresh(flat).rgba);
 }
 
+TEST_F(ViewerGlTest, ARefusedProbeListLeavesTheProbesAsTheyWere) {
+    Viewer v(loadScene("torus"), small(), "torus");
+    run(v, "");
+    const std::vector<glm::vec3> before = v.probes();
+    EXPECT_THROW(v.setProbes(std::vector<glm::vec3>(std::size_t(kMaxProbes) + 1, glm::vec3(0, 1, 0))), Error);
+    EXPECT_EQ(v.probes(), before);
+    EXPECT_TRUE(v.probesAutomatic());
+    run(v, "");
+    EXPECT_EQ(v.shownImage().rgba, fresh(v).rgba);
+}
+
 TEST_F(ViewerGlTest, ResizingKeepsTheProbes) {
     Viewer v(loadScene("torus"), small(), "torus");
     run(v, "");
     v.setSize(80, 60);
+    EXPECT_THROW(v.shownImage(), Error);  // the new targets hold no frame yet
     run(v, "");
     EXPECT_EQ(v.cost.stats.probesBaked, 0u);
     EXPECT_EQ(v.shownImage().width, 80);

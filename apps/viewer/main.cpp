@@ -43,9 +43,13 @@ namespace {
 /// for as long as they were held, as far as the polls can tell: a key pressed and released
 /// between two frames (a tap, at a few frames per second on llvmpipe) flies for kTapSeconds.
 struct KeyQueue {
+    struct Held {
+        double since = 0.0;    ///< when the press was seen
+        double counted = 0.0;  ///< seconds of it already flown
+    };
     std::vector<int> keys;              ///< presses and repeats, in order
-    std::map<int, double> pressedAt;    ///< held keys: since when (this frame's start at the latest)
-    std::map<int, double> heldSeconds;  ///< keys released since the last frame: how long they were down
+    std::map<int, Held> held;           ///< keys down now
+    std::map<int, double> heldSeconds;  ///< keys released since the last frame: seconds still to fly
     double scroll = 0.0;
 };
 KeyQueue gKeys;
@@ -54,9 +58,10 @@ constexpr double kTapSeconds = 0.1;
 void onKey(GLFWwindow*, int key, int, int action, int) {
     const double now = glfwGetTime();
     if (action == GLFW_RELEASE) {  // always, so that no key stays stuck behind the panel
-        if (auto it = gKeys.pressedAt.find(key); it != gKeys.pressedAt.end()) {
-            gKeys.heldSeconds[key] += std::max(now - it->second, kTapSeconds);
-            gKeys.pressedAt.erase(it);
+        if (auto it = gKeys.held.find(key); it != gKeys.held.end()) {
+            const double total = std::max(now - it->second.since, kTapSeconds);
+            gKeys.heldSeconds[key] += std::max(0.0, total - it->second.counted);
+            gKeys.held.erase(it);
         }
         return;
     }
@@ -68,19 +73,20 @@ void onKey(GLFWwindow*, int key, int, int action, int) {
                                   GLFW_KEY_EQUAL};
     if (action == GLFW_REPEAT && std::find(std::begin(kRepeating), std::end(kRepeating), key) == std::end(kRepeating)) return;
     gKeys.keys.push_back(key);
-    if (action == GLFW_PRESS) gKeys.pressedAt[key] = now;
+    if (action == GLFW_PRESS) gKeys.held[key] = {now, 0.0};
 }
 
-/// Seconds `key` was down since the last call for it, and restarts its count.
+/// Seconds `key` was down since the last call for it (a held key up to now).
 double heldSeconds(int key, double now) {
     double seconds = 0.0;
     if (auto it = gKeys.heldSeconds.find(key); it != gKeys.heldSeconds.end()) {
         seconds = it->second;
         gKeys.heldSeconds.erase(it);
     }
-    if (auto it = gKeys.pressedAt.find(key); it != gKeys.pressedAt.end()) {
-        seconds += now - it->second;
-        it->second = now;
+    if (auto it = gKeys.held.find(key); it != gKeys.held.end()) {
+        const double total = now - it->second.since;
+        seconds += std::max(0.0, total - it->second.counted);
+        it->second.counted = std::max(it->second.counted, total);
     }
     return seconds;
 }
@@ -208,16 +214,11 @@ void handleInput(GLFWwindow* window, cv::Viewer& viewer, cv::PanelState& panel, 
     }
     if (panel.screenshotRequested) {
         panel.screenshotRequested = false;
-        // The next free number, so screenshots of earlier sessions stay.
+        // The next free number, so screenshots of earlier sessions stay. Taken after this frame.
         char name[32];
         do std::snprintf(name, sizeof name, "view-%03d.png", screenshotCount++);
         while (fs::exists(screenshotDir / name) && screenshotCount < 100000);
-        try {
-            viewer.screenshot(screenshotDir / name);
-            panel.lastMessage = "wrote " + (screenshotDir / name).string() + " and its .json";
-        } catch (const ct::Error& e) {
-            panel.lastError = e.what();
-        }
+        viewer.requestScreenshot(screenshotDir / name);
     }
 }
 
@@ -364,10 +365,12 @@ int run(const ViewArgs& args) {
         window.swapBuffers();
         // Without vsync nothing waits for the GPU: finish here so the frame time is the frame's.
         if (!args.vsync) glFinish();
-        for (const fs::path& p : viewer.takeScreenshotRequests()) {
-            viewer.screenshot(p);
-            std::printf("frame %d: wrote %s\n", frame, p.string().c_str());
-        }
+        for (const fs::path& p : viewer.takeScreenshotRequests())
+            attempt([&] {
+                viewer.screenshot(p);
+                std::printf("frame %d: wrote %s\n", frame, p.string().c_str());
+                panel.lastMessage = "wrote " + p.string() + " and its .json";
+            });
     }
     if (!args.screenshot.empty()) {
         viewer.screenshot(args.screenshot);

@@ -95,7 +95,6 @@ void Viewer::loaded() {
         if (scene_->meshes[i].name == builtin::kOrbitMovingName) animatedMesh_ = i;
     time_ = 0.0;
     changedMeshes_.clear();
-    probesChanged_ = false;
 }
 
 void Viewer::openScene(const std::string& nameOrPath) {
@@ -107,6 +106,7 @@ void Viewer::openScene(const std::string& nameOrPath) {
     auto renderer = std::make_unique<Renderer>(*scene, options);
     renderer_ = std::move(renderer);  // the old renderer goes before the scene it refers to
     scene_ = std::move(scene);
+    frames_ = 0;
     options_ = std::move(options);
     sceneSource_ = nameOrPath;
     loaded();
@@ -124,10 +124,14 @@ void Viewer::setOptions(const RenderOptions& requested) {
         auto renderer = std::make_unique<Renderer>(*scene_, options);
         renderer_ = std::move(renderer);
         changedMeshes_.clear();  // the new renderer starts from the scene as it is
-        probesChanged_ = false;
+        frames_ = 0;
     } else {
-        if (options.width != options_.width || options.height != options_.height) renderer_->resize(options.width, options.height);
-        if (options.probes != options_.probes) probesChanged_ = true;
+        // Each of these leaves the renderer as it was when it throws.
+        if (options.probes != options_.probes) renderer_->setProbes(options.probes);
+        if (options.width != options_.width || options.height != options_.height) {
+            renderer_->resize(options.width, options.height);
+            frames_ = 0;  // the new targets hold no frame yet
+        }
     }
     options_ = std::move(options);
 }
@@ -305,6 +309,8 @@ void Viewer::apply(const ScriptCommand& c, const std::string& source) {
     }
 }
 
+void Viewer::requestScreenshot(std::filesystem::path png) { screenshotRequests_.push_back(std::move(png)); }
+
 std::vector<std::filesystem::path> Viewer::takeScreenshotRequests() { return std::exchange(screenshotRequests_, {}); }
 
 // ---- frames -----------------------------------------------------------------------------------
@@ -312,14 +318,10 @@ std::vector<std::filesystem::path> Viewer::takeScreenshotRequests() { return std
 void Viewer::renderFrame(double dt) {
     if (animatedMesh_ && animate && dt > 0.0) setTime(time_ + dt);
     const auto updateStart = std::chrono::steady_clock::now();
-    const bool updating = !changedMeshes_.empty() || probesChanged_;
+    const bool updating = !changedMeshes_.empty();
     if (!changedMeshes_.empty()) {
         renderer_->meshesChanged(std::vector<std::size_t>(changedMeshes_.begin(), changedMeshes_.end()));
         changedMeshes_.clear();
-    }
-    if (probesChanged_) {
-        renderer_->setProbes(options_.probes);
-        probesChanged_ = false;
     }
     cost.updateMs = updating ? std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - updateStart).count() : 0.0;
     if (rebakeEveryFrame) renderer_->invalidateProbes();

@@ -103,7 +103,9 @@ public:
 
     /// Applies one script command (Error(Usage) "SOURCE:LINE: ..." when it cannot).
     void apply(const ScriptCommand& command, const std::string& source);
-    /// Screenshots the script asked for this frame, taken by the caller after the frame.
+    /// A screenshot of the next frame (F2, File > Screenshot, the script's `screenshot`).
+    void requestScreenshot(std::filesystem::path png);
+    /// The screenshots asked for since the last call, taken by the caller after the frame.
     std::vector<std::filesystem::path> takeScreenshotRequests();
 
     /// Renders a frame: `dt` seconds advance the dynamic scene when animate is on. Leaves the
@@ -129,16 +131,15 @@ private:
     std::string sceneSource_;
     Camera homeCamera_;
     RenderOptions options_;
-    std::unique_ptr<Renderer> renderer_;  ///< always built for scene_ and options_
-    int frames_ = 0;
+    std::unique_ptr<Renderer> renderer_;  ///< always built for scene_ and options_ (mesh edits: at the next frame)
+    int frames_ = 0;                      ///< frames rendered into renderer_'s current targets
     std::vector<std::size_t> mirrors_;
     std::vector<MirrorEdit> edits_;
     std::vector<glm::mat4> loadedTransforms_;  ///< per mirror, as loaded
     int selected_ = -1;
     std::optional<std::size_t> animatedMesh_;
     double time_ = 0.0;
-    std::set<std::size_t> changedMeshes_;
-    bool probesChanged_ = false;
+    std::set<std::size_t> changedMeshes_;  ///< edited since the last frame; the renderer is told then
     std::vector<std::filesystem::path> screenshotRequests_;
     struct DebugImage;
     std::unique_ptr<DebugImage> debug_;

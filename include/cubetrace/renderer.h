@@ -125,13 +125,17 @@ public:
 
     /// Call after moving meshes or changing their vertex data in place (positions, normals, uvs;
     /// the same vertex and index counts and the same indices — otherwise call sceneChanged, which
-    /// this also falls back to when a count changed): rewrites their vertices, rebuilds the method's BVHs,
-    /// re-places automatic probes, and marks stale only the probes that can see a changed mesh
-    /// (those that do not leave it out) or that moved. Throws Error(Usage) for a bad index.
+    /// this also falls back to when a count changed): rewrites their vertices, refits what the
+    /// method derives from the geometry (BVHs, planar's plane, parallax's box), re-places
+    /// automatic probes, and marks stale the probes that can see a changed mesh (those that do
+    /// not leave it out) or that moved — or every probe, when the far plane (the box around the
+    /// scene and the probes) changed. Throws Error(Usage) for a bad index.
     void meshesChanged(const std::vector<std::size_t>& meshes);
 
     /// New probe centres (empty: automatic placement, RenderOptions::probeCount per mirror).
-    /// Probes that keep their centre keep their bake; moved and new ones are baked next frame.
+    /// Probes that keep their centre keep their bake, unless the count changed (a new set) or
+    /// the far plane did; moved and new ones are baked next frame. Throws Error(Usage) for too
+    /// many probes or non-finite centres, leaving the probes as they were.
     void setProbes(std::vector<glm::vec3> centers);
     /// Where the probes are now (after automatic placement); empty for methods without probes.
     std::vector<glm::vec3> probeCenters() const;
@@ -139,7 +143,8 @@ public:
     void invalidateProbes();
 
     /// New image size (a window was resized): reallocates the per-pixel targets only; programs,
-    /// the scene and the probes stay. Throws Error(Usage) for a size out of range.
+    /// the scene and the probes stay. The image holds no frame until the next render. Throws
+    /// Error(Usage) for a size out of range.
     void resize(int width, int height);
 
     /// Renders one frame and reads the image back; with `capture`, also the G-buffer and the

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 
 #include <embree3/rtcore.h>
@@ -261,33 +262,52 @@ GpuBvh::GpuBvh(const Scene& scene, const BvhBuildInput& input, std::string_view 
 
 GpuBvh::GpuBvh(const Scene& scene, const std::vector<BvhBuildInput>& parts, std::string_view label,
                const BvhBuildOptions& options)
-    : label_(label), options_(options), parts_(parts.size()) {
-    for (std::size_t p = 0; p < parts.size(); ++p) buildPart(scene, parts[p], parts_[p]);
-    upload();
+    : label_(label), options_(options), partCount_(parts.size()) {
+    std::vector<Part> built;
+    for (const BvhBuildInput& input : parts) built.push_back(buildPart(scene, input));
+    upload(built);
+    // Kept for rebuild() to skip unchanged parts; a single part is always rebuilt whole.
+    if (built.size() > 1) parts_ = std::move(built);
 }
 
 void GpuBvh::rebuild(const Scene& scene, const std::vector<BvhBuildInput>& parts, const std::vector<bool>& rebuild) {
-    CT_CHECK(parts.size() == parts_.size() && rebuild.size() == parts_.size())
-        << label_ << ": " << parts.size() << " parts and " << rebuild.size() << " flags for " << parts_.size() << " parts";
+    CT_CHECK(parts.size() == partCount_ && rebuild.size() == partCount_)
+        << label_ << ": " << parts.size() << " parts and " << rebuild.size() << " flags for " << partCount_ << " parts";
     buildMs_ = 0.0;
-    for (std::size_t p = 0; p < parts_.size(); ++p)
-        if (rebuild[p]) buildPart(scene, parts[p], parts_[p]);
-    upload();
+    // Everything is built before anything is replaced: a build that throws leaves the BVH as it was.
+    std::vector<std::optional<Part>> fresh(partCount_);
+    for (std::size_t p = 0; p < partCount_; ++p) {
+        if (rebuild[p])
+            fresh[p] = buildPart(scene, parts[p]);
+        else
+            CT_CHECK(p < parts_.size()) << label_ << ": part " << p << " must be rebuilt (a single-part BVH keeps no copy)";
+    }
+    if (parts_.empty()) {
+        std::vector<Part> all;
+        for (std::optional<Part>& part : fresh) all.push_back(std::move(*part));
+        upload(all);
+        return;
+    }
+    for (std::size_t p = 0; p < partCount_; ++p)
+        if (fresh[p]) parts_[p] = std::move(*fresh[p]);
+    upload(parts_);
 }
 
-void GpuBvh::buildPart(const Scene& scene, const BvhBuildInput& input, Part& part) {
+GpuBvh::Part GpuBvh::buildPart(const Scene& scene, const BvhBuildInput& input) {
     const auto start = std::chrono::steady_clock::now();
+    Part part;
     part.bvh = buildBvh(input, options_);
     buildMs_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     part.arrays = makeBvhGpuArrays(scene, input, part.bvh);
+    return part;
 }
 
-void GpuBvh::upload() {
+void GpuBvh::upload(const std::vector<Part>& parts) {
     std::vector<BvhNode> nodes;
     BvhGpuArrays all;
     roots_.clear();
     depth_ = 0;
-    for (const Part& part : parts_) {
+    for (const Part& part : parts) {
         // Concatenated parts keep their own root: leaves index triangles past the earlier
         // parts' triangles, inner nodes their second child past the earlier parts' nodes (the
         // first child, at index + 1, stays right after its parent).

@@ -119,7 +119,9 @@ public:
            const BvhBuildOptions& options = {});
     /// Rebuilds the parts p with rebuild[p] from parts[p] (the others keep their build; their
     /// entries in `parts` are not read) and uploads the set again: a moved mesh costs only
-    /// the parts that hold it.
+    /// the parts that hold it. A BVH of several parts keeps a CPU copy of each (flattened nodes
+    /// and about 112 bytes per triangle) for this; a single-part one keeps none and must be
+    /// rebuilt whole. Exception-safe: a build that throws leaves the BVH as it was.
     void rebuild(const Scene& scene, const std::vector<BvhBuildInput>& parts, const std::vector<bool>& rebuild);
     void bind() const;
     int root(std::size_t part = 0) const { return roots_.at(part); }
@@ -134,12 +136,13 @@ private:
         FlatBvh bvh;
         BvhGpuArrays arrays;
     };
-    void buildPart(const Scene& scene, const BvhBuildInput& input, Part& part);
-    void upload();
+    Part buildPart(const Scene& scene, const BvhBuildInput& input);
+    void upload(const std::vector<Part>& parts);
 
     std::string label_;
     BvhBuildOptions options_;
-    std::vector<Part> parts_;
+    std::size_t partCount_ = 0;
+    std::vector<Part> parts_;  ///< kept when there are several, for rebuild()
     gl::Buffer nodes_, triangles_, attributes_;
     std::vector<std::int32_t> roots_;
     std::size_t nodeCount_ = 0, triangleCount_ = 0;

@@ -81,7 +81,7 @@ void ExactMethod::prepare(const Scene& scene) {
 
 void ExactMethod::meshesChanged(const Scene& scene, const std::vector<std::size_t>& meshes) {
     (void)meshes;  // one BVH over everything: rebuilt; the textures stay
-    if (!bvh_) return prepare(scene);
+    if (!bvh_ || !prepared_ || *prepared_ != keyOf(scene)) return prepare(scene);  // another scene: all anew
     bvh_->rebuild(scene, {gatherTriangles(scene)}, {true});
     prepared_ = keyOf(scene);
 }
