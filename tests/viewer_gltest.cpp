@@ -1,6 +1,8 @@
 // The viewer's state without a window: edits through scripts (mirror moves, probes, options,
 // views) must give the frame a renderer built from scratch on the edited scene gives, and bad
 // edits must leave the viewer as it was.
+#include <sstream>
+
 #include <gtest/gtest.h>
 
 #include <cubetrace/debug_views.h>
@@ -97,6 +99,12 @@ TEST_F(ViewerGlTest, BadEditsLeaveTheViewerAsItWas) {
     EXPECT_THROW(run(v, "0 probe-size 48\n"), Error);  // the hierarchy needs a power of two
     EXPECT_EQ(v.options().probeSize, before.probeSize);
     EXPECT_THROW(run(v, "0 select-mirror 7\n"), Error);
+    const Camera camera = v.scene().camera;
+    std::ostringstream onItself;
+    onItself.precision(9);
+    onItself << "0 camera-target " << camera.position.x << "," << camera.position.y << "," << camera.position.z << "\n";
+    EXPECT_THROW(run(v, onItself.str()), Error);  // no view direction: refused, the camera stays
+    EXPECT_EQ(v.scene().camera.target, camera.target);
     EXPECT_THROW(run(v, "0 time 1\n"), Error);  // nothing moves in the torus scene
     EXPECT_THROW(v.openScene("/no/such/file.gltf"), Error);
     EXPECT_EQ(v.scene().name, "torus");

@@ -245,6 +245,7 @@ void Viewer::setTime(double seconds) {
 // ---- scripts ----------------------------------------------------------------------------------
 
 void Viewer::apply(const ScriptCommand& c, const std::string& source) {
+    const Camera before = scene_->camera;
     try {
         RenderOptions o = options_;
         auto selectedEdit = [&]() {
@@ -304,7 +305,13 @@ void Viewer::apply(const ScriptCommand& c, const std::string& source) {
             case Verb::Markers: markers = c.on(); break;
             case Verb::Screenshot: screenshotRequests_.emplace_back(c.text); break;
         }
+        // A camera sitting on its target (or looking along its up axis) has no view direction.
+        const Camera& cam = scene_->camera;
+        const glm::vec3 view = cam.target - cam.position;
+        CT_CHECK_AS(ErrorKind::Usage, glm::length(view) > 1e-6f && glm::length(glm::cross(view, cam.up)) > 1e-6f * glm::length(view))
+            << "the camera would look nowhere: its position and target coincide, or it looks along its up axis";
     } catch (const Error& e) {
+        scene_->camera = before;
         throw Error(e.kind(), source + ":" + std::to_string(c.line) + ": " + e.what());
     }
 }
