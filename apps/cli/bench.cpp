@@ -178,9 +178,6 @@ std::string cpuModel() {
 
 std::string probeLabel(int size) { return size > 0 ? std::to_string(size) + "²" : "–"; }
 
-Json numberOrNull(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
-Json optionalNumber(const std::optional<double>& v) { return v ? Json(*v) : Json(nullptr); }
-
 // ---- reference cache -------------------------------------------------------------------------
 
 // FNV-1a, 64 bits: a content key for the cache, not a defence against anyone. compareFrame
@@ -354,10 +351,10 @@ struct Row {
     int width = 0, height = 0, bounces = 0;
     std::vector<glm::vec3> probes;
     std::size_t mirrorPixels = 0, triangles = 0;
-    Json frame;  ///< the stats JSON of the compared frame (cli::statsJson), as `compare` writes it
+    Json metrics;  ///< the compared frame's metrics.json, as `compare` writes it (metricsJson)
     std::string timing, glRenderer;
     double hitAccuracy = 0, hitAccuracyStrict = 0, falseHits = 0, unresolved = 0, mae = 0, psnr = 0, ssim = 0;
-    double referenceMs = 0, referenceRaysPerSecond = 0;
+    double referenceMs = 0;
     bool referenceReused = false;
     std::optional<double> fetchesMean, fetchesMedian, fetchesP99;
     int repeats = 0;
@@ -394,7 +391,7 @@ Row makeRow(const Scene& scene, const CompareResult& r, const std::vector<FrameS
     row.bounces = bounces;
     row.probes = r.stats.probes;
     row.mirrorPixels = r.mirrorPixels;
-    row.frame = statsJson(scene, r.stats);
+    row.metrics = metricsJson(scene, r, bounces);
     row.triangles = scene.triangleCount();
     row.timing = r.stats.timing;
     row.glRenderer = r.stats.glRenderer;
@@ -406,7 +403,6 @@ Row makeRow(const Scene& scene, const CompareResult& r, const std::vector<FrameS
     row.psnr = r.psnrDb;
     row.ssim = r.ssim;
     row.referenceMs = r.referenceMs;
-    row.referenceRaysPerSecond = r.referenceRaysPerSecond;
     row.referenceReused = r.referenceReused;
     row.fetchesMean = r.fetchesMean;
     row.fetchesMedian = r.fetchesMedian;
@@ -437,8 +433,7 @@ Row makeRow(const Scene& scene, const CompareResult& r, const std::vector<FrameS
 // The keys of `cubetrace compare`'s metrics.json (time_ms holds the median of the timed
 // frames), then what only the bench knows.
 Json rowJson(const Row& r) {
-    Json j = r.frame;
-    j["mirror_pixels"] = r.mirrorPixels;
+    Json j = r.metrics;
     Json median = Json::object(), lo = Json::object(), hi = Json::object(), samples = Json::object();
     for (const PassTime& p : r.passes) {
         median[p.name] = numberOrNull(p.median);
@@ -446,20 +441,7 @@ Json rowJson(const Row& r) {
         hi[p.name] = numberOrNull(p.max);
         samples[p.name] = p.samples;
     }
-    j["time_ms"] = median;
-    j["bounces"] = r.bounces;
-    j["hit_accuracy"] = r.hitAccuracy;
-    j["hit_accuracy_strict"] = r.hitAccuracyStrict;
-    j["false_hits"] = r.falseHits;
-    j["unresolved"] = r.unresolved;
-    j["mae"] = r.mae;
-    j["psnr_db"] = numberOrNull(r.psnr);  // null: identical mirror pixels (infinite PSNR)
-    j["ssim"] = r.ssim;
-    j["reference_ms"] = r.referenceMs;
-    j["reference_rays_per_second"] = r.referenceRaysPerSecond;
-    j["fetches_mean"] = optionalNumber(r.fetchesMean);
-    j["fetches_median"] = optionalNumber(r.fetchesMedian);
-    j["fetches_p99"] = optionalNumber(r.fetchesP99);
+    j["time_ms"] = median;  // over the timed frames, not the compared frame's own
     j["repeats"] = r.repeats;
     j["time_ms_min"] = lo;
     j["time_ms_max"] = hi;

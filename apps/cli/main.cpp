@@ -107,10 +107,6 @@ int runRender(const SceneArgs& sceneArgs, const FrameArgs& frameArgs, std::strin
     return 0;
 }
 
-nlohmann::json numberOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-
-nlohmann::json optionalNumber(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
-
 int runCompare(const SceneArgs& sceneArgs, const FrameArgs& frameArgs, const std::string& outDir) {
     const ct::RenderOptions options = frameArgs.options();
     const ct::Scene scene = sceneArgs.load();
@@ -131,21 +127,7 @@ int runCompare(const SceneArgs& sceneArgs, const FrameArgs& frameArgs, const std
     ct::writePng(dir / "reference.png", r.reference);
     ct::writePng(dir / "error.png", r.error);
 
-    nlohmann::json j = statsJson(scene, r.stats);
-    j["bounces"] = options.bounces;
-    j["mirror_pixels"] = r.mirrorPixels;
-    j["hit_accuracy"] = r.hitAccuracy;
-    j["hit_accuracy_strict"] = r.hitAccuracyStrict;
-    j["false_hits"] = r.falseHits;
-    j["unresolved"] = r.unresolved;
-    j["mae"] = r.mae;
-    j["psnr_db"] = numberOrNull(r.psnrDb);  // null: identical mirror pixels (infinite PSNR)
-    j["ssim"] = r.ssim;
-    j["reference_ms"] = r.referenceMs;
-    j["reference_rays_per_second"] = r.referenceRaysPerSecond;
-    j["fetches_mean"] = optionalNumber(r.fetchesMean);
-    j["fetches_median"] = optionalNumber(r.fetchesMedian);
-    j["fetches_p99"] = optionalNumber(r.fetchesP99);
+    const nlohmann::json j = ct::cli::metricsJson(scene, r, options.bounces);
     ct::writeFileAtomic(dir / "metrics.json", j.dump(2) + "\n");
 
     std::printf("cubetrace compare — %s on %s, %dx%d, %zu mirror pixels, bounces %d\n", r.stats.method.c_str(),

@@ -1,5 +1,7 @@
 #include "tool_args.h"
 
+#include <cmath>
+
 #include <cubetrace/error.h>
 
 #include "args.h"
@@ -97,6 +99,29 @@ nlohmann::json statsJson(const Scene& scene, const FrameStats& st) {
     j["timing"] = st.timing;
     j["gl_renderer"] = st.glRenderer;
     j["version"] = CUBETRACE_VERSION;
+    return j;
+}
+
+nlohmann::json numberOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+nlohmann::json optionalNumber(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
+
+nlohmann::json metricsJson(const Scene& scene, const CompareResult& r, int bounces) {
+    nlohmann::json j = statsJson(scene, r.stats);
+    j["bounces"] = bounces;
+    j["mirror_pixels"] = r.mirrorPixels;
+    j["hit_accuracy"] = r.hitAccuracy;
+    j["hit_accuracy_strict"] = r.hitAccuracyStrict;
+    j["false_hits"] = r.falseHits;
+    j["unresolved"] = r.unresolved;
+    j["mae"] = r.mae;
+    j["psnr_db"] = numberOrNull(r.psnrDb);  // null: identical mirror pixels (infinite PSNR)
+    j["ssim"] = r.ssim;
+    j["reference_ms"] = r.referenceMs;
+    j["reference_rays_per_second"] = r.referenceRaysPerSecond;
+    j["fetches_mean"] = optionalNumber(r.fetchesMean);
+    j["fetches_median"] = optionalNumber(r.fetchesMedian);
+    j["fetches_p99"] = optionalNumber(r.fetchesP99);
     return j;
 }
 

@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <cubetrace/compare.h>
 #include <cubetrace/renderer.h>
 #include <cubetrace/scene.h>
 
@@ -46,5 +47,14 @@ struct FrameArgs {
 
 /// The stats JSON of a frame: scene, camera, method, sizes, probes, ray counts, per-pass times.
 nlohmann::json statsJson(const Scene& scene, const FrameStats& stats);
+
+/// `cubetrace compare`'s metrics.json: the compared frame's stats JSON, the bounce budget and
+/// the accuracy against the reference. The bench's rows start from it.
+nlohmann::json metricsJson(const Scene& scene, const CompareResult& result, int bounces);
+
+/// A JSON number, or null where it is not finite (PSNR of identical images).
+nlohmann::json numberOrNull(double v);
+/// A JSON number, or null where there is none (fetches of methods that count none).
+nlohmann::json optionalNumber(const std::optional<double>& v);
 
 }  // namespace cubetrace::cli
