@@ -187,14 +187,7 @@ int main(int argc, char** argv) {
     CLI::App* methods = app.add_subcommand("methods", "list the reflection methods");
     ct::cli::BenchCommand bench(app);
 
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-        const int code = app.exit(e);
-        return code == 0 ? 0 : int(ct::ErrorKind::Usage);
-    }
-
-    try {
+    return ct::cli::runTool("cubetrace", app, argc, argv, [&] {
         if (render->parsed()) return runRender(sceneArgs, frameArgs, out, statsPath, debug);
         if (compare->parsed()) return runCompare(compareSceneArgs, compareFrameArgs, outDir);
         if (bench.parsed()) return bench.run();
@@ -202,14 +195,7 @@ int main(int argc, char** argv) {
         if (methods->parsed()) {
             for (const ct::MethodInfo& m : ct::reflectionMethods())
                 std::printf("%-16s %.*s\n", std::string(m.name).c_str(), int(m.description.size()), m.description.data());
-            return 0;
         }
-    } catch (const ct::Error& e) {
-        std::fprintf(stderr, "cubetrace: error: %s\n", e.what());
-        return e.exitCode();
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "cubetrace: internal error: %s\n", e.what());
-        return int(ct::ErrorKind::Internal);
-    }
-    return 0;
+        return 0;
+    });
 }

@@ -1,6 +1,7 @@
 #include "tool_args.h"
 
 #include <cmath>
+#include <cstdio>
 
 #include <cubetrace/error.h>
 
@@ -100,6 +101,25 @@ nlohmann::json statsJson(const Scene& scene, const FrameStats& st) {
     j["gl_renderer"] = st.glRenderer;
     j["version"] = CUBETRACE_VERSION;
     return j;
+}
+
+int runTool(std::string_view tool, CLI::App& app, int argc, char** argv, const std::function<int()>& body) {
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        const int code = app.exit(e);
+        return code == 0 ? 0 : int(ErrorKind::Usage);
+    }
+    const std::string name(tool);
+    try {
+        return body();
+    } catch (const Error& e) {
+        std::fprintf(stderr, "%s: error: %s\n", name.c_str(), e.what());
+        return e.exitCode();
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "%s: internal error: %s\n", name.c_str(), e.what());
+        return int(ErrorKind::Internal);
+    }
 }
 
 nlohmann::json numberOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }

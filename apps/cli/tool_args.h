@@ -3,7 +3,9 @@
 // JSON reads like a render's.
 #pragma once
 
+#include <functional>
 #include <optional>
+#include <string_view>
 #include <string>
 #include <vector>
 
@@ -47,6 +49,11 @@ struct FrameArgs {
 
 /// The stats JSON of a frame: scene, camera, method, sizes, probes, ray counts, per-pass times.
 nlohmann::json statsJson(const Scene& scene, const FrameStats& stats);
+
+/// Parses the command line and runs `body`, turning failures into the tools' exit codes: a bad
+/// flag is 2 (CLI11 prints why; --help and --version exit 0), an Error its kind's code with
+/// "TOOL: error: ..." on stderr, anything else 1 ("TOOL: internal error: ...").
+int runTool(std::string_view tool, CLI::App& app, int argc, char** argv, const std::function<int()>& body);
 
 /// `cubetrace compare`'s metrics.json: the compared frame's stats JSON, the bounce budget and
 /// the accuracy against the reference. The bench's rows start from it.

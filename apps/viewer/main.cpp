@@ -305,6 +305,16 @@ int run(const ViewArgs& args) {
     const bool scripted = args.frames >= 0;
     double fpsFrames = 0.0, fpsSeconds = 0.0;  // over the run, the first frames (set-up) left out
     constexpr int kWarmUpFrames = 3;
+    // A script line or a frame that fails ends a scripted run (its exit code says why); in an
+    // interactive one the panel shows the message and the viewer goes on as it was.
+    auto attempt = [&](const auto& step) {
+        try {
+            step();
+        } catch (const ct::Error& e) {
+            if (scripted) throw;
+            panel.lastError = e.what();
+        }
+    };
     auto last = std::chrono::steady_clock::now();
     for (int frame = 0; !window.shouldClose() && (!scripted || frame < args.frames); ++frame) {
         glfwPollEvents();
@@ -329,16 +339,6 @@ int run(const ViewArgs& args) {
             --frame;
             continue;
         }
-        // A script line or a frame that fails ends a scripted run (its exit code says why); in
-        // an interactive one the panel shows the message and the viewer goes on as it was.
-        auto attempt = [&](const auto& step) {
-            try {
-                step();
-            } catch (const ct::Error& e) {
-                if (scripted) throw;
-                panel.lastError = e.what();
-            }
-        };
         attempt([&] { viewer.setSize(width, height); });
         if (script)
             for (const cv::ScriptCommand* c : script->commandsAt(frame)) attempt([&] { viewer.apply(*c, script->source); });
@@ -402,19 +402,5 @@ int main(int argc, char** argv) {
     app.add_flag("--gl-debug", args.glDebug, "debug context, GL messages to stderr");
     app.add_flag("--vsync", args.vsync, "wait for the display's refresh (off: frames as fast as they render)");
     app.add_flag("--no-panel", args.noPanel, "start with the panel hidden (H shows it)");
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-        const int code = app.exit(e);
-        return code == 0 ? 0 : int(ct::ErrorKind::Usage);
-    }
-    try {
-        return run(args);
-    } catch (const ct::Error& e) {
-        std::fprintf(stderr, "cubetrace-view: error: %s\n", e.what());
-        return e.exitCode();
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "cubetrace-view: internal error: %s\n", e.what());
-        return int(ct::ErrorKind::Internal);
-    }
+    return ct::cli::runTool("cubetrace-view", app, argc, argv, [&] { return run(args); });
 }
