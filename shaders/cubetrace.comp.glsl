@@ -26,5 +26,5 @@ void main() {
     PathResult r = tracePath(origin, dir);
     imageStore(uColor, px, vec4(r.color, 1.0));
     imageStore(uHit, px, vec4(r.hit, r.status));
-    imageStore(uInfo, px, uvec4(r.fetches, packRayInfo(r.status, r.probe, r.bounces) | (r.fallback ? RAY_INFO_FALLBACK : 0u), 0u, 0u));
+    imageStore(uInfo, px, uvec4(r.fetches, packRayInfo(r.status, r.probe, r.bounces, r.layer) | (r.fallback ? RAY_INFO_FALLBACK : 0u), 0u, 0u));
 }

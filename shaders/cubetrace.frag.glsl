@@ -18,5 +18,5 @@ void main() {
     PathResult r = tracePath(origin, dir);
     outColor = vec4(r.color, 1.0);
     outHit = vec4(r.hit, r.status);
-    outInfo = uvec2(r.fetches, packRayInfo(r.status, r.probe, r.bounces) | (r.fallback ? RAY_INFO_FALLBACK : 0u));
+    outInfo = uvec2(r.fetches, packRayInfo(r.status, r.probe, r.bounces, r.layer) | (r.fallback ? RAY_INFO_FALLBACK : 0u));
 }

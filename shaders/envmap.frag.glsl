@@ -28,5 +28,5 @@ void main() {
     // The point the probe saw in direction d, as if the ray started at the probe centre: what
     // an environment map implicitly assumes, and what the accuracy metrics judge.
     outHit = vec4(sky ? vec3(0.0) : uProbeCenter + d * dist, sky ? STATUS_SKY : STATUS_HIT);
-    outInfo = uvec2(0u, packRayInfo(outHit.w, uProbe, 0));
+    outInfo = uvec2(0u, packRayInfo(outHit.w, uProbe, 0, -1));
 }

@@ -66,5 +66,5 @@ void main() {
     imageStore(uColor, px, vec4(color, 1.0));
     imageStore(uHit, px, vec4(hitPoint, status));
     // No texture fetches to count (x = 0); no probe answered.
-    imageStore(uInfo, px, uvec4(0u, packRayInfo(status, -1, mirrors - 1), 0u, 0u));
+    imageStore(uInfo, px, uvec4(0u, packRayInfo(status, -1, mirrors - 1, -1), 0u, 0u));
 }

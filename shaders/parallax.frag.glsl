@@ -48,5 +48,5 @@ void main() {
     // The surface the probe saw toward the box point: what the method shows, and what the
     // accuracy metrics judge.
     outHit = vec4(sky ? vec3(0.0) : uProbeCenter + l * dist, sky ? STATUS_SKY : STATUS_HIT);
-    outInfo = uvec2(0u, packRayInfo(outHit.w, uProbe, 0));
+    outInfo = uvec2(0u, packRayInfo(outHit.w, uProbe, 0, -1));
 }

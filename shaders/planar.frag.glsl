@@ -22,5 +22,5 @@ void main() {
     bool hit = seen.w > 0.5;
     outColor = hit ? vec4(texelFetch(uMirroredRadiance, px, 0).rgb, 1.0) : vec4(skyRadiance(d), 1.0);
     outHit = vec4(hit ? seen.xyz : vec3(0.0), hit ? STATUS_HIT : STATUS_SKY);
-    outInfo = uvec2(0u, packRayInfo(outHit.w, -1, 0));
+    outInfo = uvec2(0u, packRayInfo(outHit.w, -1, 0, -1));
 }

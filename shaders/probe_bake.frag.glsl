@@ -1,26 +1,45 @@
 #version 450 core
+// One depth layer of a probe (depth peeling): layer 0 is the nearest surface along each
+// texel's direction; layer k > 0 the nearest one behind layer k - 1, whose distance the pass
+// reads back (uPeel) — the same fragment of the same triangle computes the same distance in
+// every pass, so "not farther than the layer before" drops exactly what that layer holds.
 #include "common/shading.glsl"
+#include "common/probe_texel.glsl"
 
 in vec3 vPosition;
 in vec3 vNormal;
 in vec2 vUv;
+flat in int vSlice;
 
 uniform vec3 uProbeCenter;
 uniform uint uMaterial;
+uniform int uLayer;
 layout(binding = BINDING_TEX_BASE_COLOR) uniform sampler2D uBaseColor;
+layout(binding = 1) uniform sampler2DArray uPeel;  // the previous layer's distance (6 p + f)
 
-layout(location = 0) out vec4 outRadiance;  // shaded, view-independent radiance
-layout(location = 1) out float outDistance; // true distance |P - C| (the clear value +inf is sky)
-layout(location = 2) out vec4 outNormal;    // xyz unit normal facing the probe, w = material index
+layout(location = 0) out vec4 outRadiance;  // shaded, view-independent radiance; a = material
+layout(location = 1) out uvec2 outSurface;  // common/probe_texel.glsl
+layout(location = 2) out float outDistance; // this layer's distance, for the next layer's pass
 
 void main() {
-    vec3 n = normalize(vNormal);
     vec3 toCenter = uProbeCenter - vPosition;
-    if (dot(n, toCenter) < 0.0) n = -n;
+    float dist = length(toCenter);
+    if (uLayer > 0 && dist <= texelFetch(uPeel, ivec3(ivec2(gl_FragCoord.xy), vSlice), 0).r) discard;
+    vec3 own = normalize(vNormal);
+    // Facing from the triangle's own plane, oriented like its shading normal: interpolated
+    // normals turn toward C near a smooth solid's silhouette even on its back side, and the
+    // facing bit is what tells a solid's inside from free space.
+    vec3 geometric = cross(dFdx(vPosition), dFdy(vPosition));
+    if (dot(geometric, own) < 0.0) geometric = -geometric;
+    bool backFacing = dot(geometric, toCenter) < 0.0;
+    vec3 n = backFacing ? -own : own;  // facing C: the plane the trace reconstructs
     // Level 0, bilinear: what the CPU reference samples (src/reference/shading.h), since a
     // reflected ray has no screen footprint to choose a mip level by.
     vec3 albedo = materialAlbedo(uMaterial, textureLod(uBaseColor, vUv, 0.0));
-    outRadiance = vec4(shadeSurface(albedo, n), 1.0);
-    outDistance = length(toCenter);
-    outNormal = vec4(n, float(uMaterial));
+    // Rays meet layer 0 from C's side (C is in free space). Deeper surfaces are met from their
+    // outside: a back face behind a front face is the far side of a solid, lit as the mesh's
+    // own normal says, and a front face's own normal faces C anyway.
+    outRadiance = vec4(shadeSurface(albedo, uLayer == 0 ? n : own), float(uMaterial));
+    outSurface = uvec2(floatBitsToUint(dist), packProbeNormal(n, backFacing, isMirrorMaterial(uMaterial)));
+    outDistance = dist;
 }

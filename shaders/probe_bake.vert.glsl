@@ -1,7 +1,8 @@
 #version 450 core
 #extension GL_ARB_shader_viewport_layer_array : require
 // All six faces of one probe in one instanced draw: instance i renders face i by writing
-// gl_Layer from the vertex shader (no geometry shader).
+// gl_Layer from the vertex shader (no geometry shader). The framebuffer holds one depth layer
+// of every probe (src/passes/probes.cpp), so the layer index is 6 p + f.
 #include "common/cube.glsl"
 
 layout(location = 0) in vec3 inPosition;
@@ -16,6 +17,7 @@ uniform float uFar;
 out vec3 vPosition;
 out vec3 vNormal;
 out vec2 vUv;
+flat out int vSlice;
 
 void main() {
     int face = gl_InstanceID;
@@ -25,6 +27,7 @@ void main() {
     float b = -2.0 * uFar * uNear / (uFar - uNear);
     gl_Position = vec4(v.x, v.y, a * v.z + b, -v.z);
     gl_Layer = uProbeIndex * 6 + face;
+    vSlice = gl_Layer;
     vPosition = inPosition;
     vNormal = inNormal;
     vUv = inUv;

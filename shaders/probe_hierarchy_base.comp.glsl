@@ -3,8 +3,11 @@
 // finest test's surface reconstruction (the texel's plane) takes anywhere inside the texel's
 // pyramid. Conservative by construction: the minimum is exact (the plane's nearest point may
 // lie inside the texel, not at a corner), the maximum is +inf where the plane turns edge-on.
-// Sky texels hold (+inf, +inf): they never stop a ray. Layout: one 2D array texture, layer
-// 6 p + f, mip level l = cells of 2^l x 2^l texels (src/passes/probe_hierarchy.cpp).
+// Texels without a surface on the layer hold (+inf, +inf): they never stop a ray in front of
+// the layer. The max is negated where the interval in front of the layer is solid (the layer
+// a back face right behind a front face): the walk may not skip through such a cell. Layout:
+// one 2D array texture, slice 6 (k P + p) + f as the probes' (src/passes/probes.h), mip level
+// l = cells of 2^l x 2^l texels (src/passes/probe_hierarchy.cpp).
 #include "common/probe_trace.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
@@ -14,9 +17,9 @@ uniform int uFirstLayer = 0;  // the dispatch covers layers uFirstLayer.. (a par
 void main() {
     ivec3 id = ivec3(gl_GlobalInvocationID) + ivec3(0, 0, uFirstLayer);
     if (any(greaterThanEqual(id.xy, ivec2(uProbeSize)))) return;
-    int probe = id.z / 6, f = id.z % 6;
+    int f = id.z % 6, layer = id.z / 6 / uProbeCount, probe = id.z / 6 % uProbeCount;
     uint fetches = 0u;
-    TexelPlane s = fetchTexel(probe, f, id.xy, fetches);
+    TexelPlane s = fetchLayer(probe, layer, f, id.xy, fetches);
     if (s.sky) {
         imageStore(uLevel0, id, vec4(T_INF, T_INF, 0.0, 0.0));
         return;
@@ -44,6 +47,12 @@ void main() {
     float angle = max(0.0, acos(clamp(dot(c, m), -1.0, 1.0)) - acos(clamp(cosCorner, -1.0, 1.0)));
     float mn = angle < 1.5707963 ? h / cos(angle) : T_INF;
     // Round outward by a few ulps: the walk compares against these in float.
-    imageStore(uLevel0, id, vec4(min(mn, s.point == vec3(0.0) ? 0.0 : length(s.point)) * (1.0 - 1e-5),
-                                  mx >= T_INF ? T_INF : mx * (1.0 + 1e-5), 0.0, 0.0));
+    mn = min(mn, s.point == vec3(0.0) ? 0.0 : length(s.point)) * (1.0 - 1e-5);
+    mx = mx >= T_INF ? T_INF : mx * (1.0 + 1e-5);
+    bool solid = false;
+    if (layer > 0 && s.back) {
+        TexelPlane nearer = fetchLayer(probe, layer - 1, f, id.xy, fetches);
+        solid = !nearer.sky && !nearer.back;
+    }
+    imageStore(uLevel0, id, vec4(mn, solid ? -mx : mx, 0.0, 0.0));
 }

@@ -9,6 +9,7 @@ layout(binding = 0) uniform sampler2D uNormal;   // G-buffer normal, w = 1 on mi
 layout(binding = 1) uniform usampler2D uInfo;    // ReflectionTarget::info
 layout(std430, binding = 7) buffer Counters {
     uint mirror, hit, sky, unresolved, fallback, fetchesLow, fetchesHigh, fetchesMax;
+    uint layerHits[15];
 };
 
 shared uint sFetches, sMax, sMirror;
@@ -29,6 +30,8 @@ void main() {
         if (status == 2u) atomicAdd(sky, 1u);
         if (status == 3u) atomicAdd(unresolved, 1u);
         if ((info.y & RAY_INFO_FALLBACK) != 0u) atomicAdd(fallback, 1u);
+        uint layer = (info.y >> 17) & 0xFu;
+        if (layer != 0u) atomicAdd(layerHits[layer - 1u], 1u);
         atomicAdd(sFetches, info.x);
         atomicMax(sMax, info.x);
     }

@@ -49,7 +49,7 @@ Rgb ramp(float t) {
 }  // namespace
 
 const std::vector<std::string_view>& debugViewKinds() {
-    static const std::vector<std::string_view> kinds = {"status", "fetches", "normal", "position", "mirror", "probes"};
+    static const std::vector<std::string_view> kinds = {"status", "fetches", "layer", "normal", "position", "mirror", "probes"};
     return kinds;
 }
 
@@ -72,6 +72,29 @@ Image debugView(std::string_view kind, const Scene& scene, const FrameCapture& c
             if (info.fallback) col = {1.0f, 0.55f, 0.1f};
             out.setGl(i, col * std::pow(0.7f, float(info.bounces)));
         }
+    } else if (kind == "layer") {
+        // Which probe layer answered the ray's last segment: a colour per layer, darker for each
+        // bounce; sky light blue, a reflector hit (no probe) white, unresolved magenta, the exact
+        // fallback orange (as in the status view).
+        const Rgb layers[8] = {{0.2f, 0.85f, 0.3f}, {0.95f, 0.85f, 0.1f}, {0.1f, 0.6f, 1.0f}, {0.9f, 0.2f, 0.2f},
+                               {0.6f, 0.3f, 0.9f}, {0.1f, 0.85f, 0.85f}, {0.6f, 0.45f, 0.25f}, {0.55f, 0.55f, 0.55f}};
+        for (std::size_t i = 0; i < n; ++i) {
+            if (!isMirror(i)) {
+                out.setGl(i, dimmed(frame, i));
+                continue;
+            }
+            const RayInfo info = unpackRayInfo(c.info[i].y);
+            Rgb col(1.0f);
+            if (info.layer >= 0) col = layers[std::min(info.layer, 7)];
+            if (info.status == RayStatus::Sky) col = {0.6f, 0.8f, 1.0f};
+            if (info.status == RayStatus::Unresolved) col = {1.0f, 0.0f, 1.0f};
+            if (info.fallback) col = {1.0f, 0.55f, 0.1f};
+            out.setGl(i, col * std::pow(0.75f, float(info.bounces)));
+        }
+        // Legend: a swatch per layer the probes have, from layer 0 at the left.
+        const int bar = std::max(2, c.height / 40), count = std::clamp(stats.layers, 1, 8);
+        for (int y = c.height - bar; y < c.height; ++y)
+            for (int x = 0; x < c.width; ++x) out.set(x, y, layers[std::min(count - 1, x * count / std::max(1, c.width))]);
     } else if (kind == "fetches") {
         std::vector<std::uint32_t> f;
         for (std::size_t i = 0; i < n; ++i)

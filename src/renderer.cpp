@@ -26,20 +26,23 @@ constexpr int kMaxImageSize = 8192;
 constexpr int kMaxProbeSize = 4096;
 }  // namespace
 
-double probeBytes(std::size_t count, int size) {
-    // Per texel of a face: radiance RGBA16F 8, distance R32F 4, normal RGBA16F 8, depth 4, and
-    // the RG32F min/max hierarchy 8 with its mip chain (4/3).
-    constexpr double kBytesPerTexel = 8.0 + 4.0 + 8.0 + 4.0 + 8.0 * 4.0 / 3.0;
-    return double(count) * 6.0 * double(size) * double(size) * kBytesPerTexel;
+double probeBytes(std::size_t count, int size, int layers) {
+    // Per texel of a face and layer (src/passes/probes.h): radiance RGBA16F 8, surface RG32UI 8,
+    // and the RG32F min/max hierarchy 8 with its mip chain (4/3). Once per texel: layer 0's
+    // distance R32F 4 and the bake's depth 4, and with layers the two R32F peel targets.
+    const double perLayer = 8.0 + 8.0 + 8.0 * 4.0 / 3.0;
+    const double once = 4.0 + 4.0 + (layers > 1 ? 8.0 : 0.0);
+    return double(count) * 6.0 * double(size) * double(size) * (perLayer * double(layers) + once);
 }
 
 namespace {
-void checkProbeBudget(std::size_t count, int size) {
+void checkProbeBudget(std::size_t count, int size, int layers) {
     CT_CHECK_AS(ErrorKind::Usage, count <= std::size_t(kMaxProbes))
-        << count << " probes: at most " << kMaxProbes << " (fewer per mirror with --probe-count, or a shorter --probes list)";
-    CT_CHECK_AS(ErrorKind::Usage, probeBytes(count, size) <= kMaxProbeBytes)
-        << count << " probes of " << size << "² take " << probeBytes(count, size) / (1024.0 * 1024.0 * 1024.0)
-        << " GiB, more than the " << kMaxProbeBytes / (1024.0 * 1024.0 * 1024.0) << " GiB allowed: use a smaller --probe-size or fewer probes";
+        << count << " probes: at most " << kMaxProbes << " (a smaller --probe-budget, or a shorter --probes list)";
+    CT_CHECK_AS(ErrorKind::Usage, probeBytes(count, size, layers) <= kMaxProbeBytes)
+        << count << " probes of " << size << "² with " << layers << " layers take "
+        << probeBytes(count, size, layers) / (1024.0 * 1024.0 * 1024.0) << " GiB, more than the "
+        << kMaxProbeBytes / (1024.0 * 1024.0 * 1024.0) << " GiB allowed: use a smaller --probe-size, fewer --layers or fewer probes";
 }
 }  // namespace
 
@@ -57,12 +60,16 @@ void validateRenderOptions(const RenderOptions& o) {
     CT_CHECK_AS(ErrorKind::Usage, o.unresolved == "exact" || o.unresolved == "envmap" || o.unresolved == "flag")
         << "--unresolved " << o.unresolved << ": must be exact, envmap or flag";
     CT_CHECK_AS(ErrorKind::Usage, o.path == "fragment" || o.path == "compute") << "--path " << o.path << ": must be fragment or compute";
-    CT_CHECK_AS(ErrorKind::Usage, o.probeCount >= 1 && o.probeCount <= 16) << "--probe-count " << o.probeCount << ": must be 1..16";
+    CT_CHECK_AS(ErrorKind::Usage, o.probeBudget >= 1 && o.probeBudget <= kMaxProbeBudget)
+        << "--probe-budget " << o.probeBudget << ": must be 1.." << kMaxProbeBudget;
+    CT_CHECK_AS(ErrorKind::Usage, o.layers >= 1 && o.layers <= kMaxProbeLayers) << "--layers " << o.layers << ": must be 1.." << kMaxProbeLayers;
+    CT_CHECK_AS(ErrorKind::Usage, o.placement == "scene" || o.placement == "auto" || o.placement == "view")
+        << "--placement " << o.placement << ": must be scene, auto or view";
     CT_CHECK_AS(ErrorKind::Usage, o.steps >= 2 && o.steps <= 65536) << "--steps " << o.steps << ": must be 2..65536";
     for (const glm::vec3& c : o.probes)
         CT_CHECK_AS(ErrorKind::Usage, std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z))
             << "--probes: probe centres must be finite";
-    checkProbeBudget(std::max<std::size_t>(o.probes.size(), 1), o.probeSize);
+    checkProbeBudget(std::max<std::size_t>(o.probes.size(), 1), o.probeSize, o.layers);
     bool known = false;
     for (const MethodInfo& m : reflectionMethods()) known |= m.name == o.method;
     if (!known) {
@@ -130,14 +137,17 @@ struct Renderer::Impl {
             stale.clear();
             return;
         }
-        const std::vector<glm::vec3> centers =
-            options.probes.empty() ? cubetrace::placeProbes(scene, {.probesPerMirror = options.probeCount}) : options.probes;
-        checkProbeBudget(centers.size(), options.probeSize);
+        std::vector<glm::vec3> centers = options.probes;
+        if (centers.empty() && options.placement == "scene") centers = scene.probes;
+        if (centers.empty())
+            centers = cubetrace::placeProbes(
+                scene, {.budget = options.probeBudget, .layers = layers(), .viewDependent = options.placement == "view"});
+        checkProbeBudget(centers.size(), options.probeSize, layers());
         std::vector<Probe> next = makeProbes(scene, centers, method->probesExcludeMirrors());
         // A set of another size is made anew.
         if (!probes || probes->probes.size() != next.size()) {
             probes.reset();
-            probes = bakePass.makeTarget(scene, std::move(next), options.probeSize);
+            probes = bakePass.makeTarget(scene, std::move(next), options.probeSize, layers());
             stale.assign(probes->probes.size(), true);
             return;
         }
@@ -159,6 +169,10 @@ struct Renderer::Impl {
         }
         probes->probes = std::move(next);
     }
+
+    /// Depth layers the probes get: methods that trace them take RenderOptions::layers, the
+    /// others read layer 0 only.
+    int layers() const { return method->tracesProbeLayers() ? options.layers : 1; }
 
     /// Bakes what must be baked this frame; returns how many probes that was.
     std::size_t bake(gl::PassTimer& timer) {
@@ -298,6 +312,8 @@ void Renderer::renderFrame(FrameStats* stats, FrameCapture* capture) {
         stats->width = r.options.width;
         stats->height = r.options.height;
         stats->probeSize = r.probes ? r.options.probeSize : 0;
+        stats->layers = r.probes ? r.probes->layers : 0;
+        stats->probeBytes = r.probes ? probeBytes(r.probes->probes.size(), r.probes->size, r.probes->layers) : 0.0;
         stats->probes = probeCenters();
         stats->rays = r.rayStatsPass.run(r.gbuffer, r.reflection);
         stats->mirrorPixels = std::size_t(stats->rays.mirror);

@@ -18,67 +18,82 @@ namespace {
 
 class HierarchyGlTest : public test::GlTest {};
 
-TEST_F(HierarchyGlTest, PyramidBoundsTheReconstructedSurface) {
-    const Scene scene = loadScene("sphere-room");
-    const int size = 32;
+TEST_F(HierarchyGlTest, PyramidBoundsTheReconstructedSurfaceOnEveryLayer) {
+    // occluders: boxes in a room, so layers 1 and 2 hold back faces and walls behind them.
+    const Scene scene = loadScene("occluders");
+    const int size = 32, layers = 3;
     GpuScene gpu(scene);
     const gl::ShaderSources shaders;
     ProbeBakePass bake(shaders);
-    ProbeSet probes = bake.makeTarget(scene, makeProbes(scene, defaultProbeCenters(scene), true), size);
+    ProbeSet probes = bake.makeTarget(scene, makeProbes(scene, defaultProbeCenters(scene), true), size, layers);
     bake.run(gpu, probes);
     ProbeHierarchyPass hierarchy(shaders);
     hierarchy.run(probes);
     const int levels = probes.hierarchy.desc().levels;
     ASSERT_EQ(levels, 6);
-    for (int face = 0; face < 6; ++face) {
-        const std::vector<float> dist = ProbeBakePass::readDistance(probes, 0, face);
-        std::vector<glm::vec4> normal(std::size_t(size * size));
-        glGetTextureSubImage(probes.normal.id(), 0, 0, 0, face, size, size, 1, GL_RGBA, GL_FLOAT,
-                             GLsizei(normal.size() * sizeof(glm::vec4)), normal.data());
-        const std::vector<glm::vec2> level0 = ProbeHierarchyPass::read(probes, 0, face, 0);
-        for (int j = 0; j < size; ++j)
-            for (int i = 0; i < size; ++i) {
-                const std::size_t k = std::size_t(j * size + i);
-                if (std::isinf(dist[k])) {
-                    EXPECT_TRUE(std::isinf(level0[k].x)) << "sky must not lower a minimum";
-                    continue;
-                }
-                // Brute force over a 17 x 17 grid of directions covering the texel, edges included.
-                const glm::vec3 n = glm::normalize(glm::vec3(normal[k]));
-                const glm::vec3 s = glm::normalize(cubeFaceDirection(face, (i + 0.5f) / size, (j + 0.5f) / size)) * dist[k];
-                float mn = INFINITY, mx = 0.0f;
-                for (int b = 0; b <= 16; ++b)
-                    for (int a = 0; a <= 16; ++a) {
-                        const glm::vec3 w = glm::normalize(cubeFaceDirection(face, (i + a / 16.0f) / size, (j + b / 16.0f) / size));
-                        const float den = glm::dot(w, n);
-                        const float depth = den < 0.0f ? glm::dot(s, n) / den : INFINITY;
-                        mn = std::min(mn, depth);
-                        mx = std::max(mx, depth);
+    int deeper = 0, solid = 0;
+    for (int layer = 0; layer < layers; ++layer)
+        for (int face = 0; face < 6; ++face) {
+            const std::vector<ProbeTexel> texels = ProbeBakePass::readSurface(probes, 0, face, layer);
+            const std::vector<ProbeTexel> nearer =
+                layer > 0 ? ProbeBakePass::readSurface(probes, 0, face, layer - 1) : std::vector<ProbeTexel>{};
+            const std::vector<glm::vec2> level0 = ProbeHierarchyPass::read(probes, 0, face, 0, layer);
+            for (int j = 0; j < size; ++j)
+                for (int i = 0; i < size; ++i) {
+                    const std::size_t k = std::size_t(j * size + i);
+                    const ProbeTexel& t = texels[k];
+                    if (std::isinf(t.distance)) {
+                        // T_INF (3e38) in the shader: never below any distance.
+                        EXPECT_GE(level0[k].x, 3e38f) << "an empty texel must not lower a minimum";
+                        continue;
                     }
-                // Conservative: no sampled depth below the stored minimum or above the maximum.
-                EXPECT_LE(level0[k].x, mn * (1.0f + 1e-5f)) << face << " " << i << "," << j;
-                EXPECT_GE(level0[k].y, mx * (1.0f - 1e-5f)) << face << " " << i << "," << j;
-                // And useful: the bound (shaders/probe_hierarchy_base.comp.glsl) widens the angle
-                // to the plane's nearest point by the texel's angular radius rho, which lowers the
-                // minimum by about tan(angle) * rho: at 32² (rho ~ 0.044) at most ~10 % for planes
-                // seen up to ~65 degrees off; 1024² probes have 32x less slack.
-                EXPECT_GE(level0[k].x, mn * 0.9f) << face << " " << i << "," << j;
-            }
-        // Every coarser cell holds the min and max of its four children.
-        std::vector<glm::vec2> finer = level0;
-        for (int level = 1; level < levels; ++level) {
-            const std::vector<glm::vec2> coarse = ProbeHierarchyPass::read(probes, 0, face, level);
-            const int cs = size >> level, fs = cs * 2;
-            for (int j = 0; j < cs; ++j)
-                for (int i = 0; i < cs; ++i) {
-                    const glm::vec2 c[4] = {finer[std::size_t(2 * j * fs + 2 * i)], finer[std::size_t(2 * j * fs + 2 * i + 1)],
-                                            finer[std::size_t((2 * j + 1) * fs + 2 * i)], finer[std::size_t((2 * j + 1) * fs + 2 * i + 1)]};
-                    EXPECT_EQ(coarse[std::size_t(j * cs + i)].x, std::min(std::min(c[0].x, c[1].x), std::min(c[2].x, c[3].x)));
-                    EXPECT_EQ(coarse[std::size_t(j * cs + i)].y, std::max(std::max(c[0].y, c[1].y), std::max(c[2].y, c[3].y)));
+                    deeper += layer > 0;
+                    // The solid flag: a back face right behind a front face.
+                    const bool isSolid = layer > 0 && t.backFacing && !std::isinf(nearer[k].distance) && !nearer[k].backFacing;
+                    solid += isSolid;
+                    EXPECT_EQ(level0[k].y < 0.0f, isSolid) << layer << " " << face << " " << i << "," << j;
+                    // Brute force over a 17 x 17 grid of directions covering the texel, edges included.
+                    const glm::vec3 s = glm::normalize(cubeFaceDirection(face, (i + 0.5f) / size, (j + 0.5f) / size)) * t.distance;
+                    float mn = INFINITY, mx = 0.0f;
+                    for (int b = 0; b <= 16; ++b)
+                        for (int a = 0; a <= 16; ++a) {
+                            const glm::vec3 w = glm::normalize(cubeFaceDirection(face, (i + a / 16.0f) / size, (j + b / 16.0f) / size));
+                            const float den = glm::dot(w, t.normal);
+                            const float depth = den < 0.0f ? glm::dot(s, t.normal) / den : INFINITY;
+                            mn = std::min(mn, depth);
+                            mx = std::max(mx, depth);
+                        }
+                    // Conservative: no sampled depth below the stored minimum or above the maximum.
+                    EXPECT_LE(level0[k].x, mn * (1.0f + 1e-5f)) << layer << " " << face << " " << i << "," << j;
+                    EXPECT_GE(std::abs(level0[k].y), mx * (1.0f - 1e-5f)) << layer << " " << face << " " << i << "," << j;
+                    // And useful: the bound (shaders/probe_hierarchy_base.comp.glsl) widens the angle
+                    // to the plane's nearest point by the texel's angular radius rho, which lowers the
+                    // minimum by about tan(angle) * rho: at 32² (rho ~ 0.044) at most ~10 % for planes
+                    // seen up to ~65 degrees off; 1024² probes have 32x less slack.
+                    EXPECT_GE(level0[k].x, mn * 0.9f) << layer << " " << face << " " << i << "," << j;
                 }
-            finer = coarse;
+            // Every coarser cell holds the min and max of its four children, flagged solid when any is.
+            std::vector<glm::vec2> finer = level0;
+            for (int level = 1; level < levels; ++level) {
+                const std::vector<glm::vec2> coarse = ProbeHierarchyPass::read(probes, 0, face, level, layer);
+                const int cs = size >> level, fs = cs * 2;
+                for (int j = 0; j < cs; ++j)
+                    for (int i = 0; i < cs; ++i) {
+                        const glm::vec2 c[4] = {finer[std::size_t(2 * j * fs + 2 * i)], finer[std::size_t(2 * j * fs + 2 * i + 1)],
+                                                finer[std::size_t((2 * j + 1) * fs + 2 * i)],
+                                                finer[std::size_t((2 * j + 1) * fs + 2 * i + 1)]};
+                        const glm::vec2 got = coarse[std::size_t(j * cs + i)];
+                        EXPECT_EQ(got.x, std::min(std::min(c[0].x, c[1].x), std::min(c[2].x, c[3].x)));
+                        EXPECT_EQ(std::abs(got.y), std::max(std::max(std::abs(c[0].y), std::abs(c[1].y)),
+                                                            std::max(std::abs(c[2].y), std::abs(c[3].y))));
+                        EXPECT_EQ(got.y < 0.0f, c[0].y < 0.0f || c[1].y < 0.0f || c[2].y < 0.0f || c[3].y < 0.0f);
+                    }
+                finer = coarse;
+            }
         }
-    }
+    // The scene exercises the deeper layers and the solid flag at all.
+    EXPECT_GT(deeper, 100);
+    EXPECT_GT(solid, 10);
 }
 
 FrameCapture capture(const Scene& scene, RenderOptions o) {
@@ -91,8 +106,9 @@ FrameCapture capture(const Scene& scene, RenderOptions o) {
 class HierarchyEquivalenceGlTest : public test::GlTest, public ::testing::WithParamInterface<std::string> {};
 
 TEST_P(HierarchyEquivalenceGlTest, SameAnswersAsTheTexelWalkWithFewerFetches) {
-    // Raw probe answers (unresolved flagged, not traced exactly) of both walks on the same rays:
-    // same status and the same hit within 0.1 % of the ray length on >= 99.9 % of them.
+    // Raw probe answers (unresolved flagged, not traced exactly) of both walks on the same rays,
+    // with the default depth layers: same status, layer and hit (within 0.1 % of the ray
+    // length) on >= 99.9 % of them.
     const Scene scene = loadScene(GetParam());
     RenderOptions o{.width = 48, .height = 48, .probeSize = 128, .method = "cubetrace", .unresolved = "flag"};
     const FrameCapture hier = capture(scene, o);
@@ -106,7 +122,7 @@ TEST_P(HierarchyEquivalenceGlTest, SameAnswersAsTheTexelWalkWithFewerFetches) {
         const RayInfo a = unpackRayInfo(hier.info[i].y), b = unpackRayInfo(dda.info[i].y);
         const float length = glm::length(glm::vec3(dda.hit[i]) - glm::vec3(dda.position[i]));
         const bool hitAgrees = a.status != RayStatus::Hit || glm::length(glm::vec3(hier.hit[i]) - glm::vec3(dda.hit[i])) <= 1e-3f * length;
-        same += a.status == b.status && a.bounces == b.bounces && hitAgrees;
+        same += a.status == b.status && a.bounces == b.bounces && a.layer == b.layer && hitAgrees;
         hierFetches += hier.info[i].x;
         ddaFetches += dda.info[i].x;
     }

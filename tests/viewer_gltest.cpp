@@ -48,15 +48,15 @@ TEST_F(ViewerGlTest, MirrorEditsMatchAFreshRenderOfTheEditedScene) {
 }
 
 TEST_F(ViewerGlTest, AutomaticProbesFollowTheMirror) {
-    // Without probes of its own a scene gets one at each mirror's centre: it moves along.
+    // Without probes of its own a scene gets automatic ones, placed around its mirrors: a moved
+    // mirror re-places them (as a fresh renderer of the edited scene would) and re-bakes them.
     Scene scene = loadScene("sphere-room");
     scene.probes.clear();
     Viewer v(std::move(scene), small(), "sphere-room");
+    const std::vector<glm::vec3> before = v.probes();
     run(v, "0 mirror-move 0.5,0.3,0\n");
-    EXPECT_EQ(v.cost.stats.probesBaked, 1u);
-    ASSERT_EQ(v.probes().size(), 1u);
-    EXPECT_NEAR(v.probes()[0].x, 0.5f, 1e-4f);
-    EXPECT_NEAR(v.probes()[0].y, 0.3f, 1e-4f);
+    EXPECT_GE(v.cost.stats.probesBaked, 1u);
+    EXPECT_NE(v.probes(), before);
     EXPECT_EQ(v.shownImage().rgba, fresh(v).rgba);
 }
 

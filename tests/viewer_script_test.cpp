@@ -8,6 +8,7 @@
 #include <string>
 
 #include <cubetrace/error.h>
+#include <cubetrace/renderer.h>
 
 #include "script.h"
 #include "testsupport/temp_dir.h"
@@ -171,8 +172,8 @@ TEST(ViewerScriptVerbs, ProbeVerbs) {
     EXPECT_EQ(c.integer, 0);
     c = only("0 probes-auto");
     EXPECT_EQ(c.verb, Verb::ProbesAuto);
-    EXPECT_EQ(c.integer, 1);  // the default COUNT
-    EXPECT_EQ(only("0 probes-auto 16").integer, 16);
+    EXPECT_EQ(c.integer, cubetrace::kDefaultProbeBudget);  // the default BUDGET
+    EXPECT_EQ(only("0 probes-auto 8").integer, 8);
 }
 
 TEST(ViewerScriptVerbs, SceneAndCaptureVerbs) {
@@ -316,8 +317,8 @@ TEST(ViewerScriptErrors, BadNumbers) {
     expectLine3Error("0 bounces 99999999999999999999", "1..8");
     expectLine3Error("0 probe-size 0", "1..4096");
     expectLine3Error("0 probe-size 4097", "1..4096");
-    expectLine3Error("0 probes-auto 0", "1..16");
-    expectLine3Error("0 probes-auto 17", "1..16");
+    expectLine3Error("0 probes-auto 0", "1..8");
+    expectLine3Error("0 probes-auto 9", "1..8");
     expectLine3Error("0 probe-remove -1", "a whole number >= 0");
     expectLine3Error("0 probe-move -2 0,0,0", "a whole number >= 0");
     expectLine3Error("0 mirror-scale 0", "the factor must be > 0");

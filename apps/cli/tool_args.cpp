@@ -14,6 +14,7 @@ void SceneArgs::add(CLI::App* app) {
         ->capture_default_str();
     app->add_option("--camera-pos", cameraPos, "camera position x,y,z (world units)");
     app->add_option("--camera-target", cameraTarget, "point the camera looks at, x,y,z");
+    app->add_option("--camera-up", cameraUp, "the camera's up direction x,y,z (default: the scene's, else +Y)");
     app->add_option("--fov", fov, "vertical field of view in degrees");
     app->add_option("--mirror", mirrors, "make the mesh or material of this name a mirror (repeatable)");
 }
@@ -22,6 +23,7 @@ Scene SceneArgs::load() const {
     Scene s = loadScene(scene, {.mirrorNames = mirrors});
     if (!cameraPos.empty()) s.camera.position = parseVec3(cameraPos, "--camera-pos");
     if (!cameraTarget.empty()) s.camera.target = parseVec3(cameraTarget, "--camera-target");
+    if (!cameraUp.empty()) s.camera.up = parseVec3(cameraUp, "--camera-up");
     if (fov) s.camera.fovYDegrees = *fov;
     validateScene(s);
     return s;
@@ -42,8 +44,18 @@ void FrameArgs::add(CLI::App* app) {
     app->add_option("--path", path, "cubemap tracing: fragment pass or compute dispatch over compacted rays")
         ->capture_default_str();
     app->add_option("--steps", steps, "cubetrace-linear: fixed steps along each ray")->capture_default_str();
-    app->add_option("--probe-count", probeCount, "automatic placement: probes per mirror (1..16)")->capture_default_str();
-    app->add_option("--probes", probes, "probe centres x,y,z[;x,y,z...] (default: the scene's own, else each mirror's centre)");
+    app->add_option("--layers", layers, "cubemap tracing: depth layers per probe texel (1.." + std::to_string(kMaxProbeLayers) +
+                                            "; 1 = a plain distance cube map)")
+        ->capture_default_str();
+    app->add_option("--probes", probes, "probe centres x,y,z[;x,y,z...] (default: see --placement)");
+    app->add_option("--placement", placement,
+                    "where probes go without --probes: scene (the scene's own probes - built-in or glTF probe* nodes - else "
+                    "automatic), auto (automatic even when the scene has probes), view (automatic, scored by this camera's "
+                    "reflections: probes move with the camera)")
+        ->capture_default_str();
+    app->add_option("--probe-budget", probeBudget,
+                    "automatic placement: probes for the whole scene (1.." + std::to_string(kMaxProbeBudget) + ")")
+        ->capture_default_str();
     app->add_option("--shader-dir", shaderDir, "read shaders from this folder first (development; also CUBETRACE_SHADER_DIR)");
 }
 
@@ -57,7 +69,9 @@ RenderOptions FrameArgs::options() const {
     o.unresolved = unresolved;
     o.path = path;
     o.steps = steps;
-    o.probeCount = probeCount;
+    o.probeBudget = probeBudget;
+    o.layers = layers;
+    o.placement = placement;
     if (!probes.empty()) o.probes = parseVec3List(probes, "--probes");
     if (!shaderDir.empty()) o.shaderDir = shaderDir;
     validateRenderOptions(o);
@@ -76,6 +90,8 @@ nlohmann::json statsJson(const Scene& scene, const FrameStats& st) {
     j["width"] = st.width;
     j["height"] = st.height;
     j["probe_size"] = st.probeSize;
+    j["layers"] = st.layers;
+    j["probe_bytes"] = st.probeBytes;
     j["probes"] = nlohmann::json::array();
     for (const glm::vec3& p : st.probes) j["probes"].push_back(vec3(p));
     j["probes_baked"] = st.probesBaked;
@@ -86,6 +102,10 @@ nlohmann::json statsJson(const Scene& scene, const FrameStats& st) {
                  {"unresolved", r.unresolved},
                  {"fallback", r.fallback},
                  {"unresolved_share", r.share(r.unresolved)},
+                 {"probe_answered", r.probeAnswered()},
+                 {"probe_share", r.share(r.probeAnswered())},
+                 {"fallback_share", r.share(r.fallback)},
+                 {"layer_hits", r.layerHits},
                  {"fetches_mean", r.mirror ? double(r.fetches) / double(r.mirror) : 0.0},
                  {"fetches_max", r.fetchesMax}};
     j["triangles"] = scene.triangleCount();

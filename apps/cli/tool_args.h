@@ -21,7 +21,7 @@ namespace cubetrace::cli {
 /// Flags that pick and adjust a scene: --scene, --camera-pos, --camera-target, --fov, --mirror.
 struct SceneArgs {
     std::string scene = "sphere-room";
-    std::string cameraPos, cameraTarget;
+    std::string cameraPos, cameraTarget, cameraUp;
     std::optional<float> fov;
     std::vector<std::string> mirrors;
 
@@ -40,7 +40,9 @@ struct FrameArgs {
     int bounces = 3;
     std::string self = "exact", unresolved = "exact", path = "fragment";
     int steps = 256;
-    int probeCount = 1;
+    int probeBudget = kDefaultProbeBudget;
+    int layers = kDefaultProbeLayers;
+    std::string placement = "scene";
 
     void add(CLI::App* app);
     /// The options the flags say, validated; throws Error(Usage) naming the flag.

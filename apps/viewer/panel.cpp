@@ -200,10 +200,10 @@ void probesSection(Viewer& viewer, PanelState& state) {
     if (moved) attempt(state, [&] { viewer.setProbes(probes); });
     if (removed >= 0) attempt(state, [&] { viewer.removeProbe(removed); });
     if (ImGui::Button("Add at camera (P)")) attempt(state, [&] { viewer.addProbe(viewer.scene().camera.position); });
-    static int perMirror = 1;
-    ImGui::SliderInt("per mirror", &perMirror, 1, 16);
+    static int budget = kDefaultProbeBudget;
+    ImGui::SliderInt("budget", &budget, 1, kMaxProbeBudget);
     ImGui::SameLine();
-    if (ImGui::Button("Auto place")) attempt(state, [&] { viewer.autoProbes(perMirror); });
+    if (ImGui::Button("Auto place")) attempt(state, [&] { viewer.autoProbes(budget); });
 }
 
 void dynamicSection(Viewer& viewer, PanelState& state) {

@@ -15,6 +15,7 @@
 #include <utility>
 
 #include <cubetrace/error.h>
+#include <cubetrace/renderer.h>
 
 #include "args.h"
 
@@ -52,7 +53,7 @@ constexpr std::array<VerbInfo, 27> kVerbs{{
     {Verb::ProbeAddCamera, "probe-add-camera", ""},
     {Verb::ProbeMove, "probe-move", "INDEX x,y,z"},
     {Verb::ProbeRemove, "probe-remove", "INDEX"},
-    {Verb::ProbesAuto, "probes-auto", "[COUNT]"},
+    {Verb::ProbesAuto, "probes-auto", "[BUDGET]"},
     {Verb::Animate, "animate", "on|off"},
     {Verb::Time, "time", "SECONDS"},
     {Verb::Rebake, "rebake", "on|off"},
@@ -271,7 +272,7 @@ void parseArguments(const LineParser& p, const VerbInfo& verb, const std::vector
         cmd.vector = cli::parseVec3(args[1], p.flag());
         break;
     case Verb::ProbeRemove: cmd.integer = p.integer(args[0], 0, kAnyInt); break;
-    case Verb::ProbesAuto: cmd.integer = args.empty() ? 1 : p.integer(args[0], 1, 16); break;
+    case Verb::ProbesAuto: cmd.integer = args.empty() ? cubetrace::kDefaultProbeBudget : p.integer(args[0], 1, cubetrace::kMaxProbeBudget); break;
     case Verb::Time:
         cmd.number = p.number(args[0]);
         if (cmd.number < 0.0f) p.failArg(args[0], "the time must be >= 0 seconds");

@@ -44,7 +44,7 @@ enum class Verb {
     ProbeAddCamera,  ///< probe-add-camera: a probe at the camera position
     ProbeMove,       ///< probe-move INDEX x,y,z
     ProbeRemove,     ///< probe-remove INDEX
-    ProbesAuto,      ///< probes-auto [COUNT]: automatic placement, COUNT probes per mirror (default 1)
+    ProbesAuto,      ///< probes-auto [BUDGET]: automatic placement of at most BUDGET probes (default kDefaultProbeBudget)
     Animate,         ///< animate on|off: the dynamic scene moves (orbit scene)
     Time,            ///< time SECONDS: where the dynamic scene is
     Rebake,          ///< rebake on|off: bake the probes every frame even when nothing moved

@@ -30,7 +30,7 @@ namespace {
 // What needs a new renderer (programs, probe set) when it changes: everything but the size
 // (Renderer::resize) and the probe list (Renderer::setProbes).
 auto rendererKey(const RenderOptions& o) {
-    return std::tie(o.probeSize, o.method, o.probeCount, o.bounces, o.self, o.unresolved, o.path, o.steps, o.shaderDir,
+    return std::tie(o.probeSize, o.method, o.probeBudget, o.layers, o.placement, o.bounces, o.self, o.unresolved, o.path, o.steps, o.shaderDir,
                     o.rebakeEveryFrame);
 }
 
@@ -226,10 +226,11 @@ void Viewer::removeProbe(int index) {
     setProbes(std::move(list));
 }
 
-void Viewer::autoProbes(int perMirror) {
+void Viewer::autoProbes(int budget) {
     RenderOptions o = options_;
     o.probes.clear();
-    o.probeCount = perMirror;
+    o.placement = "auto";
+    o.probeBudget = budget;
     setOptions(o);
 }
 
@@ -375,7 +376,8 @@ void Viewer::screenshot(const std::filesystem::path& png) const {
                    {"self", o.self},
                    {"unresolved", o.unresolved},
                    {"path", o.path},
-                   {"probe_count", o.probeCount},
+                   {"probe_budget", o.probeBudget},
+                   {"placement", o.placement},
                    {"probes_automatic", o.probes.empty()},
                    {"steps", o.steps},
                    {"time_s", time_},

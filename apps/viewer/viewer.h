@@ -86,8 +86,8 @@ public:
     void addProbe(const glm::vec3& center);
     void moveProbe(int index, const glm::vec3& center);
     void removeProbe(int index);
-    /// Back to automatic placement with `perMirror` probes per mirror.
-    void autoProbes(int perMirror);
+    /// Automatic placement (--placement auto) of at most `budget` probes for the scene.
+    void autoProbes(int budget);
 
     // ---- the dynamic scene --------------------------------------------------------------------
     /// Whether the scene has something that moves by itself (the orbit scene's orbiter).

@@ -26,14 +26,29 @@ const std::vector<MethodInfo>& reflectionMethods();
 /// The method the tools use when none is named: the most accurate one the library has.
 inline constexpr std::string_view kDefaultMethod = "cubetrace";
 
+/// Defaults of the probe layers and the automatic placement budget (chosen by measurement:
+/// bench/RESULTS.md, "Coverage").
+inline constexpr int kDefaultProbeLayers = 4;
+inline constexpr int kMaxProbeLayers = 8;
+inline constexpr int kDefaultProbeBudget = 4;
+inline constexpr int kMaxProbeBudget = 8;
+
 struct RenderOptions {
     int width = 512;
     int height = 512;
     int probeSize = 512;             ///< probe face resolution in texels
     std::string method = std::string(kDefaultMethod);
-    std::vector<glm::vec3> probes = {};  ///< probe centres; empty = automatic placement
-    /// Automatic placement: probes per mirror (docs/tracing.md, "Probe placement").
-    int probeCount = 1;
+    std::vector<glm::vec3> probes = {};  ///< probe centres; empty = the placement rule below
+    /// Where probes go when `probes` is empty (docs/tracing.md, "Probe placement"): "scene" (the
+    /// scene's own probes, built-in default or glTF probe* nodes, else automatic), "auto"
+    /// (automatic, ignoring the scene's probes) or "view" (automatic, scored by the scene
+    /// camera's reflected rays instead of every view).
+    std::string placement = "scene";
+    /// Automatic placement: probes for the whole scene, however many meshes are mirrors.
+    int probeBudget = kDefaultProbeBudget;
+    /// Depth layers per probe texel: the first `layers` surfaces along the texel's direction,
+    /// front and back faces alike (1 = a plain distance cube map).
+    int layers = kDefaultProbeLayers;
     /// Reflections a path may have, the first mirror's included (methods that bounce).
     int bounces = 3;
     /// Cubemap tracing: how a ray meets the reflector itself — "exact" (its own BVH; the probes
@@ -69,12 +84,18 @@ struct RayCounts {
     std::uint64_t fallback = 0;    ///< the exact fallback resolved part of the path
     std::uint64_t fetches = 0;     ///< texture fetches, all rays (0 for methods that count none)
     std::uint64_t fetchesMax = 0;  ///< the most one ray took
+    /// Per probe layer: rays whose last segment a probe answered with a hit on that layer.
+    std::vector<std::uint64_t> layerHits;
+    /// Rays the probes answered alone: neither unresolved nor resolved by the exact fallback.
+    std::uint64_t probeAnswered() const { return mirror - unresolved - fallback; }
     double share(std::uint64_t n) const { return mirror ? double(n) / double(mirror) : 0.0; }
 };
 
 struct FrameStats {
     std::string method;
     int width = 0, height = 0, probeSize = 0;
+    int layers = 0;          ///< probe depth layers (0 for methods without probes)
+    double probeBytes = 0;   ///< GPU memory of the probe set: every channel, layer and the hierarchy
     std::vector<glm::vec3> probes;
     std::size_t mirrorPixels = 0;
     RayCounts rays;
@@ -104,8 +125,9 @@ inline constexpr int kMaxProbes = 254;
 /// Probe memory a frame may take (radiance, distance, normal, depth and hierarchy of every
 /// probe): beyond it the options are refused rather than left to fail in the driver.
 inline constexpr double kMaxProbeBytes = 8.0 * 1024 * 1024 * 1024;
-/// What `count` probes of `size`² texels per face take on the GPU, in bytes.
-double probeBytes(std::size_t count, int size);
+/// What `count` probes of `size`² texels per face with `layers` depth layers take on the GPU,
+/// in bytes.
+double probeBytes(std::size_t count, int size, int layers = 1);
 
 /// Checks option values a user can get wrong; throws Error(Usage) naming the option.
 void validateRenderOptions(const RenderOptions& options);
@@ -132,7 +154,7 @@ public:
     /// scene and the probes) changed. Throws Error(Usage) for a bad index.
     void meshesChanged(const std::vector<std::size_t>& meshes);
 
-    /// New probe centres (empty: automatic placement, RenderOptions::probeCount per mirror).
+    /// New probe centres (empty: RenderOptions::placement decides, within RenderOptions::probeBudget).
     /// Probes that keep their centre keep their bake, unless the count changed (a new set) or
     /// the far plane did; moved and new ones are baked next frame. Throws Error(Usage) for too
     /// many probes or non-finite centres, leaving the probes as they were.

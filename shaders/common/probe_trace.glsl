@@ -1,5 +1,5 @@
-// Tracing one ray through one probe's depth profile (DESIGN.md, "Tracing a ray through one
-// probe"). The ray P(t) = O + t D is taken into probe space (o = O - C); r(t) = |o + t D|.
+// Tracing one ray through one probe's layered depth profile (DESIGN.md, "Tracing a ray through
+// one probe", "Coverage"). The ray P(t) = O + t D is taken into probe space (o = O - C).
 //
 // Cube faces follow OpenGL's table (common/cube.glsl, src/passes/cube_math.h): on face f with
 // major axis M_f, the face coordinates of a point p are sc = (p . S_f) / (p . M_f) and
@@ -7,21 +7,28 @@
 // each coordinate is (a + b t) / (c + e t): monotone in t, and the t where it crosses a texel
 // boundary b is closed-form: t = (b (o.M) - o.S) / (D.S - b (D.M)).
 //
-// Finest test (shared by every variant): a texel's surface is the plane through its stored
-// point (distance along the texel centre's direction) with its stored normal. With
-// g(t) = (o + t D - S) . n, positive on the probe's side, the ray is in front where g > 0.
-//  - inside a texel: g goes from >= 0 to < 0 -> hit at the plane crossing;
-//  - at a texel boundary, in front of the previous texel's plane and behind the next one's:
-//    the crossing lies on the boundary. The two planes, evaluated along the boundary
-//    direction, agree to within PROBE_CONTINUITY (relative) on a continuous surface: hit at
-//    the boundary, so no ray slips between two texels (watertight). Otherwise the ray passed
-//    behind a depth discontinuity (a silhouette): what lies there is hidden from C -> unknown.
-//  - behind the first texel's plane at the ray origin -> unknown (the origin is hidden from C);
-//  - a sky texel (+inf) is always in front; entering a finite texel from a sky texel while
-//    behind it is a silhouette against the sky -> unknown;
-//  - the walk ends when the ray's direction from C stops changing (t -> inf): in a sky texel
-//    the ray leaves the scene -> sky.
-// docs/tracing.md explains the rule and its one constant.
+// Layers: a texel stores the first K surfaces along its direction (common/probe_texel.glsl),
+// each reconstructed as the plane through its stored point with its stored normal; with
+// g(t) = (o + t D - S) . n the ray is in front of a layer (on C's side) where g > 0. They
+// split the texel's direction into intervals: interval j lies behind layers 0..j-1 and in
+// front of layer j. The walk carries the interval the ray is in (j) and, per texel, the two
+// layers that bound it (lo = j - 1, hi = j). Rules, shared by every variant:
+//  - inside a texel the ray hits when it crosses hi going away from C or lo coming back;
+//  - at a texel boundary, the interval may change. When the layer the ray now lies on the
+//    other side of continues (within PROBE_CONTINUITY, relative, along the boundary
+//    direction) the layer the ray was next to in the previous texel, the ray crossed that
+//    surface on the boundary: a hit (watertight). Otherwise the surfaces end there (a
+//    silhouette) and the ray simply goes on in its new interval;
+//  - an interval is usable when the layers decide it: not behind all K layers (more surfaces
+//    may lie beyond), and not solid (a front face then a back face: inside a closed object,
+//    which a ray reaches only through a surface the probe sees edge-on). Entering an unusable
+//    interval, or starting in one, is unknown: another probe or the fallback must answer;
+//  - a hit on a silhouette texel (a neighbour does not continue its surface) is not trusted:
+//    unknown;
+//  - the walk ends when the ray's direction from C stops changing (t -> inf): sky when the ray
+//    is behind every surface of a texel with fewer than K, unknown otherwise.
+// With one layer this is the plain distance cube map: any interval past layer 0 is unknown.
+// docs/tracing.md explains the rules and their one constant.
 
 #ifndef PROBE_CONTINUITY
 #define PROBE_CONTINUITY 0.02
@@ -34,9 +41,11 @@
 
 #define T_INF 3.0e38
 
-layout(binding = 3) uniform samplerCubeArray uProbeRadiance;  // linear filter, seamless
-layout(binding = 4) uniform sampler2DArray uProbeDistance;    // view of the cube map array: layer 6 p + f
-layout(binding = 5) uniform sampler2DArray uProbeNormal;      // xyz normal facing C, w = material
+#include "common/probe_texel.glsl"
+
+layout(binding = 3) uniform samplerCubeArray uProbeRadiance;       // linear filter, seamless: cube k P + p
+layout(binding = 4) uniform usampler2DArray uProbeSurface;         // slice 6 (k P + p) + f
+layout(binding = 5) uniform sampler2DArray uProbeRadianceLayers;   // the radiance, nearest texels
 
 struct ProbeInfo {
     vec4 center;  // xyz world centre, w = far distance (beyond every surface the probe stored)
@@ -44,13 +53,18 @@ struct ProbeInfo {
 layout(std430, binding = 5) readonly buffer Probes {
     ProbeInfo probes[];
 };
-uniform int uProbeSize;  // face resolution N
+uniform int uProbeSize;    // face resolution N
+uniform int uProbeCount;   // P
+uniform int uProbeLayers;  // K
+
+int probeSlice(int probe, int layer, int f) { return 6 * (layer * uProbeCount + probe) + f; }
 
 struct ProbeResult {
     int status;
     float t;       // ray parameter of the hit (world units along the unit direction)
-    vec3 normal;   // stored unit normal at the hit (world space)
-    uint material;
+    vec3 normal;   // stored unit normal at the hit (probe space = world orientation), facing C
+    bool mirror;   // the hit surface is a mirror (--self probe)
+    int layer;     // the layer hit
     int face;
     ivec2 texel;
 };
@@ -82,28 +96,36 @@ vec3 texelDirection(int f, ivec2 ij) {
     return kFaceM[f] + sc.x * kFaceS[f] + sc.y * kFaceT[f];
 }
 
-// One texel's reconstructed surface: the plane through S with normal n (probe space).
+// One layer of one texel: the plane through S with normal n (probe space, facing C).
 struct TexelPlane {
-    bool sky;
+    bool sky;  // no surface on this layer
     vec3 point;
     vec3 normal;
-    uint material;
+    bool back;    // back-facing: the mesh's own normal points away from C
+    bool mirror;
 };
 
-TexelPlane fetchTexel(int probe, int f, ivec2 ij, inout uint fetches) {
+TexelPlane noSurface() {
     TexelPlane s;
-    float d = texelFetch(uProbeDistance, ivec3(ij, probe * 6 + f), 0).r;
-    ++fetches;
-    s.sky = isinf(d);
+    s.sky = true;
     s.point = vec3(0.0);
     s.normal = vec3(0.0);
-    s.material = 0u;
-    if (s.sky) return s;
-    vec4 nm = texelFetch(uProbeNormal, ivec3(ij, probe * 6 + f), 0);
+    s.back = false;
+    s.mirror = false;
+    return s;
+}
+
+TexelPlane fetchLayer(int probe, int layer, int f, ivec2 ij, inout uint fetches) {
+    uvec2 v = texelFetch(uProbeSurface, ivec3(ij, probeSlice(probe, layer, f)), 0).xy;
     ++fetches;
+    TexelPlane s = noSurface();
+    float d = uintBitsToFloat(v.x);
+    if (isinf(d)) return s;
+    s.sky = false;
     s.point = normalize(texelDirection(f, ij)) * d;
-    s.normal = normalize(nm.xyz);
-    s.material = uint(nm.w + 0.5);
+    s.normal = unpackProbeNormal(v.y);
+    s.back = (v.y & PROBE_TEXEL_BACK) != 0u;
+    s.mirror = (v.y & PROBE_TEXEL_MIRROR) != 0u;
     return s;
 }
 
@@ -120,71 +142,175 @@ float planeDepth(TexelPlane s, vec3 w) {
 // Whether two texels' planes describe one continuous surface where the ray crosses from one
 // to the other (direction w from C).
 bool continuousAcross(TexelPlane a, TexelPlane b, vec3 w) {
+    if (a.sky || b.sky) return false;
     float la = planeDepth(a, w), lb = planeDepth(b, w);
     return la < T_INF && lb < T_INF && abs(la - lb) <= PROBE_CONTINUITY * min(la, lb);
 }
 
-// The ray leaves the scene in front of everything the probe stored: sky, unless an exact hit
-// (tLimit, e.g. the reflector itself) lies ahead on it.
-ProbeResult leaves(float tLimit, TexelPlane s, int f, ivec2 ij);
+// Whether the interval between lo (layer j - 1) and hi (layer j) can be walked: inside a
+// closed solid it cannot (lo a front face, hi a back face), nor behind all K layers.
+bool intervalUsable(int j, TexelPlane lo, TexelPlane hi) {
+    if (j >= uProbeLayers) return false;
+    return j == 0 || lo.back || hi.sky || !hi.back;
+}
 
-// Whether texel (f, ij) lies on a silhouette: one of its four neighbours (across face edges
-// too) does not continue its surface. Inside such a texel the true edge runs somewhere
-// through the texel, so its plane may extend past the object: a hit there is not trusted.
-bool onSilhouette(int probe, int f, ivec2 ij, TexelPlane s, inout uint fetches) {
-    const ivec2 steps[4] = ivec2[4](ivec2(1, 0), ivec2(-1, 0), ivec2(0, 1), ivec2(0, -1));
+// Whether a hit at probe-space point p on texel (f, ij)'s layer `layer` lies where the layer's
+// surface may end: the rasterizer found the surface at the texel's centre; toward a neighbour
+// that holds no layer continuing it the surface's true edge runs somewhere between the two
+// centres, so the plane may extend past the object there. The hit is trusted when it lies on
+// the centre's side away from every such neighbour (between surface samples on both sides),
+// so only the neighbours toward which p is offset from the centre are looked at (two of four,
+// across face edges too). A neighbour's continuation is looked for on the same layer first,
+// then one up and one down (a surface keeps its layer index but where a nearer one starts or
+// ends).
+bool onSilhouette(int probe, int layer, int f, ivec2 ij, TexelPlane s, vec3 p, inout uint fetches) {
+    vec2 offset = (faceCoords(f, p) * 0.5 + 0.5) * float(uProbeSize) - (vec2(ij) + 0.5);
     vec3 w0 = normalize(texelDirection(f, ij));
-    for (int k = 0; k < 4; ++k) {
+    for (int k = 0; k < 2; ++k) {
+        ivec2 step = k == 0 ? ivec2(offset.x >= 0.0 ? 1 : -1, 0) : ivec2(0, offset.y >= 0.0 ? 1 : -1);
         // texelDirection beyond the face's edge points into the adjacent face.
-        vec3 w = texelDirection(f, ij + steps[k]);
+        vec3 w = texelDirection(f, ij + step);
         int fn = faceOf(w);
-        TexelPlane nb = fetchTexel(probe, fn, texelOf(faceCoords(fn, w)), fetches);
-        if (nb.sky || !continuousAcross(s, nb, normalize(w0 + normalize(w)))) return true;
+        ivec2 nij = texelOf(faceCoords(fn, w));
+        vec3 wb = normalize(w0 + normalize(w));
+        bool found = false, deeper = true;
+        for (int m = 0; m < 3 && !found; ++m) {
+            int l = layer + (m == 0 ? 0 : m == 1 ? -1 : 1);
+            if (l < 0 || l >= uProbeLayers || (m == 2 && !deeper)) continue;
+            TexelPlane nb = fetchLayer(probe, l, fn, nij, fetches);
+            found = continuousAcross(s, nb, wb);
+            deeper = deeper && !nb.sky;  // nothing on this layer: nothing deeper either
+        }
+        if (!found) return true;
     }
     return false;
 }
 
-ProbeResult probeResult(int status, float t, TexelPlane s, int f, ivec2 ij) {
+ProbeResult probeResult(int status, float t, TexelPlane s, int layer, int f, ivec2 ij) {
     ProbeResult r;
     r.status = status;
     r.t = t;
     r.normal = s.normal;
-    r.material = s.material;
+    r.mirror = s.mirror;
+    r.layer = layer;
     r.face = f;
     r.texel = ij;
     return r;
 }
 
-ProbeResult leaves(float tLimit, TexelPlane s, int f, ivec2 ij) {
-    return probeResult(tLimit < T_INF ? PROBE_BEYOND : PROBE_SKY, tLimit < T_INF ? tLimit : T_INF, s, f, ij);
+// The ray leaves the scene in front of everything the probe stored: sky, unless an exact hit
+// (tLimit, e.g. the reflector itself) lies ahead on it.
+ProbeResult leaves(float tLimit, int f, ivec2 ij) {
+    return probeResult(tLimit < T_INF ? PROBE_BEYOND : PROBE_SKY, tLimit < T_INF ? tLimit : T_INF, noSurface(), -1, f, ij);
 }
 
-// The finest test over one texel for t in [t0, t1] (t1 may be T_INF). Returns PROBE_HIT or
-// PROBE_UNKNOWN when the walk ends here, -1 to go on. `prev` is the texel the ray came from.
-int testTexel(int probe, int f, ivec2 ij, TexelPlane s, TexelPlane prev, bool first, vec3 o, vec3 d, float t0, float t1,
-              out float tHit, inout uint fetches) {
-    tHit = t0;
-    if (s.sky) return -1;
+// g of a layer at the ray's origin texel. --self probe: the ray leaves a mirror the probe
+// stored; when a mirror layer's plane passes through the origin (to the continuity
+// tolerance) that is the surface the ray leaves, and its side is the side the ray moves to
+// (instead of a bias). `own` tells the walk not to test that plane for a crossing here.
+float originG(TexelPlane s, vec3 o, vec3 d, float t, bool first, inout bool own) {
+    float g = planeG(s, o, d, t);
 #ifdef SELF_PROBE
-    // --self probe: the ray leaves a mirror the probe stored. When the origin's own texel holds
-    // that very surface (the origin lies on its plane, to the continuity tolerance), the walk
-    // starts past the texel's footprint instead of using a bias; when it holds a nearer
-    // surface, the origin is hidden from the probe and the rule below says unknown.
-    if (first && isMirrorMaterial(s.material) && abs(planeG(s, o, d, t0)) <= PROBE_CONTINUITY * length(o)) return -1;
-#endif
-    float g0 = planeG(s, o, d, t0);
-    if (g0 < 0.0) {
-        if (first) return PROBE_UNKNOWN;    // the ray starts hidden from C
-        if (prev.sky) return PROBE_UNKNOWN;  // silhouette against the sky
-        if (!continuousAcross(prev, s, normalize(o + t0 * d))) return PROBE_UNKNOWN;
-        return onSilhouette(probe, f, ij, s, fetches) ? PROBE_UNKNOWN : PROBE_HIT;
+    if (first && s.mirror && abs(g) <= PROBE_CONTINUITY * length(o)) {
+        own = true;
+        return dot(d, s.normal) >= 0.0 ? 1.0 : -1.0;
     }
-    float gd = dot(d, s.normal);
-    if (gd >= 0.0) return -1;  // moving away from (or along) the plane: stays in front
-    float t = t0 + g0 / -gd;   // g(t) = 0
-    if (t > t1) return -1;
-    tHit = t;
-    return onSilhouette(probe, f, ij, s, fetches) ? PROBE_UNKNOWN : PROBE_HIT;
+#endif
+    return g;
+}
+
+// Where in texel (f, ij) the point at t lies: the interval j (returned) and its bounding
+// layers lo, hi, searched from the interval `hint` the ray was in (usually the answer: one
+// fetch, two when j > 0). `crossed` is the first layer found on the other side of what the
+// hint says (layer hint when the ray is now behind it, layer hint - 1 when in front of it),
+// sky when the interval did not change or changed only because layers ran out.
+int locate(int probe, int f, ivec2 ij, vec3 o, vec3 d, float t, int hint, bool first, out TexelPlane lo, out TexelPlane hi,
+           out TexelPlane crossed, out int crossedLayer, out bool ownLo, out bool ownHi, inout uint fetches) {
+    int K = uProbeLayers;
+    int j = min(hint, K);
+    lo = noSurface();
+    hi = noSurface();
+    crossed = noSurface();
+    crossedLayer = -1;
+    ownLo = false;
+    ownHi = false;
+    bool own = false;
+    if (j < K) hi = fetchLayer(probe, j, f, ij, fetches);
+    if (j < K && !hi.sky && originG(hi, o, d, t, first, own) < 0.0) {
+        // Behind layer `hint`: walk up until in front of a layer (or past the last).
+        crossed = hi;
+        crossedLayer = j;
+        do {
+            lo = hi;
+            ownLo = own;
+            own = false;
+            ++j;
+            hi = j < K ? fetchLayer(probe, j, f, ij, fetches) : noSurface();
+        } while (j < K && !hi.sky && originG(hi, o, d, t, first, own) < 0.0);
+        ownHi = own;
+        return j;
+    }
+    ownHi = own;
+    if (j == 0) return 0;
+    own = false;
+    lo = fetchLayer(probe, j - 1, f, ij, fetches);
+    if (!lo.sky && originG(lo, o, d, t, first, own) < 0.0) {
+        ownLo = own;
+        return j;
+    }
+    // In front of layer hint - 1 too: walk down until behind a layer (or at interval 0).
+    if (!lo.sky) {
+        crossed = lo;
+        crossedLayer = j - 1;
+    }
+    for (;;) {
+        hi = lo;
+        ownHi = own;
+        own = false;
+        --j;
+        if (j == 0) {
+            lo = noSurface();
+            return 0;
+        }
+        lo = fetchLayer(probe, j - 1, f, ij, fetches);
+        if (!lo.sky && originG(lo, o, d, t, first, own) < 0.0) {
+            ownLo = own;
+            return j;
+        }
+        if (crossedLayer < 0 && !lo.sky) {
+            crossed = lo;
+            crossedLayer = j - 1;
+        }
+    }
+    return j;
+}
+
+// The finest test over one texel for t in [t0, t1] (t1 may be T_INF), the ray in interval j
+// between lo and hi: the first plane crossing, or -1. Sets tHit and which layer (j or j - 1).
+float crossingIn(int j, TexelPlane lo, TexelPlane hi, bool ownLo, bool ownHi, vec3 o, vec3 d, float t0, float t1, out int layer) {
+    layer = -1;
+    float tHit = T_INF;
+    if (!hi.sky && !ownHi) {
+        float gd = dot(d, hi.normal);
+        if (gd < 0.0) {  // moving toward the plane's far side
+            float t = t0 + max(planeG(hi, o, d, t0), 0.0) / -gd;
+            if (t <= t1) {
+                tHit = t;
+                layer = j;
+            }
+        }
+    }
+    if (j > 0 && !lo.sky && !ownLo) {
+        float gd = dot(d, lo.normal);
+        if (gd > 0.0) {  // coming back toward C: the plane's far side is behind the ray
+            float t = t0 + max(-planeG(lo, o, d, t0), 0.0) / gd;
+            if (t <= t1 && t < tHit) {
+                tHit = t;
+                layer = j - 1;
+            }
+        }
+    }
+    return tHit;
 }
 
 // The crossing of the boundary ahead at t, as seen from t0. A solution before t0 means the
@@ -237,92 +363,214 @@ bool stepTexel(vec3 o, vec3 d, float t, int axis, float signS, float signT, inou
     return true;
 }
 
+float rayMinDistance(vec3 o, vec3 d, float t0, float t1) {
+    float tc = -dot(o, d);  // closest approach to C (unit d)
+    if (tc > t0 && tc < t1) return length(o + tc * d);
+    return min(rayDistance(o, d, t0), rayDistance(o, d, t1));
+}
+
+// The ray's interval changed on the boundary into texel (f, ij), from jPrev in the previous
+// texel P (at pf / pij) to j: did it cross a continuous surface there? The layers of this texel
+// the ray now lies on the other side of, [min(j, jPrev), max(j, jPrev)), are each matched with
+// P's layers on the side the ray came from (those it was in front of when it moves away from C,
+// those it was behind when it comes back), nearest to the interval first: where a nearer
+// surface starts or ends, one surface has different layer indices in the two texels. The hit
+// is the continuous match nearest the ray's distance. prevMode as walkTexel's.
+bool crossedOnBoundary(int probe, int f, ivec2 ij, int pf, ivec2 pij, int prevMode, int j, int jPrev, TexelPlane prevLo,
+                       TexelPlane prevHi, vec3 o, vec3 d, float t0, out TexelPlane hitPlane, out int hitLayer,
+                       inout uint fetches) {
+    vec3 w = normalize(o + t0 * d);
+    float r = length(o + t0 * d);
+    hitPlane = noSurface();
+    hitLayer = -1;
+    float best = T_INF;
+    bool away = j > jPrev;
+    for (int q = min(j, jPrev); q < max(j, jPrev); ++q) {
+        TexelPlane x = fetchLayer(probe, q, f, ij, fetches);
+        if (x.sky) break;
+        bool match = prevMode == 2;  // entered mid-texel: the texel itself was before
+        // Away from C: P's layers jPrev, jPrev + 1, ... ; back toward C: jPrev - 1, jPrev - 2, ...
+        for (int k = 0; !match && k < uProbeLayers; ++k) {
+            int l = away ? jPrev + k : jPrev - 1 - k;
+            if (l < 0 || l >= uProbeLayers) break;
+            TexelPlane y = prevMode == 0 && l == jPrev ? prevHi
+                         : prevMode == 0 && l == jPrev - 1 ? prevLo
+                         : fetchLayer(probe, l, pf, pij, fetches);
+            if (y.sky) break;
+            match = continuousAcross(y, x, w);
+        }
+        if (!match) continue;
+        float gap = abs(planeDepth(x, w) - r);
+        if (gap < best) {
+            best = gap;
+            hitPlane = x;
+            hitLayer = q;
+        }
+    }
+    return hitLayer >= 0;
+}
+
+// Texel (f, ij) of the walk at the finest level, entered at t0 and left at t1, the ray coming
+// from interval j out of texel (prevFace, prevTexel). prevMode says where that texel's layers
+// are: 0 its bounding ones in lo / hi (the texel walk), 1 none yet (after a skip: fetched only
+// when the interval changed), 2 none at all (entered mid-texel, at a cell's minimum: the
+// texel itself was before).
+// Returns PROBE_HIT or PROBE_UNKNOWN when the walk ends here, -1 to go on; j, lo and hi become
+// this texel's.
+int walkTexel(int probe, int f, ivec2 ij, vec3 o, vec3 d, float t0, float t1, bool first, int prevMode, int prevFace,
+              ivec2 prevTexel, inout int j, inout TexelPlane lo, inout TexelPlane hi, out float tHit, out int hitLayer,
+              out TexelPlane hitPlane, inout uint fetches) {
+    int jPrev = j;
+    TexelPlane prevLo = lo, prevHi = hi;
+    TexelPlane crossed;
+    int crossedLayer;
+    bool ownLo, ownHi;
+    j = locate(probe, f, ij, o, d, t0, first ? 0 : jPrev, first, lo, hi, crossed, crossedLayer, ownLo, ownHi, fetches);
+    tHit = t0;
+    hitLayer = -1;
+    hitPlane = noSurface();
+    if (!first && j != jPrev &&
+        crossedOnBoundary(probe, f, ij, prevFace, prevTexel, prevMode, j, jPrev, prevLo, prevHi, o, d, t0, hitPlane, hitLayer,
+                          fetches))
+        return onSilhouette(probe, hitLayer, f, ij, hitPlane, o + t0 * d, fetches) ? PROBE_UNKNOWN : PROBE_HIT;
+    if (!intervalUsable(j, lo, hi)) return PROBE_UNKNOWN;
+    int layer;
+    float t = crossingIn(j, lo, hi, ownLo, ownHi, o, d, t0, t1, layer);
+    if (!first && prevMode != 2 && j != jPrev) {
+        // A silhouette: the surfaces that bounded the ray's interval in the previous texel end
+        // at this boundary, but only as far as the rasterizer sampled them. Past their last
+        // sample they may go on for part of a texel, receding at a grazing angle (a curved
+        // band seen edge-on): a ray that crosses such a plane's extension inside this texel
+        // may have hit it. Not decidable from the layers: unknown.
+        vec3 w = normalize(o + t0 * d);
+        if (prevMode == 1) {
+            prevLo = jPrev > 0 ? fetchLayer(probe, jPrev - 1, prevFace, prevTexel, fetches) : noSurface();
+            prevHi = jPrev < uProbeLayers ? fetchLayer(probe, jPrev, prevFace, prevTexel, fetches) : noSurface();
+        }
+        float tEnd = layer >= 0 ? t : t1;
+        for (int k = 0; k < 2; ++k) {
+            TexelPlane ghost = k == 0 ? prevLo : prevHi;
+            if (ghost.sky || (k == 0 && jPrev == 0) || continuousAcross(ghost, lo, w) || continuousAcross(ghost, hi, w)) continue;
+            float gd = dot(d, ghost.normal);
+            if (gd == 0.0) continue;
+            float tg = t0 - planeG(ghost, o, d, t0) / gd;
+            if (tg >= t0 && tg <= tEnd) return PROBE_UNKNOWN;
+        }
+    }
+    if (layer < 0) return -1;
+    tHit = t;
+    hitLayer = layer;
+    hitPlane = layer == j ? hi : lo;
+    return onSilhouette(probe, layer, f, ij, hitPlane, o + t * d, fetches) ? PROBE_UNKNOWN : PROBE_HIT;
+}
+
+// After the last texel: the ray's direction from C no longer changes. It leaves the scene
+// when it is behind every surface of a texel that holds fewer than K.
+ProbeResult walkEnds(float tLimit, int j, TexelPlane hi, TexelPlane lo, int f, ivec2 ij) {
+    if (j < uProbeLayers && hi.sky) return leaves(tLimit, f, ij);
+    return probeResult(PROBE_UNKNOWN, T_INF, lo, j - 1, f, ij);
+}
+
 #ifdef CUBETRACE_LINEAR
 #ifndef LINEAR_STEPS
 #define LINEAR_STEPS 256
 #endif
 #define LINEAR_SECANT_ITERATIONS 4
 
-// Plane function of the texel the direction of p falls into.
-TexelPlane texelAt(int probe, vec3 p, inout uint fetches, out int f, out ivec2 ij) {
-    f = faceOf(p);
-    ij = texelOf(faceCoords(f, p));
-    return fetchTexel(probe, f, ij, fetches);
-}
-
-float gAt(TexelPlane s, vec3 o, vec3 d, float t) { return s.sky ? T_INF : planeG(s, o, d, t); }
-
 // cubetrace-linear: the thesis' basic method — LINEAR_STEPS fixed steps in t up to where the
-// ray leaves the probe's far sphere, the same in-front test at each sample (the plane of the
-// texel under the sample), then secant refinement between the last sample in front and the
-// first behind, and the same continuity rule between the two texels that bracket the crossing.
+// ray leaves the probe's far sphere, the interval the sample lies in (the layers of the texel
+// under it) at each, then secant refinement between the last sample in the old interval and
+// the first in the new one, and the same continuity rule between the two texels that bracket
+// the change: a continuous surface is a hit, a silhouette lets the ray go on.
 ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uint fetches) {
     vec3 o = origin - probes[probe].center.xyz;
     float far = probes[probe].center.w;
     float b = dot(o, dir), c = dot(o, o) - far * far;
     float tMax = -b + sqrt(max(b * b - c, 0.0));
-    TexelPlane none;
-    none.sky = true;
-    int f;
-    ivec2 ij;
-    TexelPlane prev = texelAt(probe, length(o) > 0.0 ? o : dir, fetches, f, ij);
-    float gPrev = gAt(prev, o, dir, 0.0);
-    if (gPrev < 0.0) return probeResult(PROBE_UNKNOWN, 0.0, prev, f, ij);
+    vec3 p0 = dot(o, o) > 0.0 ? o : dir;
+    int f = faceOf(p0);
+    ivec2 ij = texelOf(faceCoords(f, p0));
+    TexelPlane lo, hi, crossed;
+    int crossedLayer;
+    bool ownLo, ownHi;
+    int j = locate(probe, f, ij, o, dir, 0.0, 0, true, lo, hi, crossed, crossedLayer, ownLo, ownHi, fetches);
+    if (!intervalUsable(j, lo, hi)) return probeResult(PROBE_UNKNOWN, 0.0, lo, j - 1, f, ij);
     float tPrev = 0.0;
     float dt = max(tMax, 0.0) / float(LINEAR_STEPS);
     for (int k = 1; k <= LINEAR_STEPS; ++k) {
         float t = float(k) * dt;
-        if (t > tLimit) return probeResult(PROBE_BEYOND, tLimit, none, f, ij);
-        TexelPlane s = texelAt(probe, o + t * dir, fetches, f, ij);
-        float g = gAt(s, o, dir, t);
-        if (g >= 0.0) {
-            prev = s;
-            gPrev = g;
+        if (t > tLimit) return probeResult(PROBE_BEYOND, tLimit, noSurface(), -1, f, ij);
+        vec3 p = o + t * dir;
+        f = faceOf(p);
+        ij = texelOf(faceCoords(f, p));
+        TexelPlane nLo, nHi;
+        int jn = locate(probe, f, ij, o, dir, t, j, false, nLo, nHi, crossed, crossedLayer, ownLo, ownHi, fetches);
+        if (jn == j || crossedLayer < 0) {
+            if (!intervalUsable(jn, nLo, nHi)) return probeResult(PROBE_UNKNOWN, t, nLo, jn - 1, f, ij);
+            j = jn;
+            lo = nLo;
+            hi = nHi;
             tPrev = t;
             continue;
         }
-        // Crossing in (tPrev, t]: refine with the secant rule on the texel-plane function.
-        float ta = tPrev, tb = t, ga = gPrev, gb = g;
-        TexelPlane sa = prev, sb = s;
-        int fb = f;
+        // The interval changed in (tPrev, t]: refine with the secant rule on the planes of the
+        // layer the ray was next to (sa) and the one it is now on the other side of (sb).
+        TexelPlane sa = jn > j ? hi : lo, sb = crossed;
+        int lb = crossedLayer, fb = f;
         ivec2 ijb = ij;
+        float ta = tPrev, tb = t;
         for (int it = 0; it < LINEAR_SECANT_ITERATIONS; ++it) {
-            float tm = ga >= T_INF ? 0.5 * (ta + tb) : ta + (tb - ta) * ga / (ga - gb);
-            int fm;
-            ivec2 ijm;
-            TexelPlane sm = texelAt(probe, o + tm * dir, fetches, fm, ijm);
-            float gm = gAt(sm, o, dir, tm);
-            if (gm < 0.0) {
+            float ga = planeG(sa, o, dir, ta), gb = planeG(sb, o, dir, tb);
+            float tm = ga == gb ? 0.5 * (ta + tb) : clamp(ta + (tb - ta) * ga / (ga - gb), ta, tb);
+            vec3 pm = o + tm * dir;
+            int fm = faceOf(pm);
+            ivec2 ijm = texelOf(faceCoords(fm, pm));
+            TexelPlane mLo, mHi, mCrossed;
+            int mLayer;
+            bool mOwnLo, mOwnHi;
+            int jm = locate(probe, fm, ijm, o, dir, tm, j, false, mLo, mHi, mCrossed, mLayer, mOwnLo, mOwnHi, fetches);
+            if (jm == j) {
+                ta = tm;
+                sa = jn > j ? mHi : mLo;
+            } else if (mLayer >= 0) {
                 tb = tm;
-                gb = gm;
-                sb = sm;
+                sb = mCrossed;
+                lb = mLayer;
                 fb = fm;
                 ijb = ijm;
             } else {
-                ta = tm;
-                ga = gm;
-                sa = sm;
+                break;
             }
         }
-        float tHit = ga >= T_INF ? tb : ta + (tb - ta) * ga / (ga - gb);
-        bool sameSurface = !sa.sky && (sa.point == sb.point || continuousAcross(sa, sb, normalize(o + tHit * dir)));
-        if (!sameSurface || onSilhouette(probe, fb, ijb, sb, fetches)) return probeResult(PROBE_UNKNOWN, tHit, sb, fb, ijb);
-        if (tHit > tLimit) return probeResult(PROBE_BEYOND, tLimit, none, fb, ijb);
-        return probeResult(PROBE_HIT, tHit, sb, fb, ijb);
+        float ga = planeG(sa, o, dir, ta), gb = planeG(sb, o, dir, tb);
+        float tHit = ga == gb ? tb : clamp(ta + (tb - ta) * ga / (ga - gb), ta, tb);
+        if (continuousAcross(sa, sb, normalize(o + tHit * dir))) {
+            if (onSilhouette(probe, lb, fb, ijb, sb, o + tHit * dir, fetches)) return probeResult(PROBE_UNKNOWN, tHit, sb, lb, fb, ijb);
+            if (tHit > tLimit) return probeResult(PROBE_BEYOND, tLimit, noSurface(), -1, fb, ijb);
+            return probeResult(PROBE_HIT, tHit, sb, lb, fb, ijb);
+        }
+        // A silhouette between the samples: the ray goes on in its new interval.
+        if (!intervalUsable(jn, nLo, nHi)) return probeResult(PROBE_UNKNOWN, t, nLo, jn - 1, f, ij);
+        j = jn;
+        lo = nLo;
+        hi = nHi;
+        tPrev = t;
     }
-    return prev.sky ? leaves(tLimit, prev, f, ij) : probeResult(PROBE_UNKNOWN, tMax, prev, f, ij);
+    return walkEnds(tLimit, j, hi, lo, f, ij);
 }
 
 #elif defined(CUBETRACE_HIER)
 
-layout(binding = 6) uniform sampler2DArray uProbeHierarchy;  // RG32F min/max, mip l = 2^l texels
+layout(binding = 6) uniform sampler2DArray uProbeHierarchy;  // RG32F min/max per layer, mip l = 2^l texels
 uniform int uHierarchyLevels;                               // log2(N) + 1
 
-// cubetrace: the texel walk over the min/max hierarchy, Hi-Z style. A cell whose minimum
-// distance the ray stays below over its whole passage through the cell (r is convex in t, so
-// its maximum there is at an end) cannot hold a crossing: skip it and climb; otherwise first
-// advance to where r reaches the cell's minimum, then descend. At the finest level the same
-// finest test as cubetrace-dda. Same answers, far fewer fetches.
+// cubetrace: the texel walk over the min/max hierarchy, Hi-Z style. In interval j a cell can
+// hold no crossing when, over the ray's whole passage through it, the ray's distance from C
+// stays below layer j's minimum and above layer j - 1's maximum (r is convex in t: its
+// maximum is at an end, its minimum at an end or at the closest approach), and no texel of
+// the cell has a solid interval j: skip it and climb. Otherwise first advance to where r
+// reaches layer j's minimum, then descend. At the finest level the same texel step as
+// cubetrace-dda. Same answers, far fewer fetches.
 ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uint fetches) {
     vec3 o = origin - probes[probe].center.xyz;
     int N = uProbeSize;
@@ -330,10 +578,9 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
     vec3 p0 = dot(o, o) > 0.0 ? o : dir;
     int f = faceOf(p0);
     ivec2 ij = texelOf(faceCoords(f, p0));
-    TexelPlane prev;
-    prev.sky = true;
-    bool prevPending = false;  // prev is the texel at (prevFace, prevTexel), not fetched yet
-    bool prevNone = false;     // entered mid-texel: there is no previous texel
+    TexelPlane lo = noSurface(), hi = noSurface();
+    int j = 0;  // at the origin: interval 0 until the origin's texel says otherwise
+    int prevMode = 1;
     int prevFace = f;
     ivec2 prevTexel = ij;
     bool first = true;
@@ -341,29 +588,35 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
     int lvl = top;  // start at the coarsest level of the face
     int maxSteps = 16 * N + 64;
     for (int step = 0; step < maxSteps; ++step) {
-        if (t0 > tLimit) return probeResult(PROBE_BEYOND, tLimit, prev, f, ij);
+        if (t0 > tLimit) return probeResult(PROBE_BEYOND, tLimit, noSurface(), -1, f, ij);
         if (lvl > 0) {
             int size = 1 << lvl;
             ivec2 cell = ij >> lvl;
-            ivec2 lo = cell * size;
-            vec2 mm = texelFetch(uProbeHierarchy, ivec3(cell, probe * 6 + f), lvl).rg;
+            ivec2 lo2 = cell * size;
+            vec2 mmHi = texelFetch(uProbeHierarchy, ivec3(cell, probeSlice(probe, j, f)), lvl).rg;
             ++fetches;
+            float maxLo = -1.0;
+            if (j > 0) {
+                maxLo = abs(texelFetch(uProbeHierarchy, ivec3(cell, probeSlice(probe, j - 1, f)), lvl).g);
+                ++fetches;
+            }
+            bool solid = mmHi.y < 0.0;
             int axis;
             float signS, signT;
-            float tc1 = cellExit(o, dir, f, lo, size, t0, axis, signS, signT);
+            float tc1 = cellExit(o, dir, f, lo2, size, t0, axis, signS, signT);
             float r0 = rayDistance(o, dir, t0), r1 = rayDistance(o, dir, tc1);
-            if (max(r0, r1) < mm.x) {
-                // Wholly in front of everything the cell holds: skip it.
+            bool clearBelow = j == 0 || rayMinDistance(o, dir, t0, tc1) > maxLo;
+            if (!solid && clearBelow && max(r0, r1) < mmHi.x) {
+                // Wholly inside interval j everywhere in the cell: skip it.
                 prevFace = f;
-                prevTexel = clamp(texelOf(faceCoords(f, o + tc1 * dir)), lo, lo + size - 1);
-                prevPending = true;
-                prevNone = false;
+                prevTexel = clamp(texelOf(faceCoords(f, o + tc1 * dir)), lo2, lo2 + size - 1);
+                prevMode = 1;
                 first = false;
                 t0 = tc1;
                 ivec2 next = texelOf(faceCoords(f, o + t0 * dir));
-                if (axis == 0) next.x = signS > 0.0 ? lo.x + size : lo.x - 1;
-                else next.y = signT > 0.0 ? lo.y + size : lo.y - 1;
-                next = axis == 0 ? ivec2(next.x, clamp(next.y, lo.y, lo.y + size - 1)) : ivec2(clamp(next.x, lo.x, lo.x + size - 1), next.y);
+                if (axis == 0) next.x = signS > 0.0 ? lo2.x + size : lo2.x - 1;
+                else next.y = signT > 0.0 ? lo2.y + size : lo2.y - 1;
+                next = axis == 0 ? ivec2(next.x, clamp(next.y, lo2.y, lo2.y + size - 1)) : ivec2(clamp(next.x, lo2.x, lo2.x + size - 1), next.y);
                 if (next.x < 0 || next.x >= N || next.y < 0 || next.y >= N) {
                     vec3 edge = axis == 0 ? (signS > 0.0 ? kFaceS[f] : -kFaceS[f]) : (signT > 0.0 ? kFaceT[f] : -kFaceT[f]);
                     f = faceOfAxis(edge);
@@ -376,21 +629,19 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
                 }
                 continue;
             }
-            if (mm.x >= T_INF) {
-                // Only sky in this cell, and the ray stays in it for good: it leaves the scene.
-                if (tc1 >= T_INF) return leaves(tLimit, prev, f, ij);
-            }
-            // Advance to where the ray's distance reaches the cell's minimum (nothing in the
-            // cell is nearer), then look closer.
-            if (r0 < mm.x && mm.x < T_INF) {
-                float b = dot(o, dir), c = dot(o, o) - mm.x * mm.x;
+            // Nothing on layer j anywhere in the cell, and the ray stays in it for good: it
+            // leaves the scene.
+            if (!solid && clearBelow && mmHi.x >= T_INF && tc1 >= T_INF) return leaves(tLimit, f, ij);
+            // Advance to where the ray's distance reaches layer j's minimum (nothing of layer j
+            // in the cell is nearer), then look closer.
+            if (!solid && r0 < mmHi.x && mmHi.x < T_INF) {
+                float b = dot(o, dir), c = dot(o, o) - mmHi.x * mmHi.x;
                 float tAdv = -b + sqrt(max(b * b - c, 0.0));  // r rises through the minimum here
-                if (tAdv > t0 && tAdv < tc1) {
+                if (tAdv > t0 && tAdv < tc1 && (j == 0 || rayMinDistance(o, dir, t0, tAdv) > maxLo)) {
                     t0 = tAdv;
-                    ij = clamp(texelOf(faceCoords(f, o + t0 * dir)), lo, lo + size - 1);
+                    ij = clamp(texelOf(faceCoords(f, o + t0 * dir)), lo2, lo2 + size - 1);
                     first = false;
-                    prevNone = true;
-                    prevPending = false;
+                    prevMode = 2;
                 }
             }
             --lvl;
@@ -400,43 +651,42 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
         int axis;
         float signS, signT;
         float t1 = cellExit(o, dir, f, ij, 1, t0, axis, signS, signT);
-        TexelPlane s = fetchTexel(probe, f, ij, fetches);
-        if (!s.sky && !first && planeG(s, o, dir, t0) < 0.0) {
-            // Behind this texel at its entry: the continuity rule needs the texel before.
-            if (prevNone) prev = s;  // entered mid-texel at the cell minimum: on the surface
-            else if (prevPending) prev = fetchTexel(probe, prevFace, prevTexel, fetches);
-        }
-        prevPending = false;
         float tHit;
-        int r = testTexel(probe, f, ij, s, prev, first, o, dir, t0, t1, tHit, fetches);
+        int hitLayer;
+        TexelPlane hitPlane;
+        int r = walkTexel(probe, f, ij, o, dir, t0, t1, first, prevMode, prevFace, prevTexel, j, lo, hi, tHit, hitLayer, hitPlane,
+                          fetches);
         if (r >= 0) {
-            if (r == PROBE_HIT && tHit > tLimit) return probeResult(PROBE_BEYOND, tLimit, s, f, ij);
-            return probeResult(r, tHit, s, f, ij);
+            if (r == PROBE_HIT && tHit > tLimit) return probeResult(PROBE_BEYOND, tLimit, hitPlane, hitLayer, f, ij);
+            return probeResult(r, tHit, hitPlane, hitLayer, f, ij);
         }
-        if (t1 >= T_INF) return s.sky ? leaves(tLimit, s, f, ij) : probeResult(PROBE_UNKNOWN, T_INF, s, f, ij);
-        prev = s;
-        prevNone = false;
+        if (t1 >= T_INF) return walkEnds(tLimit, j, hi, lo, f, ij);
+        prevMode = 0;
+        prevFace = f;
+        prevTexel = ij;
         first = false;
         t0 = t1;
         ivec2 old = ij;
         if (stepTexel(o, dir, t0, axis, signS, signT, f, ij)) lvl = top;  // a new face: from its coarsest level
         else if (top > 0 && (ij >> 1) != (old >> 1)) lvl = 1;          // a new level-1 cell: try skipping again
     }
-    return probeResult(PROBE_UNKNOWN, t0, prev, f, ij);
+    return probeResult(PROBE_UNKNOWN, t0, lo, j - 1, f, ij);
 }
 
 #else  // the exact texel walk (cubetrace-dda)
 
 // cubetrace-dda: visits every texel the ray passes, in order, exactly once (across face edges
-// too), applying the finest test in each over the exact t interval the ray spends in it.
+// too), applying the texel step in each over the exact t interval the ray spends in it.
 ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uint fetches) {
     vec3 o = origin - probes[probe].center.xyz;
     int N = uProbeSize;
     vec3 p0 = dot(o, o) > 0.0 ? o : dir;
     int f = faceOf(p0);
     ivec2 ij = texelOf(faceCoords(f, p0));
-    TexelPlane prev;
-    prev.sky = true;
+    TexelPlane lo = noSurface(), hi = noSurface();
+    int j = 0;
+    int prevFace = f;
+    ivec2 prevTexel = ij;
     bool first = true;
     float t0 = 0.0;
     // A ray crosses each face's N + N boundaries at most once per face it visits, and visits
@@ -446,26 +696,37 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
         int axis;
         float signS, signT;
         float t1 = cellExit(o, dir, f, ij, 1, t0, axis, signS, signT);
-        if (t0 > tLimit) return probeResult(PROBE_BEYOND, tLimit, prev, f, ij);
-        TexelPlane s = fetchTexel(probe, f, ij, fetches);
+        if (t0 > tLimit) return probeResult(PROBE_BEYOND, tLimit, noSurface(), -1, f, ij);
         float tHit;
-        int r = testTexel(probe, f, ij, s, prev, first, o, dir, t0, t1, tHit, fetches);
+        int hitLayer;
+        TexelPlane hitPlane;
+        int r = walkTexel(probe, f, ij, o, dir, t0, t1, first, 0, prevFace, prevTexel, j, lo, hi, tHit, hitLayer, hitPlane, fetches);
         if (r >= 0) {
-            if (r == PROBE_HIT && tHit > tLimit) return probeResult(PROBE_BEYOND, tLimit, s, f, ij);
-            return probeResult(r, tHit, s, f, ij);
+            if (r == PROBE_HIT && tHit > tLimit) return probeResult(PROBE_BEYOND, tLimit, hitPlane, hitLayer, f, ij);
+            return probeResult(r, tHit, hitPlane, hitLayer, f, ij);
         }
-        if (t1 >= T_INF) return s.sky ? leaves(tLimit, s, f, ij) : probeResult(PROBE_UNKNOWN, T_INF, s, f, ij);
-        prev = s;
+        if (t1 >= T_INF) return walkEnds(tLimit, j, hi, lo, f, ij);
         first = false;
         t0 = t1;
+        prevFace = f;
+        prevTexel = ij;
         stepTexel(o, dir, t0, axis, signS, signT, f, ij);
     }
-    return probeResult(PROBE_UNKNOWN, t0, prev, f, ij);
+    return probeResult(PROBE_UNKNOWN, t0, lo, j - 1, f, ij);
 }
 #endif
 
-// Linear radiance the probe stored toward the hit (bilinear, across faces).
-vec3 probeRadiance(int probe, vec3 worldPoint, inout uint fetches) {
+// Linear radiance the probe stored at a hit on `layer` of texel (f, ij): layer 0 bilinear
+// toward the hit point (across faces), deeper layers the hit texel's own (its neighbours' same
+// layer may hold another surface where a nearer one starts or ends).
+vec3 probeRadiance(int probe, int layer, vec3 worldPoint, int f, ivec2 ij, inout uint fetches) {
     ++fetches;
-    return textureLod(uProbeRadiance, vec4(worldPoint - probes[probe].center.xyz, float(probe)), 0.0).rgb;
+    if (layer <= 0) return textureLod(uProbeRadiance, vec4(worldPoint - probes[probe].center.xyz, float(probe)), 0.0).rgb;
+    return texelFetch(uProbeRadianceLayers, ivec3(ij, probeSlice(probe, layer, f)), 0).rgb;
+}
+
+// The material index stored with a hit (its a channel): what a mirror hit bounces with.
+uint probeMaterial(int probe, int layer, int f, ivec2 ij, inout uint fetches) {
+    ++fetches;
+    return uint(texelFetch(uProbeRadianceLayers, ivec3(ij, probeSlice(probe, max(layer, 0), f)), 0).a + 0.5);
 }

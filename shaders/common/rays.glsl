@@ -21,8 +21,10 @@ void reflectionRay(vec3 p, vec3 n, vec3 eye, out vec3 origin, out vec3 dir) {
 
 // ReflectionTarget::info.y (src/methods/method.h, unpackRayInfo): status in bits 0-3, the
 // answering probe + 1 in bits 4-11 (0: none), extra mirror bounces in bits 12-15, bit 16 set
-// when the exact fallback resolved part of the path.
+// when the exact fallback resolved part of the path, the probe layer of the last segment's
+// hit + 1 in bits 17-20 (0: none).
 #define RAY_INFO_FALLBACK 0x10000u
-uint packRayInfo(float status, int probe, int bounces) {
-    return uint(status) | (uint(clamp(probe + 1, 0, 255)) << 4) | (uint(clamp(bounces, 0, 15)) << 12);
+uint packRayInfo(float status, int probe, int bounces, int layer) {
+    return uint(status) | (uint(clamp(probe + 1, 0, 255)) << 4) | (uint(clamp(bounces, 0, 15)) << 12) |
+           (uint(clamp(layer + 1, 0, 15)) << 17);
 }

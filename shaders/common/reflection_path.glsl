@@ -21,7 +21,6 @@
 #define MAX_PROBES 16
 
 uniform int uBounces;      // mirror surfaces a path may reflect off, the G-buffer's included
-uniform int uProbeCount;
 uniform int uMirrorRoot;   // root of the mirrors' BVH in the shared BVH buffers (-1: none)
 
 struct PathResult {
@@ -30,6 +29,7 @@ struct PathResult {
     float status;     // STATUS_*
     uint fetches;     // probe texture fetches
     int probe;        // probe that answered the last segment, -1 for none
+    int layer;        // the probe layer its hit lay on, -1 for none (sky, a reflector hit, unresolved)
     int bounces;      // extra mirror bounces after the G-buffer mirror
     bool fallback;    // some segment was resolved by the exact fallback
 };
@@ -74,6 +74,7 @@ PathResult tracePath(vec3 origin, vec3 dir) {
     res.status = STATUS_UNRESOLVED;
     res.fetches = 0u;
     res.probe = -1;
+    res.layer = -1;
     res.bounces = 0;
     res.fallback = false;
     vec3 throughput = vec3(1.0);
@@ -113,6 +114,7 @@ PathResult tracePath(vec3 origin, vec3 dir) {
             }
         }
         res.probe = answered;
+        res.layer = pr.status == PROBE_HIT ? pr.layer : -1;
 
         bool bounce = false;
         vec3 n;
@@ -129,14 +131,14 @@ PathResult tracePath(vec3 origin, vec3 dir) {
         } else if (pr.status == PROBE_HIT) {
             p = origin + pr.t * dir;
             n = dot(pr.normal, dir) > 0.0 ? -pr.normal : pr.normal;
-            material = pr.material;
-            bounce = isMirrorMaterial(material);
+            bounce = pr.mirror;
             res.hit = p;
             res.status = STATUS_HIT;
             if (!bounce) {
-                res.color = throughput * probeRadiance(answered, p, res.fetches);
+                res.color = throughput * probeRadiance(answered, pr.layer, p, pr.face, pr.texel, res.fetches);
                 return res;
             }
+            material = probeMaterial(answered, pr.layer, pr.face, pr.texel, res.fetches);
         } else if (pr.status == PROBE_SKY) {
             res.color = throughput * skyRadiance(dir);
             res.hit = vec3(0.0);
@@ -154,8 +156,9 @@ PathResult tracePath(vec3 origin, vec3 dir) {
             // Fill from the nearest probe as an environment map (sky where it stored none).
             int pe = max(nearest, 0);
             int f = faceOf(dir);
-            TexelPlane s = fetchTexel(pe, f, texelOf(faceCoords(f, dir)), res.fetches);
-            res.color = throughput * (s.sky ? skyRadiance(dir) : probeRadiance(pe, probes[pe].center.xyz + dir, res.fetches));
+            ivec2 ij = texelOf(faceCoords(f, dir));
+            TexelPlane s = fetchLayer(pe, 0, f, ij, res.fetches);
+            res.color = throughput * (s.sky ? skyRadiance(dir) : probeRadiance(pe, 0, probes[pe].center.xyz + dir, f, ij, res.fetches));
             res.status = STATUS_UNRESOLVED;
 #endif
             return res;

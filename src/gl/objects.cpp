@@ -65,14 +65,18 @@ Texture::Texture(std::string_view label, const TextureDesc& desc) : object_(labe
     glTextureParameteri(id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
 }
 
-Texture Texture::view(std::string_view label, const Texture& source, GLenum target) {
+Texture Texture::view(std::string_view label, const Texture& source, GLenum target, int first, int count) {
+    if (count < 0) count = source.desc().layers - first;
+    CT_CHECK(first >= 0 && count > 0 && first + count <= source.desc().layers)
+        << label << ": layers " << first << ".." << first + count << " of " << source.desc().layers;
     Texture t;
     GLuint id = traits::TextureName::create();
-    glTextureView(id, target, source.id(), source.desc().format, 0, 1, 0, GLuint(source.desc().layers));
+    glTextureView(id, target, source.id(), source.desc().format, 0, 1, GLuint(first), GLuint(count));
     t.view_ = Object<traits::TextureName>::adopt(id, label);
     t.desc_ = source.desc();
     t.desc_.target = target;
     t.desc_.levels = 1;
+    t.desc_.layers = count;
     glTextureParameteri(id, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glTextureParameteri(id, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     return t;

@@ -169,9 +169,10 @@ class Texture {
 public:
     Texture() = default;
     Texture(std::string_view label, const TextureDesc& desc);
-    /// A view of all layers and level 0 of `source` under another target (glTextureView), e.g. a
-    /// cube map array seen as a 2D array so that shaders can texelFetch face texels.
-    static Texture view(std::string_view label, const Texture& source, GLenum target);
+    /// A view of level 0 of `source` under another target (glTextureView), e.g. a cube map array
+    /// seen as a 2D array so that shaders can texelFetch face texels: all layers, or `count`
+    /// layers from `first` (a layered framebuffer attachment for one slice of the array).
+    static Texture view(std::string_view label, const Texture& source, GLenum target, int first = 0, int count = -1);
     GLuint id() const { return view_ ? view_.id() : object_.id(); }
     const TextureDesc& desc() const { return desc_; }
     explicit operator bool() const { return bool(object_) || bool(view_); }

@@ -103,12 +103,13 @@ void CubetraceMethod::bindInputs(const FrameInputs& in) {
     glBindTextureUnit(2, in.gbuffer.normal.id());
     glBindTextureUnit(3, probes.radiance.id());
     glBindSampler(3, radianceSampler_.id());
-    glBindTextureUnit(4, probes.distanceLayers.id());
-    glBindTextureUnit(5, probes.normalLayers.id());
+    glBindTextureUnit(4, probes.surface.id());
+    glBindTextureUnit(5, probes.radianceLayers.id());
     const GLuint program = options_.computePath ? compute_.id() : fragment_.id();
     glProgramUniform1i(program, glGetUniformLocation(program, "uBounces"), options_.bounces);
     glProgramUniform1i(program, glGetUniformLocation(program, "uProbeCount"), GLint(probes.probes.size()));
     glProgramUniform1i(program, glGetUniformLocation(program, "uProbeSize"), probes.size);
+    glProgramUniform1i(program, glGetUniformLocation(program, "uProbeLayers"), probes.layers);
     glProgramUniform1i(program, glGetUniformLocation(program, "uMirrorRoot"), bvh_.root(1));
     if (options_.walk == ProbeWalk::Hierarchical) {
         CT_CHECK(bool(probes.hierarchy)) << "the probe hierarchy was not built";

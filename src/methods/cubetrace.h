@@ -35,6 +35,7 @@ public:
     CubetraceMethod(const gl::ShaderSources& shaders, const Scene& scene, const CubetraceOptions& options);
     std::string_view name() const override;
     bool usesProbes() const override { return true; }
+    bool tracesProbeLayers() const override { return true; }
     bool probesExcludeMirrors() const override { return options_.selfExact; }
     bool countsFetches() const override { return true; }
     bool usesHierarchy() const override { return options_.walk == ProbeWalk::Hierarchical; }

@@ -27,7 +27,8 @@ struct ReflectionTarget {
     gl::Texture hit;    ///< RGBA32F: xyz final hit position, w = RayStatus (attachment 1 / image unit 1)
     /// RG32UI (attachment 2 / image unit 2): x = texture fetches the ray took, y = packed
     /// outcome: bits 0-3 RayStatus, 4-11 probe index + 1 that answered (0: none), 12-15 extra
-    /// mirror bounces, 16 exact fallback used. Layout in shaders/common/rays.glsl (packRayInfo).
+    /// mirror bounces, 16 exact fallback used, 17-20 probe layer + 1 of the last segment's hit
+    /// (0: none). Layout in shaders/common/rays.glsl (packRayInfo).
     gl::Texture info;
     gl::Framebuffer framebuffer;
 };
@@ -38,9 +39,11 @@ struct RayInfo {
     int probe = -1;  ///< probe that answered, -1 for none
     int bounces = 0;
     bool fallback = false;  ///< the exact fallback resolved part of the path
+    int layer = -1;         ///< probe layer of the last segment's hit, -1 for none
 };
 inline RayInfo unpackRayInfo(std::uint32_t packed) {
-    return {RayStatus(packed & 0xFu), int((packed >> 4) & 0xFFu) - 1, int((packed >> 12) & 0xFu), (packed & 0x10000u) != 0};
+    return {RayStatus(packed & 0xFu), int((packed >> 4) & 0xFFu) - 1, int((packed >> 12) & 0xFu), (packed & 0x10000u) != 0,
+            int((packed >> 17) & 0xFu) - 1};
 }
 
 ReflectionTarget makeReflectionTarget(int width, int height);
@@ -57,6 +60,9 @@ public:
     virtual std::string_view name() const = 0;
     /// Whether the renderer must bake probes before trace().
     virtual bool usesProbes() const = 0;
+    /// Whether the method traces every depth layer of the probes (RenderOptions::layers);
+    /// the others get single-layer probes.
+    virtual bool tracesProbeLayers() const { return false; }
     /// Whether the probes must leave out every mirror (the method traces mirrors exactly),
     /// rather than only mirrors that contain the probe centre.
     virtual bool probesExcludeMirrors() const { return false; }

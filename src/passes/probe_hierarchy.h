@@ -1,5 +1,5 @@
 // The min/max distance hierarchy of the probes, built on the GPU right after the bake: per
-// probe and face a mip chain of (min, max) distance (RG32F), conservative for the finest
+// probe, layer and face a mip chain of (min, max) distance (RG32F), conservative for the finest
 // test's surface reconstruction (shaders/probe_hierarchy_base.comp.glsl).
 #pragma once
 
@@ -17,8 +17,9 @@ public:
     /// Allocates probes.hierarchy on first use (probe sizes must be powers of two) and builds it
     /// for every probe, or with `only`, for the probes i with only[i] (the ones just baked).
     void run(ProbeSet& probes, const std::vector<bool>* only = nullptr);
-    /// Level `level` of one face, (min, max) per cell, row 0 = t = 0 (for tests).
-    static std::vector<glm::vec2> read(const ProbeSet& probes, int probe, int face, int level);
+    /// Level `level` of one face of one layer, (min, max) per cell (max negated where the
+    /// interval in front of the layer is solid), row 0 = t = 0 (for tests).
+    static std::vector<glm::vec2> read(const ProbeSet& probes, int probe, int face, int level, int layer = 0);
 
 private:
     gl::Program base_, reduce_;

@@ -1,6 +1,9 @@
 #include "passes/probes.h"
 
 #include <algorithm>
+#include <bit>
+#include <cmath>
+#include <string>
 #include <limits>
 
 #include <cubetrace/error.h>
@@ -41,36 +44,47 @@ float probeFarPlane(const Bounds& sceneBounds, const std::vector<Probe>& probes)
     return glm::length(b.extent()) * 1.01f + 1e-3f;
 }
 
-ProbeSet ProbeBakePass::makeTarget(const Scene& scene, std::vector<Probe> probes, int size) const {
+ProbeSet ProbeBakePass::makeTarget(const Scene& scene, std::vector<Probe> probes, int size, int layers) const {
     CT_CHECK(!probes.empty()) << "a probe set needs at least one probe";
+    CT_CHECK(layers >= 1) << "a probe needs at least one layer";
     ProbeSet s;
     s.size = size;
+    s.layers = layers;
     s.probes = std::move(probes);
     s.far = probeFarPlane(scene.worldBounds(), s.probes);
     s.near = s.far * kProbeNearFraction;
-    const int layers = 6 * int(s.probes.size());
-    const gl::TextureDesc cube{.target = GL_TEXTURE_CUBE_MAP_ARRAY, .width = size, .height = size, .layers = layers};
-    auto withFormat = [&](GLenum format) {
-        gl::TextureDesc d = cube;
-        d.format = format;
-        return d;
+    const int faces = 6 * int(s.probes.size());
+    auto desc = [&](GLenum target, GLenum format, int count) {
+        return gl::TextureDesc{.target = target, .format = format, .width = size, .height = size, .layers = count};
     };
-    s.radiance = gl::Texture("probes:radiance", withFormat(GL_RGBA16F));
-    s.distance = gl::Texture("probes:distance", withFormat(GL_R32F));
-    s.normal = gl::Texture("probes:normal", withFormat(GL_RGBA16F));
-    s.depth = gl::Texture("probes:depth", withFormat(GL_DEPTH_COMPONENT32F));
-    s.distanceLayers = gl::Texture::view("probes:distance as 2D array", s.distance, GL_TEXTURE_2D_ARRAY);
-    s.normalLayers = gl::Texture::view("probes:normal as 2D array", s.normal, GL_TEXTURE_2D_ARRAY);
-    s.framebuffer = gl::Framebuffer("probes");
-    const GLuint fb = s.framebuffer.id();
-    // Attaching a whole cube map array makes the framebuffer layered: gl_Layer selects the face.
-    glNamedFramebufferTexture(fb, GL_COLOR_ATTACHMENT0, s.radiance.id(), 0);
-    glNamedFramebufferTexture(fb, GL_COLOR_ATTACHMENT1, s.distance.id(), 0);
-    glNamedFramebufferTexture(fb, GL_COLOR_ATTACHMENT2, s.normal.id(), 0);
-    glNamedFramebufferTexture(fb, GL_DEPTH_ATTACHMENT, s.depth.id(), 0);
-    const GLenum buffers[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
-    glNamedFramebufferDrawBuffers(fb, 3, buffers);
-    CT_CHECK(glCheckNamedFramebufferStatus(fb, GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE) << "probe framebuffer incomplete";
+    s.radiance = gl::Texture("probes:radiance", desc(GL_TEXTURE_CUBE_MAP_ARRAY, GL_RGBA16F, faces * layers));
+    s.surface = gl::Texture("probes:surface", desc(GL_TEXTURE_2D_ARRAY, GL_RG32UI, faces * layers));
+    s.distance = gl::Texture("probes:distance", desc(GL_TEXTURE_CUBE_MAP_ARRAY, GL_R32F, faces));
+    s.depth = gl::Texture("probes:depth", desc(GL_TEXTURE_2D_ARRAY, GL_DEPTH_COMPONENT32F, faces));
+    if (layers > 1) {
+        s.peel[0] = gl::Texture("probes:peel 0", desc(GL_TEXTURE_2D_ARRAY, GL_R32F, faces));
+        s.peel[1] = gl::Texture("probes:peel 1", desc(GL_TEXTURE_2D_ARRAY, GL_R32F, faces));
+    }
+    // Layered attachments must share one target: every one is a 2D array (views of the cube
+    // map arrays where shaders sample cubes).
+    s.radianceLayers = gl::Texture::view("probes:radiance as 2D array", s.radiance, GL_TEXTURE_2D_ARRAY);
+    s.distanceSlices = gl::Texture::view("probes:distance as 2D array", s.distance, GL_TEXTURE_2D_ARRAY);
+    for (int k = 0; k < layers; ++k) {
+        const std::string n = std::to_string(k);
+        s.radianceSlices.push_back(gl::Texture::view("probes:radiance layer " + n, s.radiance, GL_TEXTURE_2D_ARRAY, faces * k, faces));
+        s.surfaceSlices.push_back(gl::Texture::view("probes:surface layer " + n, s.surface, GL_TEXTURE_2D_ARRAY, faces * k, faces));
+        s.framebuffers.emplace_back("probes layer " + n);
+        const GLuint fb = s.framebuffers.back().id();
+        // Whole layered attachments of 6 P layers each: gl_Layer = 6 p + f selects the face.
+        // Layer k writes its distance where layer k + 1 reads it (layer 0: the kept distance).
+        glNamedFramebufferTexture(fb, GL_COLOR_ATTACHMENT0, s.radianceSlices.back().id(), 0);
+        glNamedFramebufferTexture(fb, GL_COLOR_ATTACHMENT1, s.surfaceSlices.back().id(), 0);
+        glNamedFramebufferTexture(fb, GL_COLOR_ATTACHMENT2, k == 0 ? s.distanceSlices.id() : s.peel[k % 2].id(), 0);
+        glNamedFramebufferTexture(fb, GL_DEPTH_ATTACHMENT, s.depth.id(), 0);
+        const GLenum buffers[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
+        glNamedFramebufferDrawBuffers(fb, 3, buffers);
+        CT_CHECK(glCheckNamedFramebufferStatus(fb, GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE) << "probe framebuffer incomplete";
+    }
     return s;
 }
 
@@ -79,24 +93,19 @@ void ProbeBakePass::run(const GpuScene& scene, ProbeSet& s, const std::vector<bo
     const float inf = std::numeric_limits<float>::infinity();
     const float zero[4] = {0, 0, 0, 0};
     const float one = 1.0f;
-    // A probe's six faces are layers 6 i .. 6 i + 5 of every array.
-    auto clearProbe = [&](std::size_t i) {
-        const GLint z = GLint(6 * i);
-        glClearTexSubImage(s.radiance.id(), 0, 0, 0, z, s.size, s.size, 6, GL_RGBA, GL_FLOAT, zero);
-        glClearTexSubImage(s.distance.id(), 0, 0, 0, z, s.size, s.size, 6, GL_RED, GL_FLOAT, &inf);
-        glClearTexSubImage(s.normal.id(), 0, 0, 0, z, s.size, s.size, 6, GL_RGBA, GL_FLOAT, zero);
-        glClearTexSubImage(s.depth.id(), 0, 0, 0, z, s.size, s.size, 6, GL_DEPTH_COMPONENT, GL_FLOAT, &one);
-    };
-    if (!only) {
-        glClearTexImage(s.radiance.id(), 0, GL_RGBA, GL_FLOAT, zero);
-        glClearTexImage(s.distance.id(), 0, GL_RED, GL_FLOAT, &inf);
-        glClearTexImage(s.normal.id(), 0, GL_RGBA, GL_FLOAT, zero);
-        glClearTexImage(s.depth.id(), 0, GL_DEPTH_COMPONENT, GL_FLOAT, &one);
-    } else {
-        for (std::size_t i = 0; i < s.probes.size(); ++i)
-            if ((*only)[i]) clearProbe(i);
+    const GLuint emptySurface[2] = {0x7F800000u, 0u};  // +inf distance bits: no surface
+    std::vector<bool> active(s.probes.size());
+    for (std::size_t i = 0; i < s.probes.size(); ++i) active[i] = !only || (*only)[i];
+    // Every layer of a probe to bake starts empty: a layer that peels nothing stays so.
+    for (std::size_t i = 0; i < s.probes.size(); ++i) {
+        if (!active[i]) continue;
+        for (int k = 0; k < s.layers; ++k) {
+            const GLint z = GLint(s.probeSlice(k, int(i)));
+            glClearTexSubImage(s.radiance.id(), 0, 0, 0, z, s.size, s.size, 6, GL_RGBA, GL_FLOAT, zero);
+            glClearTexSubImage(s.surface.id(), 0, 0, 0, z, s.size, s.size, 6, GL_RG_INTEGER, GL_UNSIGNED_INT, emptySurface);
+        }
+        glClearTexSubImage(s.distance.id(), 0, 0, 0, GLint(6 * i), s.size, s.size, 6, GL_RED, GL_FLOAT, &inf);
     }
-    glBindFramebuffer(GL_FRAMEBUFFER, s.framebuffer.id());
     glViewport(0, 0, s.size, s.size);
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
@@ -105,14 +114,43 @@ void ProbeBakePass::run(const GpuScene& scene, ProbeSet& s, const std::vector<bo
     glUseProgram(prog);
     glProgramUniform1f(prog, glGetUniformLocation(prog, "uNear"), s.near);
     glProgramUniform1f(prog, glGetUniformLocation(prog, "uFar"), s.far);
-    for (std::size_t i = 0; i < s.probes.size(); ++i) {
-        if (only && !(*only)[i]) continue;
-        const Probe& p = s.probes[i];
-        glProgramUniform3fv(prog, glGetUniformLocation(prog, "uProbeCenter"), 1, &p.center.x);
-        glProgramUniform1i(prog, glGetUniformLocation(prog, "uProbeIndex"), GLint(i));
-        scene.draw(prog, [&](std::size_t mesh) {
-            return std::find(p.excludedMeshes.begin(), p.excludedMeshes.end(), mesh) == p.excludedMeshes.end();
-        }, 6);
+    const GLint centerLoc = glGetUniformLocation(prog, "uProbeCenter"), indexLoc = glGetUniformLocation(prog, "uProbeIndex");
+    const GLint layerLoc = glGetUniformLocation(prog, "uLayer");
+    std::vector<gl::Object<gl::traits::Query>> queries;
+    for (std::size_t i = 0; i < s.probes.size(); ++i) queries.emplace_back("probe bake samples", GL_ANY_SAMPLES_PASSED);
+    for (int k = 0; k < s.layers; ++k) {
+        glBindFramebuffer(GL_FRAMEBUFFER, s.framebuffers[std::size_t(k)].id());
+        glProgramUniform1i(prog, layerLoc, k);
+        if (k > 0) glBindTextureUnit(1, k == 1 ? s.distanceSlices.id() : s.peel[(k - 1) % 2].id());
+        bool any = false;
+        for (std::size_t i = 0; i < s.probes.size(); ++i) {
+            if (!active[i]) continue;
+            any = true;
+            const GLint z = GLint(6 * i);
+            glClearTexSubImage(s.depth.id(), 0, 0, 0, z, s.size, s.size, 6, GL_DEPTH_COMPONENT, GL_FLOAT, &one);
+            // The next layer peels from behind this one: where this one holds nothing, +inf
+            // drops everything.
+            if (k > 0) glClearTexSubImage(s.peel[k % 2].id(), 0, 0, 0, z, s.size, s.size, 6, GL_RED, GL_FLOAT, &inf);
+            const Probe& p = s.probes[i];
+            glProgramUniform3fv(prog, centerLoc, 1, &p.center.x);
+            glProgramUniform1i(prog, indexLoc, GLint(i));
+            const bool last = k + 1 == s.layers;
+            if (!last) glBeginQuery(GL_ANY_SAMPLES_PASSED, queries[i].id());
+            scene.draw(prog, [&](std::size_t mesh) {
+                return std::find(p.excludedMeshes.begin(), p.excludedMeshes.end(), mesh) == p.excludedMeshes.end();
+            }, 6);
+            if (!last) glEndQuery(GL_ANY_SAMPLES_PASSED);
+        }
+        if (!any || k + 1 == s.layers) break;
+        // A probe whose layer k is empty everywhere has nothing deeper: its next layers stay
+        // empty and are not drawn (rooms rarely need every layer in every probe).
+        for (std::size_t i = 0; i < s.probes.size(); ++i) {
+            if (!active[i]) continue;
+            GLuint samples = 0;
+            glGetQueryObjectuiv(queries[i].id(), GL_QUERY_RESULT, &samples);
+            active[i] = samples != 0;
+        }
+        glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT);
     }
     glDisable(GL_DEPTH_TEST);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
@@ -122,6 +160,38 @@ std::vector<float> ProbeBakePass::readDistance(const ProbeSet& s, int probe, int
     std::vector<float> out(std::size_t(s.size) * std::size_t(s.size));
     glGetTextureSubImage(s.distance.id(), 0, 0, 0, probe * 6 + face, s.size, s.size, 1, GL_RED, GL_FLOAT,
                          GLsizei(out.size() * sizeof(float)), out.data());
+    return out;
+}
+
+namespace {
+// The C++ side of common/probe_texel.glsl (tests and tools read probes with it).
+glm::vec3 octDecode(glm::vec2 e) {
+    glm::vec3 n(e, 1.0f - std::abs(e.x) - std::abs(e.y));
+    if (n.z < 0.0f) {
+        const glm::vec2 sign(n.x >= 0.0f ? 1.0f : -1.0f, n.y >= 0.0f ? 1.0f : -1.0f);
+        const glm::vec2 xy = (1.0f - glm::abs(glm::vec2(n.y, n.x))) * sign;
+        n.x = xy.x;
+        n.y = xy.y;
+    }
+    return glm::normalize(n);
+}
+}  // namespace
+
+std::vector<ProbeTexel> ProbeBakePass::readSurface(const ProbeSet& s, int probe, int face, int layer) {
+    CT_CHECK(layer >= 0 && layer < s.layers) << "layer " << layer << " of " << s.layers;
+    std::vector<glm::uvec2> raw(std::size_t(s.size) * std::size_t(s.size));
+    glGetTextureSubImage(s.surface.id(), 0, 0, 0, s.probeSlice(layer, probe) + face, s.size, s.size, 1, GL_RG_INTEGER,
+                         GL_UNSIGNED_INT, GLsizei(raw.size() * sizeof(glm::uvec2)), raw.data());
+    std::vector<ProbeTexel> out(raw.size());
+    for (std::size_t i = 0; i < raw.size(); ++i) {
+        ProbeTexel& t = out[i];
+        t.distance = std::bit_cast<float>(raw[i].x);
+        const std::uint32_t y = raw[i].y;
+        t.backFacing = (y & 1u) != 0;
+        t.mirror = (y & 2u) != 0;
+        if (!std::isinf(t.distance))
+            t.normal = octDecode(glm::vec2(float((y >> 17) & 0x7FFFu), float((y >> 2) & 0x7FFFu)) / 32767.0f * 2.0f - 1.0f);
+    }
     return out;
 }
 

@@ -35,32 +35,60 @@ std::vector<Probe> makeProbes(const Scene& scene, const std::vector<glm::vec3>& 
 float probeFarPlane(const Bounds& sceneBounds, const std::vector<Probe>& probes);
 inline constexpr float kProbeNearFraction = 1e-5f;
 
+/// Probe textures, layer-major: slice `probeSlice(k, p)` = 6 (k P + p) holds the six faces of
+/// depth layer k of probe p (P probes), so one layer of every probe is a contiguous range that
+/// a layered framebuffer can render into with gl_Layer = 6 p + f.
 struct ProbeSet {
-    int size = 0;  ///< face resolution in texels
+    int size = 0;    ///< face resolution in texels
+    int layers = 1;  ///< depth layers per texel: the first `layers` surfaces along its direction
     std::vector<Probe> probes;
     float near = 0.0f, far = 0.0f;
-    gl::Texture radiance;  ///< RGBA16F cube map array: shaded radiance
-    gl::Texture distance;  ///< R32F cube map array: |P - C|, +inf = sky
-    gl::Texture normal;    ///< RGBA16F cube map array: unit normal facing C, w = material index
-    gl::Texture depth;     ///< DEPTH_COMPONENT32F cube map array, for visibility while baking
-    /// RG32F 2D array (layer 6 p + f), full mip chain: (min, max) distance per cell; made by
-    /// ProbeHierarchyPass for methods that walk it, empty otherwise.
+    /// RGBA16F cube map array (6 P K faces): radiance of each layer's surface, shaded with the
+    /// normal toward C on layer 0 and the mesh's own (outward) normal deeper down, where rays
+    /// arrive from the surface's far side; a = material index.
+    gl::Texture radiance;
+    /// RG32UI 2D array (6 P K layers), what the finest test reads in one fetch: x = the true
+    /// distance |P - C| as float bits (+inf: no surface on this layer), y = the packed normal
+    /// facing C and the facing/mirror flags (shaders/common/probe_texel.glsl).
+    gl::Texture surface;
+    gl::Texture distance;  ///< R32F cube map array (6 P faces): layer 0's distance, +inf = sky
+    gl::Texture depth;     ///< DEPTH_COMPONENT32F 2D array (6 P), visibility while baking a layer
+    gl::Texture peel[2];   ///< R32F 2D arrays (6 P): the previous layer's distance while peeling
+    /// RG32F 2D array (6 P K layers), full mip chain: per cell and layer, (min, max) distance of
+    /// the layer's reconstructed surface, max negated where the free-space interval in front of
+    /// the layer is solid somewhere in the cell; made by ProbeHierarchyPass for methods that
+    /// walk it, empty otherwise.
     gl::Texture hierarchy;
-    /// distance and normal seen as 2D arrays (layer 6 p + f), for passes that address a face
-    /// as a layer (the hierarchy, the trace). Made with the set, so no pass keeps a stale view.
-    gl::Texture distanceLayers, normalLayers;
-    gl::Framebuffer framebuffer;
+    /// The radiance seen as a 2D array (nearest texel fetches of deeper layers), and layer 0's
+    /// distance seen as one (what layer 0's pass writes and layer 1's reads).
+    gl::Texture radianceLayers, distanceSlices;
+    /// Per layer: views of radiance and surface restricted to that layer, and its framebuffer.
+    std::vector<gl::Texture> radianceSlices, surfaceSlices;
+    std::vector<gl::Framebuffer> framebuffers;
+
+    int probeSlice(int layer, int probe) const { return 6 * (layer * int(probes.size()) + probe); }
+};
+
+/// A probe texel's surface on one layer, decoded (ProbeBakePass::readSurface).
+struct ProbeTexel {
+    float distance = 0.0f;  ///< +inf: none
+    glm::vec3 normal{0.0f};  ///< unit, facing C
+    bool backFacing = false;  ///< the mesh's own normal points away from C
+    bool mirror = false;
 };
 
 class ProbeBakePass {
 public:
     explicit ProbeBakePass(const gl::ShaderSources& shaders);
-    ProbeSet makeTarget(const Scene& scene, std::vector<Probe> probes, int size) const;
+    ProbeSet makeTarget(const Scene& scene, std::vector<Probe> probes, int size, int layers = 1) const;
     /// Bakes every probe, or with `only`, the probes i with only[i] (one flag per probe); the
-    /// others keep what they hold.
+    /// others keep what they hold. Layer k + 1 is peeled from behind layer k; a probe whose
+    /// layer k held nothing anywhere skips the deeper layers.
     void run(const GpuScene& scene, ProbeSet& probes, const std::vector<bool>* only = nullptr) const;
-    /// Distances of one face (size * size, row 0 = t = 0 of the face, as GL stores it).
+    /// Layer 0's distances of one face (size * size, row 0 = t = 0 of the face, as GL stores it).
     static std::vector<float> readDistance(const ProbeSet& probes, int probe, int face);
+    /// One face of one layer, decoded.
+    static std::vector<ProbeTexel> readSurface(const ProbeSet& probes, int probe, int face, int layer);
 
 private:
     gl::Program program_;

@@ -10,6 +10,7 @@ namespace {
 // std430 layout of Counters in shaders/ray_stats.comp.glsl.
 struct RayCounters {
     std::uint32_t mirror, hit, sky, unresolved, fallback, fetchesLow, fetchesHigh, fetchesMax;
+    std::uint32_t layerHits[15];  // rays whose last segment hit probe layer k (packRayInfo: 4 bits)
 };
 constexpr unsigned kSsboCounters = 7;
 }  // namespace
@@ -30,13 +31,20 @@ RayCounts RayStatsPass::run(const GBuffer& gbuffer, const ReflectionTarget& refl
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
     RayCounters c{};
     counters_.download(&c, sizeof c);
-    return {.mirror = c.mirror,
-            .hit = c.hit,
-            .sky = c.sky,
-            .unresolved = c.unresolved,
-            .fallback = c.fallback,
-            .fetches = (std::uint64_t(c.fetchesHigh) << 32) | c.fetchesLow,
-            .fetchesMax = c.fetchesMax};
+    RayCounts out{.mirror = c.mirror,
+                  .hit = c.hit,
+                  .sky = c.sky,
+                  .unresolved = c.unresolved,
+                  .fallback = c.fallback,
+                  .fetches = (std::uint64_t(c.fetchesHigh) << 32) | c.fetchesLow,
+                  .fetchesMax = c.fetchesMax,
+                  .layerHits = {}};
+    // Up to the deepest layer that answered anything (empty for methods without probes).
+    int used = 0;
+    for (int k = 0; k < 15; ++k)
+        if (c.layerHits[k] != 0) used = k + 1;
+    out.layerHits.assign(c.layerHits, c.layerHits + used);
+    return out;
 }
 
 }  // namespace cubetrace

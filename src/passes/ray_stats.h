@@ -1,6 +1,7 @@
 // Counts what a frame's rays did, on the GPU: mirror pixels, hits, sky, unresolved, exact
-// fallbacks, and texture fetches (sum and maximum). One small dispatch and a 32-byte read, so
-// stats can be had every frame (the viewer's live panel) without reading the G-buffer back.
+// fallbacks, texture fetches (sum and maximum) and hits per probe layer. One small dispatch and a
+// 92-byte read, so stats can be had every frame (the viewer's live panel) without reading the
+// G-buffer back.
 #pragma once
 
 #include <cstdint>

@@ -1,0 +1,35 @@
+// One probe texel's surface on one depth layer, as the bake writes it and the trace reads it:
+// an RG32UI texel, so the finest test takes one fetch per layer (src/passes/probes.h).
+//   x = the true distance |P - C| as float bits; +inf: no surface on this layer (sky or fewer
+//       surfaces than layers along the texel's direction);
+//   y = the unit normal facing C, octahedral, 15 bits per coordinate (bits 17-31 and 2-16:
+//       about 1e-4 rad, far below a texel's angular size at any probe size cubetrace takes),
+//       bit 1 = mirror material, bit 0 = back-facing (the mesh's own normal points away from C).
+// The facing bit is what tells a closed solid (a front face, then its back face: solid in
+// between) from an open surface (a panel: free space behind it).
+
+#define PROBE_TEXEL_BACK 1u
+#define PROBE_TEXEL_MIRROR 2u
+
+vec2 octSign(vec2 v) { return vec2(v.x >= 0.0 ? 1.0 : -1.0, v.y >= 0.0 ? 1.0 : -1.0); }
+
+vec2 octEncode(vec3 n) {
+    n /= abs(n.x) + abs(n.y) + abs(n.z);
+    return n.z >= 0.0 ? n.xy : (1.0 - abs(n.yx)) * octSign(n.xy);
+}
+
+vec3 octDecode(vec2 e) {
+    vec3 n = vec3(e, 1.0 - abs(e.x) - abs(e.y));
+    if (n.z < 0.0) n.xy = (1.0 - abs(n.yx)) * octSign(n.xy);
+    return normalize(n);
+}
+
+uint packProbeNormal(vec3 n, bool backFacing, bool mirror) {
+    uvec2 q = uvec2(round(clamp(octEncode(n) * 0.5 + 0.5, 0.0, 1.0) * 32767.0));
+    return (q.x << 17) | (q.y << 2) | (mirror ? PROBE_TEXEL_MIRROR : 0u) | (backFacing ? PROBE_TEXEL_BACK : 0u);
+}
+
+vec3 unpackProbeNormal(uint y) {
+    vec2 q = vec2(float((y >> 17) & 0x7FFFu), float((y >> 2) & 0x7FFFu)) / 32767.0 * 2.0 - 1.0;
+    return octDecode(q);
+}

@@ -1,0 +1,240 @@
+// Layered probes (--layers): the bake against brute-force ray casts per layer and texel, a ray
+// that passes behind a box as seen from the probe (unknown with one layer, the wall behind with
+// more), and no false hit from a probe inside a closed solid.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <cubetrace/compare.h>
+#include <cubetrace/renderer.h>
+
+#include "passes/cube_math.h"
+#include "passes/gpu_scene.h"
+#include "passes/probes.h"
+#include "reference/rays.h"
+#include "scene/mesh_builder.h"
+#include "testsupport/gl_fixture.h"
+
+namespace cubetrace {
+namespace {
+
+class LayersGlTest : public test::GlTest {};
+
+constexpr glm::vec3 kRoomHalf(4.0f);
+constexpr glm::vec3 kBoxCenter(0.0f, 0.0f, -2.0f);
+constexpr glm::vec3 kBoxHalf(0.5f);
+
+/// A room (inward walls) with a closed box on the -Z side of the origin.
+Scene boxInRoom() {
+    Scene s;
+    s.name = "box-in-room";
+    s.materials.push_back({.name = "wall", .baseColor = glm::vec4(0.8f)});
+    s.materials.push_back({.name = "box", .baseColor = glm::vec4(0.8f, 0.2f, 0.1f, 1.0f)});
+    for (Mesh m : makeRoom(kRoomHalf)) {
+        m.material = 0;
+        s.meshes.push_back(std::move(m));
+    }
+    Mesh box = makeBox(kBoxHalf);
+    box.name = "box";
+    box.material = 1;
+    box.worldFromObject = glm::translate(glm::mat4(1.0f), kBoxCenter);
+    s.meshes.push_back(std::move(box));
+    return s;
+}
+
+struct Crossing {
+    float t;
+    glm::vec3 normal;  // the surface's own (outward) normal
+};
+
+/// Every surface the ray from c along unit d meets, nearest first: the box's entry and exit
+/// (slab test) and the room wall it leaves through.
+std::vector<Crossing> crossings(glm::vec3 c, glm::vec3 d) {
+    std::vector<Crossing> out;
+    float tNear = -INFINITY, tFar = INFINITY;
+    int axisNear = -1, axisFar = -1;
+    for (int i = 0; i < 3; ++i) {
+        const float lo = kBoxCenter[i] - kBoxHalf[i], hi = kBoxCenter[i] + kBoxHalf[i];
+        if (d[i] == 0.0f) {
+            if (c[i] < lo || c[i] > hi) tNear = INFINITY;
+            continue;
+        }
+        float a = (lo - c[i]) / d[i], b = (hi - c[i]) / d[i];
+        if (a > b) std::swap(a, b);
+        if (a > tNear) tNear = a, axisNear = i;
+        if (b < tFar) tFar = b, axisFar = i;
+    }
+    if (tNear < tFar && tNear > 0.0f) {
+        glm::vec3 nIn(0.0f), nOut(0.0f);
+        nIn[axisNear] = d[axisNear] > 0.0f ? -1.0f : 1.0f;
+        nOut[axisFar] = d[axisFar] > 0.0f ? 1.0f : -1.0f;
+        out.push_back({tNear, nIn});
+        out.push_back({tFar, nOut});
+    }
+    float tWall = INFINITY;
+    int axisWall = 0;
+    for (int i = 0; i < 3; ++i) {
+        if (d[i] == 0.0f) continue;
+        const float t = ((d[i] > 0.0f ? kRoomHalf[i] : -kRoomHalf[i]) - c[i]) / d[i];
+        if (t < tWall) tWall = t, axisWall = i;
+    }
+    glm::vec3 nWall(0.0f);
+    nWall[axisWall] = d[axisWall] > 0.0f ? -1.0f : 1.0f;  // inward
+    out.push_back({tWall, nWall});
+    return out;
+}
+
+TEST_F(LayersGlTest, EveryLayerMatchesBruteForceRayCasts) {
+    const Scene scene = boxInRoom();
+    const int size = 32, layers = 4;
+    const glm::vec3 center(0.3f, 0.2f, 0.1f);
+    GpuScene gpu(scene);
+    ProbeBakePass bake{gl::ShaderSources()};
+    ProbeSet probes = bake.makeTarget(scene, makeProbes(scene, {center}), size, layers);
+    bake.run(gpu, probes);
+    std::size_t texels = 0, checked = 0, wrong = 0, deep = 0;
+    for (int layer = 0; layer < layers; ++layer)
+        for (int face = 0; face < 6; ++face) {
+            const std::vector<ProbeTexel> got = ProbeBakePass::readSurface(probes, 0, face, layer);
+            for (int j = 0; j < size; ++j)
+                for (int i = 0; i < size; ++i) {
+                    const glm::vec3 d = glm::normalize(cubeFaceDirection(face, (i + 0.5f) / size, (j + 0.5f) / size));
+                    const std::vector<Crossing> want = crossings(center, d);
+                    const ProbeTexel& t = got[std::size_t(j * size + i)];
+                    ++texels;
+                    if (layer >= int(want.size())) {
+                        // Fewer surfaces than layers along this direction: the layer is empty.
+                        wrong += !std::isinf(t.distance);
+                        continue;
+                    }
+                    const Crossing& w = want[std::size_t(layer)];
+                    ++checked;
+                    deep += layer > 0;
+                    const glm::vec3 towardC = glm::dot(w.normal, -d) >= 0.0f ? w.normal : -w.normal;
+                    const bool ok = std::abs(t.distance - w.t) <= 1e-3f * w.t && glm::dot(t.normal, towardC) >= 0.999f &&
+                                    t.backFacing == (glm::dot(w.normal, -d) < 0.0f) && !t.mirror;
+                    wrong += !ok;
+                }
+        }
+    ASSERT_EQ(texels, std::size_t(layers * 6 * size * size));
+    EXPECT_GT(deep, 100u) << "the box must put surfaces on layers 1 and 2";
+    // The rasterizer samples each texel at its centre, as the ray casts do; only a texel whose
+    // centre ray grazes a box edge may disagree (a handful of 24k).
+    EXPECT_LE(wrong, checked / 500) << wrong << " of " << checked << " texels differ";
+}
+
+/// The box-in-room scene with a mirror sphere beside the probe: many of its reflected rays
+/// pass the box and end on the north wall in the box's shadow as seen from the probe.
+Scene mirrorBesideBox() {
+    Scene s = boxInRoom();
+    s.materials.push_back({.name = "chrome", .mirror = true});
+    Mesh sphere = makeUvSphere(0.6f, 64, 32);
+    sphere.name = "mirror";
+    sphere.material = 2;
+    sphere.worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(1.6f, 0.0f, 0.6f));
+    s.meshes.push_back(std::move(sphere));
+    s.camera = {.position = glm::vec3(0.2f, 0.3f, 3.8f), .target = glm::vec3(1.6f, 0.0f, 0.6f), .fovYDegrees = 30.0f};
+    return s;
+}
+
+struct Behind {
+    std::size_t rays = 0, unresolved = 0, correct = 0;
+};
+
+/// The rays whose exact hit is on the north wall where the probe at the origin sees the box.
+Behind raysBehindTheBox(const Scene& scene, int layers) {
+    RenderOptions o{.width = 96, .height = 96, .probeSize = 128, .method = "cubetrace", .probes = {glm::vec3(0.0f)},
+                    .layers = layers, .unresolved = "flag"};
+    Renderer renderer(scene, o);
+    FrameCapture c;
+    renderer.render(nullptr, &c);
+    const GBufferData g{c.width, c.height, c.position, c.normal, c.ids};
+    Behind b;
+    for (const ReflectionRay& ray : reflectionRays(g, c.eye)) {
+        // The exact hit: the mirror sphere is convex and the ray leaves it, so box or wall.
+        const std::vector<Crossing> x = crossings(ray.origin, ray.direction);
+        if (x.size() != 1) continue;  // the ray meets the box itself
+        const glm::vec3 hit = ray.origin + x[0].t * ray.direction;
+        if (hit.z > -kRoomHalf.z + 1e-3f) continue;  // not the north wall
+        if (crossings(glm::vec3(0.0f), glm::normalize(hit)).size() != 3) continue;  // the probe sees it
+        ++b.rays;
+        const glm::vec4 h = c.hit[ray.pixel];
+        b.unresolved += h.w == float(RayStatus::Unresolved);
+        b.correct += h.w == float(RayStatus::Hit) && glm::length(glm::vec3(h) - hit) <= 0.01f * x[0].t;
+    }
+    return b;
+}
+
+TEST_F(LayersGlTest, RayBehindTheBoxIsUnknownWithOneLayerAndTheWallWithMore) {
+    const Scene scene = mirrorBesideBox();
+    const Behind one = raysBehindTheBox(scene, 1);
+    ASSERT_GE(one.rays, 20u) << "the view must reflect the box's shadow";
+    // One layer: the probe sees the box, not what lies behind it. No probe may answer there.
+    EXPECT_EQ(one.unresolved, one.rays);
+    // Behind a closed box the wall is the third surface (box front, box back, wall): two
+    // layers end at the box's back face and must still say unknown, three or more see the
+    // wall, hit within the 1 % tolerance, on all but the rays that graze the box's outline as
+    // the probe sees it (a texel's uncertainty: unknown, never a wrong hit).
+    const Behind two = raysBehindTheBox(scene, 2);
+    ASSERT_EQ(two.rays, one.rays);
+    EXPECT_EQ(two.unresolved, two.rays);
+    for (int layers : {3, 4}) {
+        const Behind more = raysBehindTheBox(scene, layers);
+        ASSERT_EQ(more.rays, one.rays);
+        EXPECT_GE(double(more.correct), 0.85 * double(more.rays)) << layers << " layers: " << more.correct << " of " << more.rays;
+        EXPECT_EQ(more.correct + more.unresolved, more.rays) << layers << " layers: a wrong hit";
+    }
+}
+
+TEST_F(LayersGlTest, RayBehindAnOpenPanelNeedsTwoLayers) {
+    // The box's front face alone, a single-sided panel: no back face, so the space behind it is
+    // free and the wall is the second surface. crossings() still treats the box as solid, so
+    // the rays are picked as behind the box's volume; those that pass through where the box
+    // was now reach the wall too, and are left out.
+    Scene scene = mirrorBesideBox();
+    Mesh panel = makeQuad(2.0f * kBoxHalf.x, 2.0f * kBoxHalf.y);
+    panel.name = "panel";
+    panel.material = 1;
+    // makeQuad faces +Y in the XZ plane: stand it up facing +Z (toward the probe) at the box's front.
+    panel.worldFromObject = glm::rotate(glm::translate(glm::mat4(1.0f), kBoxCenter + glm::vec3(0.0f, 0.0f, kBoxHalf.z)),
+                                        glm::radians(90.0f), glm::vec3(1.0f, 0.0f, 0.0f));
+    for (Mesh& m : scene.meshes)
+        if (m.name == "box") m = panel;
+    const Behind one = raysBehindTheBox(scene, 1);
+    ASSERT_GE(one.rays, 20u);
+    EXPECT_EQ(one.unresolved, one.rays);
+    const Behind two = raysBehindTheBox(scene, 2);
+    EXPECT_GE(double(two.correct), 0.85 * double(two.rays)) << two.correct << " of " << two.rays;
+    EXPECT_EQ(two.correct + two.unresolved, two.rays) << "a wrong hit";
+}
+
+TEST_F(LayersGlTest, ProbeInsideAClosedSolidGivesNoFalseHit) {
+    // The probe sits inside a closed box (not a mirror, so it is not left out): every direction
+    // starts with the box's back faces. Rays from the mirror start outside the box.
+    Scene scene = mirrorBesideBox();
+    Mesh shell = makeBox(glm::vec3(0.4f));
+    shell.name = "shell";
+    shell.material = 1;
+    shell.worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(-0.3f, 0.0f, 0.5f));
+    scene.meshes.push_back(std::move(shell));
+    // Taking the shell's inside for free space, or its back faces for what the rays meet
+    // first, would be wrong on a large share of the rays; what remains is the texel planes'
+    // crease error at the box corners the rays graze (1 ray of 1356 at 64² probes): at most
+    // 0.2 %.
+    for (int layers : {1, 4}) {
+        const RenderOptions o{.width = 64, .height = 64, .probeSize = 128, .method = "cubetrace",
+                              .probes = {glm::vec3(-0.3f, 0.0f, 0.5f)}, .layers = layers, .unresolved = "flag"};
+        const CompareResult r = compareWithReference(scene, o);
+        ASSERT_GT(r.mirrorPixels, 200u);
+        EXPECT_LE(r.falseHits, 0.002) << layers << " layers";
+        if (layers > 1) {
+            EXPECT_LT(r.unresolved, 0.2) << "the layers see past the shell";
+        }
+    }
+}
+
+}  // namespace
+}  // namespace cubetrace
