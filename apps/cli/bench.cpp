@@ -33,6 +33,7 @@
 #include <cubetrace/scene.h>
 
 #include "args.h"
+#include "real_scenes.h"
 #include "tool_args.h"
 
 namespace cubetrace::cli {
@@ -357,6 +358,9 @@ struct Row {
     double referenceMs = 0;
     bool referenceReused = false;
     std::optional<double> fetchesMean, fetchesMedian, fetchesP99;
+    /// Share of the rays the probes answered alone (neither unresolved nor left to the exact
+    /// fallback); unset for methods without probes.
+    std::optional<double> coverage;
     int repeats = 0;
     double setupMs = 0;
     std::vector<PassTime> passes;  ///< in the order the renderer ran them, then "total"
@@ -407,6 +411,8 @@ Row makeRow(const Scene& scene, const CompareResult& r, const std::vector<FrameS
     row.fetchesMean = r.fetchesMean;
     row.fetchesMedian = r.fetchesMedian;
     row.fetchesP99 = r.fetchesP99;
+    // Methods that trace the probes count their fetches; envmap and parallax never say unknown.
+    if (r.fetchesMean) row.coverage = r.stats.rays.share(r.stats.rays.probeAnswered());
     row.repeats = int(timed.size());
     row.setupMs = setupMs;
     std::vector<double> totals(timed.size(), 0.0);
@@ -441,6 +447,7 @@ Json rowJson(const Row& r) {
         hi[p.name] = numberOrNull(p.max);
         samples[p.name] = p.samples;
     }
+    j["coverage"] = optionalNumber(r.coverage);
     j["time_ms"] = median;  // over the timed frames, not the compared frame's own
     j["repeats"] = r.repeats;
     j["time_ms_min"] = lo;
@@ -468,24 +475,26 @@ struct SummaryLine {
     std::string method;
     int scenes = 0;
     double hitAccuracy = 0, falseHits = 0, reflectionMs = 0;
-    std::optional<double> fetches;
+    std::optional<double> fetches, coverage;
 };
 
 // Per method over the scenes it ran on, at the summary probe size: medians across scenes.
 std::vector<SummaryLine> summarize(const std::vector<Row>& rows, const std::vector<std::string>& methods, int probeSize) {
     std::vector<SummaryLine> out;
     for (const std::string& m : methods) {
-        std::vector<double> acc, fh, refl, fetch;
+        std::vector<double> acc, fh, refl, fetch, cover;
         for (const Row& r : rows) {
             if (r.method != m || (r.probeSize != 0 && r.probeSize != probeSize)) continue;
             acc.push_back(r.hitAccuracy);
             fh.push_back(r.falseHits);
             refl.push_back(r.passMedian("reflection"));
             if (r.fetchesMean) fetch.push_back(*r.fetchesMean);
+            if (r.coverage) cover.push_back(*r.coverage);
         }
         if (acc.empty()) continue;
-        SummaryLine s{m, int(acc.size()), median(acc), median(fh), median(refl), std::nullopt};
+        SummaryLine s{m, int(acc.size()), median(acc), median(fh), median(refl), std::nullopt, std::nullopt};
         if (!fetch.empty()) s.fetches = median(fetch);
+        if (!cover.empty()) s.coverage = median(cover);
         out.push_back(s);
     }
     return out;
@@ -494,17 +503,18 @@ std::vector<SummaryLine> summarize(const std::vector<Row>& rows, const std::vect
 std::string summaryText(const std::vector<SummaryLine>& lines, int probeSize) {
     std::string s;
     char buf[256];
-    std::snprintf(buf, sizeof buf, "%-18s %6s %12s %11s %12s %14s\n", "method", "scenes", "hit acc.", "false hits",
-                  "fetches/ray", "reflection ms");
+    std::snprintf(buf, sizeof buf, "%-18s %6s %12s %11s %10s %12s %14s\n", "method", "scenes", "hit acc.", "false hits",
+                  "coverage", "fetches/ray", "reflection ms");
     s += buf;
     for (const SummaryLine& l : lines) {
-        std::snprintf(buf, sizeof buf, "%-18s %6d %12s %11s %12s %14s\n", l.method.c_str(), l.scenes,
+        std::snprintf(buf, sizeof buf, "%-18s %6d %12s %11s %10s %12s %14s\n", l.method.c_str(), l.scenes,
                       percent(l.hitAccuracy, 2).c_str(), percent(l.falseHits, 2).c_str(),
-                      l.fetches ? fixed(*l.fetches, 1).c_str() : "–", ms(l.reflectionMs).c_str());
+                      l.coverage ? percent(*l.coverage, 1).c_str() : "–", l.fetches ? fixed(*l.fetches, 1).c_str() : "–",
+                      ms(l.reflectionMs).c_str());
         s += buf;
     }
     s += "(medians over the scenes each method ran on; probe size " + probeLabel(probeSize) +
-         " for methods with probes)\n";
+         " for methods with probes; coverage: rays the probes answered alone)\n";
     return s;
 }
 
@@ -523,11 +533,11 @@ std::string numberCell(const Json& v) { return v.is_null() ? std::string() : v.i
 
 std::string resultsCsv(const std::vector<Row>& rows) {
     const std::vector<std::string> passes = passNames(rows);
-    static const char* kScalar[] = {"scene", "method", "width", "height", "probe_size", "probes", "probes_baked", "mirror_pixels",
-                                    "triangles", "timing", "gl_renderer", "version", "bounces", "hit_accuracy",
-                                    "hit_accuracy_strict", "false_hits", "unresolved", "mae", "psnr_db", "ssim",
-                                    "reference_ms", "reference_rays_per_second", "fetches_mean", "fetches_median",
-                                    "fetches_p99", "repeats", "setup_ms", "reference_reused"};
+    static const char* kScalar[] = {"scene", "method", "width", "height", "probe_size", "probes", "probes_baked", "layers",
+                                    "probe_bytes", "mirror_pixels", "triangles", "timing", "gl_renderer", "version",
+                                    "bounces", "hit_accuracy", "hit_accuracy_strict", "false_hits", "unresolved", "mae",
+                                    "psnr_db", "ssim", "reference_ms", "reference_rays_per_second", "fetches_mean",
+                                    "fetches_median", "fetches_p99", "coverage", "repeats", "setup_ms", "reference_reused"};
     std::string out;
     for (const char* k : kScalar) out += std::string(out.empty() ? "" : ",") + k;
     for (const std::string& p : passes) out += ",time_ms_" + p + ",time_ms_" + p + "_min,time_ms_" + p + "_max";
@@ -564,28 +574,29 @@ std::string resultsCsv(const std::vector<Row>& rows) {
 
 std::string resultsMarkdown(const std::vector<Row>& rows, const std::vector<SceneReport>& scenes,
                             const std::vector<SummaryLine>& summary, int summaryProbe, const std::vector<Skip>& skipped) {
-    std::string s = "| method | scenes | median hit accuracy | false hits | fetches / ray | reflection ms |\n"
-                    "|---|---:|---:|---:|---:|---:|\n";
+    std::string s = "| method | scenes | median hit accuracy | false hits | coverage | fetches / ray | reflection ms |\n"
+                    "|---|---:|---:|---:|---:|---:|---:|\n";
     for (const SummaryLine& l : summary)
         s += "| `" + l.method + "` | " + std::to_string(l.scenes) + " | " + percent(l.hitAccuracy, 2) + " | " +
-             percent(l.falseHits, 2) + " | " + (l.fetches ? fixed(*l.fetches, 1) : "–") + " | " + ms(l.reflectionMs) + " |\n";
+             percent(l.falseHits, 2) + " | " + (l.coverage ? percent(*l.coverage, 1) : "–") + " | " +
+             (l.fetches ? fixed(*l.fetches, 1) : "–") + " | " + ms(l.reflectionMs) + " |\n";
     s += "\nMedians over the scenes each method ran on, at probe size " + probeLabel(summaryProbe) +
-         " (methods without probes have one row per scene).\n";
+         " (methods without probes have one row per scene). Coverage: share of the rays the probes answered alone.\n";
     // Then one table per scene: every row, times as medians of the timed frames.
     const std::vector<std::string> passes = passNames(rows);
     for (const SceneReport& sc : scenes) {
         s += "\n### " + sc.name + "\n\n" + sc.description + "; " + std::to_string(sc.triangles) + " triangles, " +
              std::to_string(sc.mirrorPixels) + " mirror pixels.\n\n";
-        s += "| method | probe | hit acc. | strict | false hits | unresolved | MAE | PSNR dB | fetches mean / p99 |";
+        s += "| method | probe | hit acc. | strict | false hits | unresolved | coverage | MAE | PSNR dB | fetches mean / p99 |";
         for (const std::string& p : passes) s += " " + p + " ms |";
-        s += "\n|---|---:|---:|---:|---:|---:|---:|---:|---:|";
+        s += "\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|";
         for (std::size_t i = 0; i < passes.size(); ++i) s += "---:|";
         s += "\n";
         for (const Row& r : rows) {
             if (r.scene != sc.name) continue;
             s += "| `" + r.method + "` | " + probeLabel(r.probeSize) + " | " + percent(r.hitAccuracy, 2) + " | " +
                  percent(r.hitAccuracyStrict, 2) + " | " + percent(r.falseHits, 2) + " | " + percent(r.unresolved, 2) + " | " +
-                 fixed(r.mae, 2) + " | " + fixed(r.psnr, 1) + " | " +
+                 (r.coverage ? percent(*r.coverage, 1) : "–") + " | " + fixed(r.mae, 2) + " | " + fixed(r.psnr, 1) + " | " +
                  (r.fetchesMean ? fixed(*r.fetchesMean, 1) + " / " + fixed(*r.fetchesP99, 0) : "–") + " |";
             // Appended piecewise: GCC 12 warns falsely (-Wrestrict) on `" " + std::string` here.
             for (const std::string& p : passes) {
@@ -908,13 +919,14 @@ std::string reportHtml(const ReportInputs& in) {
       << probeLabel(in.summaryProbe)
       << " for methods with probes. Hit accuracy: share of mirror rays whose final hit lies within 1 % of the ray "
          "length of the Embree reference hit (status agreeing). False hits: a hit reported where the reference hit "
-         "something else or nothing. Fetches: texture fetches per ray, counted by the tracing methods.</p>\n";
+         "something else or nothing. Coverage: share of the rays the probes answered alone (neither unresolved nor "
+         "left to the exact fallback). Fetches: texture fetches per ray, counted by the tracing methods.</p>\n";
     h << "<table class=\"data\"><tr><th class=\"l\">method</th><th>scenes</th><th>hit accuracy</th><th>false hits</th>"
-         "<th>fetches / ray</th><th>reflection ms</th></tr>\n";
+         "<th>coverage</th><th>fetches / ray</th><th>reflection ms</th></tr>\n";
     for (const SummaryLine& l : in.summary)
         h << "<tr><td class=\"l\"><code>" << htmlEscape(l.method) << "</code></td><td>" << l.scenes << "</td><td>"
           << percent(l.hitAccuracy, 2) << "</td><td>" << percent(l.falseHits, 2) << "</td><td>"
-          << (l.fetches ? fixed(*l.fetches, 1) : "–") << "</td><td>" << ms(l.reflectionMs) << "</td></tr>\n";
+          << (l.coverage ? percent(*l.coverage, 1) : "–") << "</td><td>" << (l.fetches ? fixed(*l.fetches, 1) : "–") << "</td><td>" << ms(l.reflectionMs) << "</td></tr>\n";
     h << "</table>\n";
 
     for (const SceneReport& sc : in.scenes) {
@@ -964,10 +976,10 @@ std::string reportHtml(const ReportInputs& in) {
 
         // The table: every row of the scene.
         h << "<div class=\"tablewrap\"><table class=\"data\"><tr><th class=\"l\" rowspan=\"2\">method</th>"
-             "<th rowspan=\"2\">probe</th><th colspan=\"4\">share of mirror rays</th><th colspan=\"3\">colour</th>"
+             "<th rowspan=\"2\">probe</th><th colspan=\"5\">share of mirror rays</th><th colspan=\"3\">colour</th>"
              "<th rowspan=\"2\">fetches / ray<br>mean / med / p99</th><th colspan=\""
           << passes.size() << "\">time per frame: median ms (± half the range)</th></tr>\n<tr><th>hit acc.</th>"
-             "<th>strict</th><th>false hits</th><th>unresolved</th><th>MAE</th><th>PSNR dB</th><th>SSIM</th>";
+             "<th>strict</th><th>false hits</th><th>unresolved</th><th>coverage</th><th>MAE</th><th>PSNR dB</th><th>SSIM</th>";
         for (const std::string& p : passes) h << "<th>" << htmlEscape(p) << "</th>";
         h << "</tr>\n";
         for (const std::string& m : in.methods)
@@ -977,7 +989,8 @@ std::string reportHtml(const ReportInputs& in) {
                 h << "<tr" << (sum ? " class=\"sum\"" : "") << "><td class=\"l\"><code>" << htmlEscape(m) << "</code></td><td>"
                   << probeLabel(r.probeSize) << "</td><td>" << percent(r.hitAccuracy, 2) << "</td><td>"
                   << percent(r.hitAccuracyStrict, 2) << "</td><td>" << percent(r.falseHits, 2) << "</td><td>"
-                  << percent(r.unresolved, 2) << "</td><td>" << fixed(r.mae, 2) << "</td><td>" << fixed(r.psnr, 1)
+                  << percent(r.unresolved, 2) << "</td><td>" << (r.coverage ? percent(*r.coverage, 1) : "–")
+                  << "</td><td>" << fixed(r.mae, 2) << "</td><td>" << fixed(r.psnr, 1)
                   << "</td><td>" << fixed(r.ssim, 3) << "</td><td>"
                   << (r.fetchesMean ? fixed(*r.fetchesMean, 1) + " / " + fixed(*r.fetchesMedian, 0) + " / " +
                                           fixed(*r.fetchesP99, 0)
@@ -1031,6 +1044,7 @@ std::string reportHtml(const ReportInputs& in) {
 }
 
 std::string describeScene(const std::string& arg) {
+    if (const RealScene* real = findRealScene(arg)) return describeRealScene(*real);
     for (const BuiltinSceneInfo& s : builtinScenes())
         if (s.name == arg) return std::string(s.description);
     return "scene file " + arg;
@@ -1073,7 +1087,7 @@ int runBench(const BenchOptions& options) {
             methods.push_back(m);
         }
     }
-    std::vector<std::string> sceneArgs = options.scenes;
+    std::vector<std::string> sceneArgs = expandRealScenes(options.scenes);
     if (sceneArgs.empty())
         for (const BuiltinSceneInfo& s : builtinScenes()) sceneArgs.emplace_back(s.name);
     for (int size : options.probeSizes) {
@@ -1088,7 +1102,10 @@ int runBench(const BenchOptions& options) {
 
     // Scenes first, so a bad name or file fails before any GL work.
     std::vector<Scene> scenes;
-    for (const std::string& a : sceneArgs) scenes.push_back(loadScene(a));
+    for (const std::string& a : sceneArgs) {
+        const RealScene* real = findRealScene(a);
+        scenes.push_back(real ? loadRealScene(*real) : loadScene(a));
+    }
 
     std::error_code ec;
     fs::create_directories(options.out / "cache", ec);
@@ -1245,6 +1262,7 @@ int runBench(const BenchOptions& options) {
                                 {"hit_accuracy", l.hitAccuracy},
                                 {"false_hits", l.falseHits},
                                 {"fetches_mean", optionalNumber(l.fetches)},
+                                {"coverage", optionalNumber(l.coverage)},
                                 {"reflection_ms", numberOrNull(l.reflectionMs)}});
 
     const std::string text = summaryText(summary, summaryProbe);
@@ -1266,7 +1284,9 @@ int runBench(const BenchOptions& options) {
 BenchCommand::BenchCommand(CLI::App& app)
     : command_(app.add_subcommand("bench", "every method on every scene: accuracy against the reference and cost; "
                                            "results.json/.csv and report.html")) {
-    command_->add_option("--scenes", scenes_, "comma-separated built-in scenes or files (default: every built-in scene)");
+    command_->add_option("--scenes", scenes_,
+                         "comma-separated built-in scenes, files, `real` (models from Debian packages: "
+                         "scripts/install-models.sh) or real:NAME (default: every built-in scene)");
     command_->add_option("--methods", methods_, "comma-separated methods (default: all, see `cubetrace methods`)");
     command_->add_option("--size", size_, "frame size WIDTHxHEIGHT")->capture_default_str();
     command_->add_option("--probe-sizes", probeSizes_, "comma-separated probe face resolutions")->capture_default_str();
