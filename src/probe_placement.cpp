@@ -48,14 +48,20 @@ constexpr int kProbeDirections = 26;
 /// The clearance rule assumes the default probe resolution (512 texels a cube face): a texel
 /// at distance D covers about 2 D / 512 (a face spans 90 degrees, tan 45 = 1 each way). A probe
 /// must stay kClearanceFootprints footprints of its median seen distance D from the nearest
-/// surface: h >= 8 * 2 D / 512 = D / 32. Then a surface at distance D seen grazing past that
+/// surface: h >= 8 * 2 D / N = D / 32 at the default N = 512 (ProbePlacementOptions::probeSize). Then a surface at distance D seen grazing past that
 /// nearest surface (sin of the angle ~ h / D) changes distance by at most about
 /// footprint * D / h = D / 8 between neighbouring texels, which the texel planes of the finest
 /// test still reconstruct; closer, most texels see the near surface at grazing angles. The
 /// nearest surface is the nearest of the kProbeDirections rays' hits, at most about 12 % farther
 /// than the true nearest point (the rays are at most about 27 degrees from any direction).
-constexpr float kAssumedProbeResolution = 512.0f;
 constexpr float kClearanceFootprints = 8.0f;
+/// nearSilhouette(): how far around a segment's end point (in texels of the probes' face) a depth
+/// jump of more than kSilhouetteJump (relative) makes the end untrusted. Two texels: the walk
+/// distrusts hits within one texel of a discontinuity, and a second covers the texel grid's
+/// offset from the end point. 5 %: above the 2 % continuity tolerance plus the slope of a
+/// surface seen at 60 degrees over two texels, below a real silhouette's gap.
+constexpr float kSilhouetteTexels = 2.0f;
+constexpr float kSilhouetteJump = 0.05f;
 /// Candidates are screened on every 4th segment (512 of 2048); the screen's greedy picks and
 /// its best 48 candidates are then scored on all segments.
 constexpr int kScreenStride = 4;
@@ -197,6 +203,7 @@ private:
 /// past it), or, for a ray into the sky, the exit of the scene's bounds.
 struct Segment {
     glm::vec3 from, to;
+    bool surfaceEnd = false;  ///< `to` lies on a surface the probes store (not a mirror, not the sky)
 };
 
 /// R2 low-discrepancy sequence (Roberts 2018): well spread points of [0, 1)^2, no seed.
@@ -273,6 +280,7 @@ struct Context {
     Bounds bounds;            ///< the scene's, padded
     float eps = 0.0f;
     float diagonal = 0.0f;
+    float resolution = 512.0f;  ///< the probes' face resolution N: texel footprints are 2 / N
 
     /// The nearest hit of either scene; `mirror` tells which.
     RayHit nearest(glm::vec3 o, glm::vec3 d, float tnear, float tfar, bool& mirror) const {
@@ -303,7 +311,10 @@ struct Context {
         const float len = h.hit ? h.t : far;
         if (len <= 20.0f * eps) return false;  // a crease of the mirror itself: nothing to see
         s = {o, o + r * len};
-        if (h.hit && !mirror) s.to = o + r * (len - (kEndNudgeFraction * len + eps));
+        if (h.hit && !mirror) {
+            s.to = o + r * (len - (kEndNudgeFraction * len + eps));
+            s.surfaceEnd = true;
+        }
         return true;
     }
 
@@ -370,18 +381,50 @@ std::array<int, kSegmentIntervals + 1> sampleOrder() {
 
 enum class Answer { No, Layered, Direct };
 
+/// Whether the surface a segment ends on lies near a silhouette as seen from p: the probe
+/// trusts no hit on a texel whose neighbour does not continue its surface (docs/tracing.md), so
+/// a probe that sees the end point within a couple of texels of a depth discontinuity (of that
+/// surface, on the layer it is on) will not answer it. Four lines from p at kSilhouetteTexels
+/// texels of the probes' face around the end point must each meet the same layer's surface within
+/// kSilhouetteJump of the end point's distance.
+bool nearSilhouette(const Context& c, glm::vec3 p, glm::vec3 end, int layer) {
+    const glm::vec3 v = end - p;
+    const float dist = glm::length(v);
+    if (dist <= 2.0f * c.eps) return false;
+    const glm::vec3 w = v / dist;
+    const glm::vec3 u = glm::normalize(glm::cross(w, std::abs(w.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0)));
+    const glm::vec3 b = glm::cross(w, u);
+    const float delta = kSilhouetteTexels * 2.0f / c.resolution;
+    for (const glm::vec3 off : {u, -u, b, -b}) {
+        const glm::vec3 d = glm::normalize(w + delta * off);
+        float tnear = c.eps, depth = std::numeric_limits<float>::infinity();
+        for (int n = 0; n <= layer; ++n) {
+            const RayHit h = c.solid.first(p, d, tnear, std::numeric_limits<float>::infinity());
+            if (!h.hit) break;
+            if (n == layer) depth = h.t;
+            tnear = h.t + c.eps;
+        }
+        if (!(std::abs(depth - dist) <= kSilhouetteJump * dist)) return true;
+    }
+    return false;
+}
+
 /// A probe at p answers s when every sample point of s lies within the first `layers`
-/// surfaces seen from p: fewer than `layers` crossings on the line from p to it. Direct when
-/// no line crosses a surface at all (what a single layer answers).
+/// surfaces seen from p: fewer than `layers` crossings on the line from p to it, and the
+/// surface it ends on is not at a silhouette from p. Direct when no line crosses a surface at
+/// all (what a single layer answers).
 Answer answers(const Context& c, glm::vec3 p, const Segment& s, int layers) {
     static const std::array<int, kSegmentIntervals + 1> order = sampleOrder();
     bool direct = true;
+    int endLayer = 0;
     for (int k : order) {
         const glm::vec3 x = glm::mix(s.from, s.to, float(k) / float(kSegmentIntervals));
         const int crossed = c.solid.crossings(p, x, layers, c.eps);
         if (crossed >= layers) return Answer::No;
+        if (k == kSegmentIntervals) endLayer = crossed;
         direct = direct && crossed == 0;
     }
+    if (s.surfaceEnd && nearSilhouette(c, p, s.to, endLayer)) return Answer::No;
     return direct ? Answer::Direct : Answer::Layered;
 }
 
@@ -422,7 +465,7 @@ bool freeSpace(const Context& c, glm::vec3 p) {
     if (2 * back > kProbeDirections) return false;
     std::nth_element(dist.begin(), dist.begin() + kProbeDirections / 2, dist.end());
     const float median = dist[kProbeDirections / 2];
-    return nearest >= kClearanceFootprints * 2.0f * median / kAssumedProbeResolution;
+    return nearest >= kClearanceFootprints * 2.0f * median / c.resolution;
 }
 
 std::vector<glm::vec3> candidates(const Scene& scene, const Context& c, const std::vector<Segment>& segments) {
@@ -562,6 +605,7 @@ std::vector<glm::vec3> placeProbes(const Scene& scene, const ProbePlacementOptio
     Context c{solid, mirrorGeometry, scene.worldBounds()};
     c.diagonal = std::max(glm::length(c.bounds.extent()), 1e-6f);
     c.eps = kEpsilonFraction * c.diagonal;
+    c.resolution = float(options.probeSize);
     c.bounds.min -= glm::vec3(0.01f * c.diagonal);
     c.bounds.max += glm::vec3(0.01f * c.diagonal);
 

@@ -12,6 +12,7 @@ struct ProbePlacementOptions {
     int budget = 4;              ///< --probe-budget: probes for the whole scene
     int layers = 4;              ///< --layers: depth layers each probe stores per texel
     bool viewDependent = false;  ///< --placement view: score with the scene camera's reflected rays
+    int probeSize = 512;         ///< --probe-size: texel footprints set the clearance and the silhouette margin
 };
 
 /// Automatic probe centres for the whole scene (docs/tracing.md, "Probe placement"); the
@@ -31,12 +32,15 @@ struct ProbePlacementOptions {
 ///
 /// Answering. A probe at P answers a segment when each of its 17 sample points X (16 intervals,
 /// origin and end included) lies within the first `layers` surfaces seen from P: the open line
-/// P -> X crosses fewer than `layers` non-mirror surfaces (probes do not store mirrors). With
-/// layers = 1 this is "the whole segment in the probe's direct view".
+/// P -> X crosses fewer than `layers` non-mirror surfaces (probes do not store mirrors) — and
+/// the surface the segment ends on is not within 2 texels of a depth jump (over 5 %) on its
+/// layer as P sees it, since the walk trusts no hit next to a silhouette. With layers = 1 this
+/// is "the whole segment in the probe's direct view", away from silhouettes.
 ///
 /// Candidates, kept only in free space: not inside closed geometry (most of 26 fixed rays'
-/// first hits are back faces) and at least 8 texel footprints of a 512² probe, 1/32 of the
-/// median distance it sees, from the nearest non-mirror surface; mirrors are no obstacle. They
+/// first hits are back faces) and at least 8 texel footprints of the probes' resolution (1/32 of
+/// the median distance it sees at 512²) from the nearest non-mirror surface; mirrors are no
+/// obstacle. They
 /// are the mirrors' bounds centres and their union's, points at 35 % and 70 % along 48 of the
 /// segments, and a regular lattice of about 216 points over the mirrors' union bounds expanded
 /// 1.5 times (wider until some point is free, for a mirror shut in a box).

@@ -96,6 +96,7 @@ struct Renderer::Impl {
     std::unique_ptr<ReflectionMethod> method;
     std::optional<ProbeSet> probes;
     std::vector<bool> stale;  ///< per probe: bake it on the next frame
+    std::vector<glm::vec3> autoCenters;  ///< the last automatic placement (empty: none yet)
     Bounds bounds;            ///< the scene's world bounds, kept with the GPU copy
 
     Impl(const Scene& s, const RenderOptions& o)
@@ -118,6 +119,7 @@ struct Renderer::Impl {
     void setUpScene() {
         validateScene(scene);
         probes.reset();  // drop the old scene's GPU data before building the new one's
+        autoCenters.clear();
         gpuScene.reset();
         gpuScene = std::make_unique<GpuScene>(scene);
         bounds = scene.worldBounds();
@@ -139,9 +141,20 @@ struct Renderer::Impl {
         }
         std::vector<glm::vec3> centers = options.probes;
         if (centers.empty() && options.placement == "scene") centers = scene.probes;
-        if (centers.empty())
-            centers = cubetrace::placeProbes(
-                scene, {.budget = options.probeBudget, .layers = layers(), .viewDependent = options.placement == "view"});
+        if (centers.empty()) {
+            // Automatic placement follows the mirrors: what they reflect is sampled once per
+            // mirror pose, so a box moving past (the orbit scene) re-bakes probes, never moves them.
+            const bool mirrorMoved = changedMeshes.empty() || std::any_of(changedMeshes.begin(), changedMeshes.end(), [&](std::size_t m) {
+                                         return scene.isMirror(scene.meshes[m]);
+                                     });
+            if (autoCenters.empty() || mirrorMoved)
+                autoCenters = cubetrace::placeProbes(
+                    scene, {.budget = options.probeBudget,
+                            .layers = layers(),
+                            .viewDependent = options.placement == "view",
+                            .probeSize = options.probeSize});
+            centers = autoCenters;
+        }
         checkProbeBudget(centers.size(), options.probeSize, layers());
         std::vector<Probe> next = makeProbes(scene, centers, method->probesExcludeMirrors());
         // A set of another size is made anew.

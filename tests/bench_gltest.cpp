@@ -1,7 +1,8 @@
 // `cubetrace bench` end to end through the tool: the quick bench CI runs (files present and
 // well formed, every row there, the report self-contained with its strips and plots), the
-// reference cache, probe-less methods run once, and usage errors. Its own test executable and
-// ctest label "bench" (tests/CMakeLists.txt): it runs the whole tool several times.
+// reference cache, probe-less methods run once, the layers and budget sweeps, and usage errors.
+// Its own test executable and ctest label "bench" (tests/CMakeLists.txt): it runs the whole
+// tool several times.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -9,6 +10,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
@@ -132,11 +134,17 @@ TEST(BenchGlTest, QuickWritesWellFormedResultsAndReport) {
     const std::vector<int> probeSizes = {32, 64};
     EXPECT_EQ(j["options"]["methods"].get<std::vector<std::string>>(), methods);  // all of them by default
     EXPECT_EQ(j["options"]["probe_sizes"].get<std::vector<int>>(), probeSizes);
+    // A layers sweep on one scene; the others and the summary at the default layers.
+    const int defaultLayers = j["options"]["summary_layers"].get<int>();
+    EXPECT_EQ(j["options"]["layers"].get<std::vector<int>>(), (std::vector<int>{1, defaultLayers}));
+    EXPECT_EQ(j["options"]["sweep_scenes"].get<std::vector<std::string>>(), std::vector<std::string>{"sphere-room"});
 
-    // One row per scene x method x probe size; one per scene x method for methods without
-    // probes; none where the method refused the scene (then it is listed under "skipped").
+    // One row per scene x method x probe size (x layer count, on the sweep scene, for methods
+    // that trace layers); one per scene x method for methods without probes; none where the
+    // method refused the scene (then it is listed under "skipped").
     const Json metrics = compareMetrics();
-    std::map<std::pair<std::string, std::string>, std::vector<int>> runs;
+    std::map<std::pair<std::string, std::string>, std::vector<std::pair<int, int>>> runs;
+    std::set<std::string> tracesLayers;  // methods whose probes had the layers asked for
     for (const Json& row : j["rows"]) {
         for (const auto& [key, value] : metrics.items()) EXPECT_TRUE(row.contains(key)) << "row lacks " << key;
         EXPECT_EQ(row["width"], 64);
@@ -147,8 +155,12 @@ TEST(BenchGlTest, QuickWritesWellFormedResultsAndReport) {
         EXPECT_TRUE(row["time_ms"].contains("total"));
         const double acc = row["hit_accuracy"].get<double>();
         EXPECT_TRUE(acc >= 0.0 && acc <= 1.0);
-        runs[{row["scene"].get<std::string>(), row["method"].get<std::string>()}].push_back(row["probe_size"].get<int>());
+        runs[{row["scene"].get<std::string>(), row["method"].get<std::string>()}].emplace_back(row["probe_size"].get<int>(),
+                                                                                                 row["layers"].get<int>());
+        if (row["layers"] == defaultLayers) tracesLayers.insert(row["method"].get<std::string>());
     }
+    EXPECT_TRUE(tracesLayers.count("cubetrace"));
+    EXPECT_FALSE(tracesLayers.count("envmap"));  // reads one layer: one row per probe size
     std::set<std::pair<std::string, std::string>> skipped;
     for (const Json& s : j["skipped"]) {
         skipped.insert({s["scene"].get<std::string>(), s["method"].get<std::string>()});
@@ -162,8 +174,14 @@ TEST(BenchGlTest, QuickWritesWellFormedResultsAndReport) {
                 continue;
             }
             ASSERT_NE(it, runs.end()) << scene << " " << method << " neither run nor skipped";
-            if (it->second == std::vector<int>{0}) continue;  // no probes: one run
-            EXPECT_EQ(it->second, probeSizes) << scene << " " << method;
+            if (it->second == std::vector<std::pair<int, int>>{{0, 0}}) continue;  // no probes: one run
+            std::vector<std::pair<int, int>> expected;
+            for (int size : probeSizes) {
+                if (!tracesLayers.count(method)) expected.emplace_back(size, 1);
+                else if (scene == "sphere-room") expected.insert(expected.end(), {{size, 1}, {size, defaultLayers}});
+                else expected.emplace_back(size, defaultLayers);
+            }
+            EXPECT_EQ(it->second, expected) << scene << " " << method;
         }
     EXPECT_TRUE(skipped.count({"sphere-room", "planar"}));  // planar refuses curved mirrors
     EXPECT_FALSE(skipped.count({"planar", "planar"}));
@@ -201,6 +219,7 @@ TEST(BenchGlTest, QuickWritesWellFormedResultsAndReport) {
     EXPECT_GE(countOf(html, "<svg"), scenes.size() * (anyFetches ? 2 : 1));
     EXPECT_NE(html.find("Texture fetches per ray"), std::string::npos);
     EXPECT_NE(html.find("Hit accuracy vs reflection time"), std::string::npos);
+    EXPECT_EQ(countOf(html, "Coverage vs probe layers"), 1u);  // the sweep scene only
     // Per scene: the reference, and for every method that ran its frame and its heatmap.
     const std::string img = "<img src=\"data:image/png;base64,";
     EXPECT_GE(countOf(html, img), scenes.size() * (1 + 2 * methods.size()) - 2 * skipped.size());
@@ -255,11 +274,98 @@ TEST(BenchGlTest, ProbelessMethodsRunOnceAndTheReferenceIsCached) {
     EXPECT_EQ(third["rows"][0]["hit_accuracy"], j["rows"][0]["hit_accuracy"]);
 }
 
+// A layers sweep of the default method: a row per layer count, each with its coverage, the
+// columns that say which run a row is, and the coverage-vs-layers plot in the report.
+TEST(BenchGlTest, LayersSweepHasARowPerLayerCountAndTheCoveragePlot) {
+    test::TempDir dir;
+    const fs::path out = dir / "b";
+    const CliRun r = cli("bench --scenes sphere-room --methods cubetrace --size 32x32 --probe-sizes 32 --layers 1,2 "
+                         "--probe-budgets 1 --unresolved flag --repeat 1 --out " + out.string());
+    ASSERT_EQ(r.code, 0) << r.err;
+    const Json j = readJson(out / "results.json");
+    EXPECT_EQ(j["options"]["layers"].get<std::vector<int>>(), (std::vector<int>{1, 2}));
+    EXPECT_EQ(j["options"]["probe_budgets"].get<std::vector<int>>(), std::vector<int>{1});
+    EXPECT_EQ(j["options"]["unresolved"], "flag");
+    EXPECT_EQ(j["options"]["summary_layers"], 1);  // the default (4) not run: the first listed
+    ASSERT_EQ(j["rows"].size(), 2u);
+    for (int i = 0; i < 2; ++i) {
+        const Json& row = j["rows"][i];
+        EXPECT_EQ(row["layers"], i + 1);  // in list order, whatever order they ran in
+        EXPECT_EQ(row["probe_budget"], 1);
+        EXPECT_EQ(row["probe_source"], "auto");  // sphere-room: automatic placement
+        EXPECT_EQ(row["probe_count"], 1);  // the budget
+        EXPECT_EQ(row["probe_count"].get<std::size_t>(), row["probes"].size());
+        ASSERT_TRUE(row["coverage"].is_number()) << row["coverage"];
+    }
+    // A second layer can only add surfaces a ray may stop at or pass behind: with the same single
+    // probe it answers at least the rays one layer did (the probe may move with the layer count,
+    // so this is what the default placement gives here, not a law).
+    EXPECT_GE(j["rows"][1]["coverage"].get<double>(), j["rows"][0]["coverage"].get<double>());
+
+    const auto csv = readCsv(out / "results.csv");
+    ASSERT_EQ(csv.size(), 3u);
+    const auto col = [&](const std::string& name) {
+        const auto it = std::find(csv[0].begin(), csv[0].end(), name);
+        EXPECT_NE(it, csv[0].end()) << "CSV lacks column " << name;
+        return std::size_t(it - csv[0].begin());
+    };
+    for (int i = 1; i <= 2; ++i) {
+        EXPECT_EQ(csv[i][col("layers")], std::to_string(i));
+        EXPECT_EQ(csv[i][col("probe_budget")], "1");
+        EXPECT_EQ(csv[i][col("probe_count")], j["rows"][i - 1]["probe_count"].dump());
+        EXPECT_FALSE(csv[i][col("coverage")].empty());
+    }
+
+    const std::string html = slurp(out / "report.html");
+    EXPECT_NE(html.find("Coverage vs probe layers (cubetrace, 32²)"), std::string::npos);
+    EXPECT_NE(html.find("Fetches per ray vs layers"), std::string::npos);
+    EXPECT_EQ(countOf(html, "<svg"), 4u);  // fetches and cost, coverage and fetches against layers
+    EXPECT_NE(slurp(out / "results.md").find("| layers | budget | probes |"), std::string::npos);
+
+    // One layer count: no layer plots.
+    const CliRun one = cli("bench --scenes sphere-room --methods cubetrace --size 32x32 --probe-sizes 32 --layers 2 "
+                           "--probe-budgets 1 --repeat 1 --out " + out.string());
+    ASSERT_EQ(one.code, 0) << one.err;
+    EXPECT_EQ(slurp(out / "report.html").find("Coverage vs probe layers"), std::string::npos);
+}
+
+// envmap reads one probe layer: once per probe size and budget, not per layer count. Fixed
+// probes (--probes) leave the budget unused: one run, and no budget in the row.
+TEST(BenchGlTest, RunsThatWouldRepeatAFrameRunOnce) {
+    test::TempDir dir;
+    const fs::path out = dir / "b";
+    const std::string common = "bench --scenes sphere-room --methods envmap,cubetrace --size 16x16 --probe-sizes 16 "
+                               "--layers 1,2 --probe-budgets 1,2 --repeat 1 --out " + out.string();
+    const auto runs = [&](const Json& j) {
+        std::vector<std::tuple<std::string, int, Json>> v;
+        for (const Json& row : j["rows"])
+            v.emplace_back(row["method"].get<std::string>(), row["layers"].get<int>(), row["probe_budget"]);
+        return v;
+    };
+    CliRun r = cli(common);
+    ASSERT_EQ(r.code, 0) << r.err;
+    using Run = std::tuple<std::string, int, Json>;
+    EXPECT_EQ(runs(readJson(out / "results.json")),
+              (std::vector<Run>{{"envmap", 1, 1}, {"envmap", 1, 2}, {"cubetrace", 1, 1}, {"cubetrace", 2, 1},
+                                {"cubetrace", 1, 2}, {"cubetrace", 2, 2}}));
+
+    r = cli(common + " --probes -0.75,1.25,-0.25");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const Json j = readJson(out / "results.json");
+    EXPECT_EQ(runs(j), (std::vector<Run>{{"envmap", 1, nullptr}, {"cubetrace", 1, nullptr}, {"cubetrace", 2, nullptr}}));
+    for (const Json& row : j["rows"]) {
+        EXPECT_EQ(row["probe_source"], "probes");
+        EXPECT_EQ(row["probe_count"], 1);
+    }
+}
+
 TEST(BenchGlTest, BadFlagsAreUsageErrors) {
     test::TempDir dir;
     const std::string out = " --out " + (dir / "b").string();
     for (const char* args : {"--repeat 0", "--probe-sizes 0", "--probe-sizes 64,x", "--probe-sizes 64,64", "--methods nope",
-                             "--methods envmap,envmap", "--scenes nope", "--size 0x5", "--scenes ,"}) {
+                             "--methods envmap,envmap", "--scenes nope", "--size 0x5", "--scenes ,", "--layers 0",
+                             "--layers 9", "--layers 1,1", "--probe-budgets 0", "--probe-budgets 9", "--unresolved nope",
+                             "--self nope", "--placement nope", "--probes 1,2", "--probes 1,2,x"}) {
         const CliRun r = cli(std::string("bench --quick ") + args + out);
         EXPECT_EQ(r.code, 2) << args << ": " << r.err;
         EXPECT_FALSE(r.err.empty()) << args;

@@ -160,22 +160,12 @@ TEST_P(BuiltinSceneTest, TrianglesAreInRangeNonDegenerateAndFrontFacing) {
     }
 }
 
-TEST_P(BuiltinSceneTest, HasAMirrorThatHoldsTheDefaultProbe) {
+TEST_P(BuiltinSceneTest, HasAMirrorAndLeavesItsProbesToAutomaticPlacement) {
+    // A built-in scene shows the method at its best: the scene-wide automatic placement picks
+    // its probes (docs/tracing.md, "Probe placement"), so it brings none of its own.
     const Scene& s = scene();
     ASSERT_GE(s.mirrorCount(), 1u);
-    ASSERT_FALSE(s.probes.empty());
-    bool inside = false;
-    for (const Mesh& mesh : s.meshes) {
-        if (!s.isMirror(mesh)) continue;
-        const Bounds b = s.worldBounds(mesh);
-        // Open mirrors put their probe kOpenMirrorProbeOffset in front of the surface, which
-        // can leave the (flat) bounds by that much.
-        const glm::vec3 slack(2.0f * builtin::kOpenMirrorProbeOffset);
-        const glm::vec3 p = s.probes.front();
-        if (glm::all(glm::greaterThanEqual(p, b.min - slack)) && glm::all(glm::lessThanEqual(p, b.max + slack))) inside = true;
-    }
-    EXPECT_TRUE(inside) << "probe (" << s.probes.front().x << ", " << s.probes.front().y << ", " << s.probes.front().z
-                        << ") lies outside every mirror's bounds";
+    EXPECT_TRUE(s.probes.empty());
 }
 
 TEST_P(BuiltinSceneTest, DefaultCameraSeesTheMirrorLarge) {
@@ -256,8 +246,8 @@ TEST(BuiltinScenesTest, SphereRoomMatchesItsConstants) {
     const Bounds b = s.worldBounds(*it);
     EXPECT_NEAR(glm::length(b.center() - builtin::kSphereRoomSphereCenter), 0.0f, 1e-5f);
     EXPECT_NEAR(0.5f * b.extent().y, builtin::kSphereRoomSphereRadius, 1e-5f);
-    // Closed and outward-facing: the probe at its centre is inside it.
-    EXPECT_NEAR(windingNumber(*it, s.probes.front()), 1.0f, 1e-3f);
+    // Closed and outward-facing: its centre is inside it.
+    EXPECT_NEAR(windingNumber(*it, builtin::kSphereRoomSphereCenter), 1.0f, 1e-3f);
     const Bounds room = s.worldBounds();
     EXPECT_NEAR(room.min.y, builtin::kSphereRoomFloorY, 1e-5f);
     EXPECT_NEAR(glm::length(room.center() - builtin::kSphereRoomCenter), 0.0f, 1e-5f);

@@ -8,6 +8,7 @@
 #include "passes/gbuffer.h"
 #include "reference/embree_tracer.h"
 #include "reference/rays.h"
+#include "scene/builtin_scenes.h"
 #include "scene/mesh_builder.h"
 #include "testsupport/gl_fixture.h"
 
@@ -70,8 +71,8 @@ TEST_F(CubetraceGlTest, OccludersReportUnknownsNotFalseHits) {
     // rays must come back unresolved (flag), not as hits on the pillars; the exact fallback
     // then resolves them. With layers the probe sees behind them: most become answers.
     const Scene scene = loadScene("occluders");
-    const RenderOptions flag{.width = 64, .height = 64, .probeSize = 128, .method = "cubetrace-dda", .layers = 1,
-                             .unresolved = "flag"};
+    const RenderOptions flag{.width = 64, .height = 64, .probeSize = 128, .method = "cubetrace-dda",
+                             .probes = {builtin::kEllipsoidCenter}, .layers = 1, .unresolved = "flag"};
     const CompareResult r = compareWithReference(scene, flag);
     EXPECT_GT(r.unresolved, 0.01);
     EXPECT_LE(r.falseHits, 0.005);

@@ -129,8 +129,10 @@ TEST_P(HierarchyEquivalenceGlTest, SameAnswersAsTheTexelWalkWithFewerFetches) {
     ASSERT_GT(rays, 100u);
     EXPECT_GE(double(same), 0.999 * double(rays)) << same << " of " << rays;
     // Device-independent cost: at 128² probes the texel walk needs several times more fetches
-    // (about 25x measured on sphere-room); the hierarchy's mean stays a few dozen.
-    EXPECT_LE(hierFetches / double(rays), 48.0);
+    // (about 25x measured on sphere-room); the hierarchy's mean stays a few dozen, also where a
+    // ray tries several of the automatic probes (planar: 56 here, 128² texels being 4x coarser
+    // than the default's, so more rays meet silhouettes and go on to the next probe).
+    EXPECT_LE(hierFetches / double(rays), 64.0);
     EXPECT_GE(ddaFetches / hierFetches, 3.0);
 }
 

@@ -45,7 +45,8 @@ TEST_F(RenderGlTest, StatsCountMirrorPixelsAndPasses) {
     std::vector<std::string> passes;
     for (const auto& [name, ms] : stats.timeMs) passes.push_back(name);
     EXPECT_EQ(passes, (std::vector<std::string>{"gbuffer", "bake", "hierarchy", "reflection", "compose"}));
-    EXPECT_EQ(stats.probes.size(), 1u);
+    EXPECT_GE(stats.probes.size(), 1u);
+    EXPECT_LE(stats.probes.size(), std::size_t(kDefaultProbeBudget));
     EXPECT_FALSE(stats.glRenderer.empty());
 }
 

@@ -47,7 +47,9 @@ TEST_F(RendererUpdatesGlTest, StillSceneBakesOnceThenReusesTheProbes) {
     FrameStats first, second;
     const Image a = renderer.render(&first);
     const Image b = renderer.render(&second);
-    EXPECT_EQ(first.probesBaked, 1u);
+    const std::size_t probes = renderer.probeCenters().size();
+    ASSERT_GE(probes, 1u);
+    EXPECT_EQ(first.probesBaked, probes);
     EXPECT_EQ(second.probesBaked, 0u);
     const auto hasPass = [](const FrameStats& s, std::string_view name) {
         return std::any_of(s.timeMs.begin(), s.timeMs.end(), [&](const auto& t) { return t.first == name; });
@@ -58,12 +60,13 @@ TEST_F(RendererUpdatesGlTest, StillSceneBakesOnceThenReusesTheProbes) {
     renderer.invalidateProbes();
     FrameStats third;
     renderer.render(&third);
-    EXPECT_EQ(third.probesBaked, 1u);
+    EXPECT_EQ(third.probesBaked, probes);
 }
 
 TEST_F(RendererUpdatesGlTest, MovingAnObjectRebakesAndMatchesAFreshRenderer) {
     // cubetrace rebuilds only the BVH part that holds the box (not the mirrors' part), exact its
-    // one BVH; both keep their textures.
+    // one BVH; both keep their textures. Automatic probes follow the mirrors only: the box's
+    // move re-bakes them where they are, so the fresh renderer gets the same centres.
     for (const char* method : {"cubetrace", "exact"}) {
         SCOPED_TRACE(method);
         Scene scene = builtin::makeOrbitScene(0.0f);
@@ -71,11 +74,15 @@ TEST_F(RendererUpdatesGlTest, MovingAnObjectRebakesAndMatchesAFreshRenderer) {
         options.method = method;
         Renderer renderer(scene, options);
         renderer.render();
+        const std::vector<glm::vec3> placed = renderer.probeCenters();
         builtin::setOrbitTime(scene, 1.7f);
         renderer.meshesChanged({meshIndex(scene, builtin::kOrbitMovingName)});
         FrameStats stats;
         const Image moved = renderer.render(&stats);
-        EXPECT_EQ(stats.probesBaked, std::string_view(method) == "cubetrace" ? 1u : 0u);  // the probe sees the orbiter
+        EXPECT_EQ(renderer.probeCenters(), placed);
+        // Every probe sees the orbiter.
+        EXPECT_EQ(stats.probesBaked, std::string_view(method) == "cubetrace" ? placed.size() : 0u);
+        options.probes = placed;
         EXPECT_EQ(moved.rgba, freshRender(scene, options).rgba);
     }
 }
@@ -195,8 +202,9 @@ TEST_F(RendererUpdatesGlTest, TooManyProbesAreAUsageError) {
     EXPECT_THROW(validateRenderOptions(options), Error);
     options.probes.resize(1);
     Renderer renderer(scene, smallOptions());
+    const std::vector<glm::vec3> placed = renderer.probeCenters();
     EXPECT_THROW(renderer.setProbes(std::vector<glm::vec3>(300, builtin::kTorusCenter)), Error);
-    EXPECT_EQ(renderer.probeCenters().size(), 1u);  // unchanged
+    EXPECT_EQ(renderer.probeCenters(), placed);  // unchanged
     EXPECT_TRUE(renderer.options().probes.empty());  // still automatic placement
 }
 

@@ -35,8 +35,11 @@ Image fresh(const Viewer& v, FrameCapture* capture = nullptr, FrameStats* stats 
 }
 
 TEST_F(ViewerGlTest, MirrorEditsMatchAFreshRenderOfTheEditedScene) {
-    // sphere-room brings its own probe: it stays put, and leaves the mirror out (self = exact).
-    Viewer v(loadScene("sphere-room"), small(), "sphere-room");
+    // A scene's own probe (as a glTF probe node would give) stays put, and leaves the mirror
+    // out (self = exact).
+    Scene scene = loadScene("sphere-room");
+    scene.probes = {glm::vec3(1.0f, 1.5f, 1.0f)};
+    Viewer v(std::move(scene), small(), "sphere-room");
     run(v, "0 camera-pos 0,1.5,4.5\n");
     const Image before = v.shownImage();
     run(v, "0 mirror-move 0.5,0.3,0\n0 mirror-rotate 0,30,10\n0 mirror-scale 0.8\n");
@@ -61,7 +64,9 @@ TEST_F(ViewerGlTest, AutomaticProbesFollowTheMirror) {
 }
 
 TEST_F(ViewerGlTest, HandPlacedProbesStayWhenTheMirrorMoves) {
-    Viewer v(loadScene("sphere-room"), small(), "sphere-room");
+    Scene scene = loadScene("sphere-room");
+    scene.probes = {glm::vec3(1.0f, 1.5f, 1.0f)};
+    Viewer v(std::move(scene), small(), "sphere-room");
     run(v, "0 probe-add 0,1,2\n0 probe-remove 0\n");
     ASSERT_EQ(v.probes().size(), 1u);
     EXPECT_EQ(v.probes()[0], glm::vec3(0, 1, 2));

@@ -171,7 +171,8 @@ TEST(ViewerWindow, MethodProbeAndOptionEditsMatchTheRender) {
     const ToolRun v = view("--scene occluders --frames 12 --size 128x96 --probe-size 64 --script " + (tmp / "s.ctscript").string(), tmp);
     ASSERT_EQ(v.code, 0) << v.err;
     EXPECT_EQ(readJson(tmp / "dda.json")["method"], "cubetrace-dda");
-    EXPECT_EQ(readJson(tmp / "added.json")["probes"].size(), 2u);
+    // One more than the automatic placement gave.
+    EXPECT_EQ(readJson(tmp / "added.json")["probes"].size(), readJson(tmp / "dda.json")["probes"].size() + 1);
     EXPECT_EQ(readJson(tmp / "moved.json")["viewer"]["bounces"], 1);
     for (const char* shot : {"dda.png", "added.png", "moved.png"}) expectSameAsRender(tmp / shot, tmp);
 }

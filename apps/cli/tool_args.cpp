@@ -50,8 +50,8 @@ void FrameArgs::add(CLI::App* app) {
     app->add_option("--probes", probes, "probe centres x,y,z[;x,y,z...] (default: see --placement)");
     app->add_option("--placement", placement,
                     "where probes go without --probes: scene (the scene's own probes - built-in or glTF probe* nodes - else "
-                    "automatic), auto (automatic even when the scene has probes), view (automatic, scored by this camera's "
-                    "reflections: probes move with the camera)")
+                    "automatic), auto (automatic even when the scene has probes), view (automatic, scored by the reflections "
+                    "the scene camera sees when the probes are placed)")
         ->capture_default_str();
     app->add_option("--probe-budget", probeBudget,
                     "automatic placement: probes for the whole scene (1.." + std::to_string(kMaxProbeBudget) + ")")

@@ -117,7 +117,6 @@ Scene makeSphereRoomScene() {
     s.light = {.direction = glm::normalize(glm::vec3(-0.3f, -1.0f, -0.5f)), .color = glm::vec3(0.9f, 0.87f, 0.8f)};
     // A closed room: walls facing away from the light live on ambient alone, so it is generous.
     s.ambient = glm::vec3(0.25f);
-    s.probes = {kSphereRoomSphereCenter};
     return b.take();
 }
 
@@ -143,7 +142,6 @@ Scene makeTorusScene() {
     s.light = {.direction = glm::normalize(glm::vec3(-0.4f, -1.0f, -0.3f)), .color = glm::vec3(1.0f)};
     s.ambient = glm::vec3(0.2f);
     // The centre of the hole: inside the torus' bounds, outside its surface.
-    s.probes = {kTorusCenter};
     return b.take();
 }
 
@@ -174,9 +172,6 @@ Scene makePanelScene() {
     s.camera = {.position = {1.0f, 1.9f, 5.6f}, .target = kPanelCenter, .fovYDegrees = 45.0f};
     s.light = {.direction = glm::normalize(glm::vec3(-0.3f, -1.0f, -0.6f)), .color = glm::vec3(1.0f)};
     s.ambient = glm::vec3(0.2f);
-    // On the surface at the panel's parameter centre, nudged off it along the normal.
-    s.probes = {kPanelCenter + glm::vec3(0.0f, 0.0f, freeformPanelHeight(panel, 0.0f, 0.0f)) +
-                kOpenMirrorProbeOffset * freeformPanelNormal(panel, 0.0f, 0.0f)};
     return b.take();
 }
 
@@ -233,7 +228,6 @@ Scene makeOccludersScene() {
     s.camera = {.position = {0.6f, 2.0f, 5.2f}, .target = kEllipsoidCenter, .fovYDegrees = 45.0f};
     s.light = {.direction = glm::normalize(glm::vec3(-0.3f, -1.0f, -0.5f)), .color = glm::vec3(1.0f)};
     s.ambient = glm::vec3(0.2f);
-    s.probes = {kEllipsoidCenter};
     return b.take();
 }
 
@@ -262,7 +256,6 @@ Scene makePlanarScene() {
     s.camera = {.position = {1.3f, 1.7f, 4.8f}, .target = kPlanarMirrorCenter, .fovYDegrees = 45.0f};
     s.light = {.direction = glm::normalize(glm::vec3(-0.3f, -1.0f, -0.5f)), .color = glm::vec3(1.0f)};
     s.ambient = glm::vec3(0.2f);
-    s.probes = {kPlanarMirrorCenter + kOpenMirrorProbeOffset * kPlanarMirrorNormal};
     return b.take();
 }
 
@@ -306,7 +299,6 @@ Scene makeDenseScene() {
     s.camera = {.position = {0.0f, 2.0f, 3.3f}, .target = kDenseSphereCenter, .fovYDegrees = 45.0f};
     s.light = {.direction = glm::normalize(glm::vec3(-0.3f, -1.0f, -0.5f)), .color = glm::vec3(1.0f)};
     s.ambient = glm::vec3(0.2f);
-    s.probes = {kDenseSphereCenter};
     return b.take();
 }
 
@@ -331,7 +323,6 @@ Scene makeOrbitScene(float seconds) {
     s.camera = {.position = {0.0f, 2.7f, 5.2f}, .target = kOrbitSphereCenter, .fovYDegrees = 45.0f};
     s.light = {.direction = glm::normalize(glm::vec3(-0.3f, -1.0f, -0.5f)), .color = glm::vec3(1.0f)};
     s.ambient = glm::vec3(0.2f);
-    s.probes = {kOrbitSphereCenter};
     return b.take();
 }
 

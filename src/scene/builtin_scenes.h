@@ -86,10 +86,6 @@ inline constexpr glm::vec3 kOrbiterHalfExtents{0.25f, 0.25f, 0.25f};
 /// frame, slow enough to follow in the viewer; 500 frames at 1/60 s go once round.
 inline constexpr float kOrbitPeriodSeconds = 8.0f;
 
-/// Open (single-sided) mirrors get their probe this far in front of the surface, along its
-/// normal, so the probe centre never lies on the mirror itself (a zero distance, and a
-/// winding number that is neither inside nor outside).
-inline constexpr float kOpenMirrorProbeOffset = 0.02f;
 
 // ---- the scenes, one builder each ------------------------------------------------------------
 Scene makeSphereRoomScene();
