@@ -70,7 +70,8 @@ target_include_directories(cubetrace_cli_args PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(cubetrace_cli_args PUBLIC cubetrace CLI11::CLI11 nlohmann_json::nlohmann_json
   PRIVATE cubetrace_warnings)
 
-add_executable(cubetrace_cli apps/cli/main.cpp apps/cli/bench.cpp apps/cli/real_scenes.cpp)
+add_executable(cubetrace_cli apps/cli/main.cpp apps/cli/bench.cpp apps/cli/bench_plots.cpp apps/cli/bench_report.cpp
+                             apps/cli/real_scenes.cpp)
 set_target_properties(cubetrace_cli PROPERTIES OUTPUT_NAME cubetrace)
 target_link_libraries(cubetrace_cli PRIVATE cubetrace cubetrace_cli_args cubetrace_warnings CLI11::CLI11
   nlohmann_json::nlohmann_json)

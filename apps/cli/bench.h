@@ -9,6 +9,9 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <glm/glm.hpp>
+
+#include <cubetrace/renderer.h>
 
 namespace cubetrace::cli {
 
@@ -17,14 +20,25 @@ struct BenchOptions {
     std::vector<std::string> methods;  ///< empty = every method of reflectionMethods()
     int width = 256, height = 256;
     std::vector<int> probeSizes = {256, 512, 1024, 2048};
+    /// Depth layers per probe to run each method that traces them at (the others read one).
+    std::vector<int> layers = {kDefaultProbeLayers};
+    /// Automatic placement budgets to run each probe method at (where the placement is automatic).
+    std::vector<int> probeBudgets = {kDefaultProbeBudget};
+    /// Scenes (by name) that run every layers and budget value; the others run the summary's
+    /// only (SummaryKey). Empty: every scene sweeps. `--quick` sweeps one.
+    std::vector<std::string> sweepScenes;
     int repeat = 5;   ///< timed frames after the warm-up frame
     int bounces = 3;  ///< reflections a path may have (methods and reference)
+    /// Tracing options of every run, as RenderOptions has them (defaults: the renderer's).
+    std::string self = RenderOptions{}.self, unresolved = RenderOptions{}.unresolved;
+    std::string placement = RenderOptions{}.placement;
+    std::vector<glm::vec3> probes;  ///< explicit probe centres; empty = the placement decides
     std::filesystem::path out;
     std::optional<std::filesystem::path> shaderDir;
     std::string commandLine;  ///< recorded in the results
 };
 
-/// Scenes, size, probe sizes and repeats of `--quick`: small enough for CI on two cores.
+/// Scenes, size, probe sizes, layers and repeats of `--quick`: small enough for CI on two cores.
 BenchOptions quickBenchOptions(BenchOptions options);
 
 /// Runs the bench (needs no current GL context: it makes its own) and writes its files into
@@ -41,6 +55,9 @@ public:
 private:
     CLI::App* command_;
     std::string scenes_, methods_, size_ = "256x256", probeSizes_ = "256,512,1024,2048", out_, shaderDir_;
+    std::string layers_ = std::to_string(kDefaultProbeLayers), probeBudgets_ = std::to_string(kDefaultProbeBudget);
+    std::string self_ = RenderOptions{}.self, unresolved_ = RenderOptions{}.unresolved;
+    std::string placement_ = RenderOptions{}.placement, probes_;
     int repeat_ = 5, bounces_ = 3;
     bool quick_ = false;
 };
