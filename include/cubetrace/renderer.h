@@ -28,7 +28,7 @@ inline constexpr std::string_view kDefaultMethod = "cubetrace";
 
 /// Defaults of the probe layers and the automatic placement budget (chosen by measurement:
 /// bench/RESULTS.md, "Coverage").
-inline constexpr int kDefaultProbeLayers = 4;
+inline constexpr int kDefaultProbeLayers = 3;
 inline constexpr int kMaxProbeLayers = 8;
 inline constexpr int kDefaultProbeBudget = 4;
 inline constexpr int kMaxProbeBudget = 8;

@@ -375,10 +375,12 @@ float rayMinDistance(vec3 o, vec3 d, float t0, float t1) {
 // P's layers on the side the ray came from (those it was in front of when it moves away from C,
 // those it was behind when it comes back), nearest to the interval first: where a nearer
 // surface starts or ends, one surface has different layer indices in the two texels. The hit
-// is the continuous match nearest the ray's distance. prevMode as walkTexel's.
+// is the continuous match nearest the ray's distance. prevMode as walkTexel's (0 or 2: the
+// previous texel's bounding layers are in prevLo / prevHi); `crossed` is locate()'s, this
+// texel's layer `crossedLayer`, already fetched.
 bool crossedOnBoundary(int probe, int f, ivec2 ij, int pf, ivec2 pij, int prevMode, int j, int jPrev, TexelPlane prevLo,
-                       TexelPlane prevHi, vec3 o, vec3 d, float t0, out TexelPlane hitPlane, out int hitLayer,
-                       inout uint fetches) {
+                       TexelPlane prevHi, TexelPlane crossed, int crossedLayer, vec3 o, vec3 d, float t0,
+                       out TexelPlane hitPlane, out int hitLayer, inout uint fetches) {
     vec3 w = normalize(o + t0 * d);
     float r = length(o + t0 * d);
     hitPlane = noSurface();
@@ -386,7 +388,7 @@ bool crossedOnBoundary(int probe, int f, ivec2 ij, int pf, ivec2 pij, int prevMo
     float best = T_INF;
     bool away = j > jPrev;
     for (int q = min(j, jPrev); q < max(j, jPrev); ++q) {
-        TexelPlane x = fetchLayer(probe, q, f, ij, fetches);
+        TexelPlane x = q == crossedLayer ? crossed : fetchLayer(probe, q, f, ij, fetches);
         if (x.sky) break;
         bool match = prevMode == 2;  // entered mid-texel: the texel itself was before
         // Away from C: P's layers jPrev, jPrev + 1, ... ; back toward C: jPrev - 1, jPrev - 2, ...
@@ -429,10 +431,18 @@ int walkTexel(int probe, int f, ivec2 ij, vec3 o, vec3 d, float t0, float t1, bo
     tHit = t0;
     hitLayer = -1;
     hitPlane = noSurface();
-    if (!first && j != jPrev &&
-        crossedOnBoundary(probe, f, ij, prevFace, prevTexel, prevMode, j, jPrev, prevLo, prevHi, o, d, t0, hitPlane, hitLayer,
-                          fetches))
-        return onSilhouette(probe, hitLayer, f, ij, hitPlane, o + t0 * d, fetches) ? PROBE_UNKNOWN : PROBE_HIT;
+    if (!first && j != jPrev) {
+        // The interval changed: the previous texel's bounding layers are needed (after a skip
+        // they were not fetched: two fetches, only here).
+        if (prevMode == 1) {
+            prevLo = jPrev > 0 ? fetchLayer(probe, jPrev - 1, prevFace, prevTexel, fetches) : noSurface();
+            prevHi = jPrev < uProbeLayers ? fetchLayer(probe, jPrev, prevFace, prevTexel, fetches) : noSurface();
+            prevMode = 0;
+        }
+        if (crossedOnBoundary(probe, f, ij, prevFace, prevTexel, prevMode, j, jPrev, prevLo, prevHi, crossed, crossedLayer, o, d,
+                              t0, hitPlane, hitLayer, fetches))
+            return onSilhouette(probe, hitLayer, f, ij, hitPlane, o + t0 * d, fetches) ? PROBE_UNKNOWN : PROBE_HIT;
+    }
     if (!intervalUsable(j, lo, hi)) return PROBE_UNKNOWN;
     int layer;
     float t = crossingIn(j, lo, hi, ownLo, ownHi, o, d, t0, t1, layer);
@@ -443,10 +453,6 @@ int walkTexel(int probe, int f, ivec2 ij, vec3 o, vec3 d, float t0, float t1, bo
         // band seen edge-on): a ray that crosses such a plane's extension inside this texel
         // may have hit it. Not decidable from the layers: unknown.
         vec3 w = normalize(o + t0 * d);
-        if (prevMode == 1) {
-            prevLo = jPrev > 0 ? fetchLayer(probe, jPrev - 1, prevFace, prevTexel, fetches) : noSurface();
-            prevHi = jPrev < uProbeLayers ? fetchLayer(probe, jPrev, prevFace, prevTexel, fetches) : noSurface();
-        }
         float tEnd = layer >= 0 ? t : t1;
         for (int k = 0; k < 2; ++k) {
             TexelPlane ghost = k == 0 ? prevLo : prevHi;
