@@ -7,6 +7,7 @@
 #include <limits>
 
 #include <cubetrace/error.h>
+#include <cubetrace/headless_context.h>
 
 namespace cubetrace {
 
@@ -54,6 +55,14 @@ ProbeSet ProbeBakePass::makeTarget(const Scene& scene, std::vector<Probe> probes
     s.far = probeFarPlane(scene.worldBounds(), s.probes);
     s.near = s.far * kProbeNearFraction;
     const int faces = 6 * int(s.probes.size());
+    // Mesa's software rasterizers address a texture with 32-bit byte offsets: past 2 GiB one
+    // (the min/max hierarchy of many large layered probes) silently reads back wrong texels.
+    // Refused there, with the figures; GPUs take what the probe memory budget allows.
+    const double hierarchyBytes = double(size) * double(size) * double(faces) * double(layers) * 8.0 * 4.0 / 3.0;
+    CT_CHECK_AS(ErrorKind::Usage, hierarchyBytes < 2147483648.0 || !isSoftwareRenderer())
+        << s.probes.size() << " probes of " << size << "² with " << layers << " layers need a "
+        << hierarchyBytes / (1024.0 * 1024.0 * 1024.0) << " GiB texture, more than the 2 GiB " << glRenderer()
+        << " can address: use a smaller --probe-size, fewer --layers or a smaller --probe-budget";
     auto desc = [&](GLenum target, GLenum format, int count) {
         return gl::TextureDesc{.target = target, .format = format, .width = size, .height = size, .layers = count};
     };
