@@ -58,39 +58,37 @@ Image debugView(std::string_view kind, const Scene& scene, const FrameCapture& c
     CT_CHECK(c.normal.size() == n && c.info.size() == n && frame.width == c.width) << "debugView needs a full capture";
     Canvas out(c.width, c.height);
     auto isMirror = [&](std::size_t i) { return c.normal[i].w > 0.5f; };
-    if (kind == "status") {
+    // Mirror pixels by their ray's outcome (the unresolved and fallback colours shared by the
+    // views), the rest dimmed; darker for each bounce.
+    auto paintRays = [&](float perBounce, auto&& colourOf) {
         for (std::size_t i = 0; i < n; ++i) {
             if (!isMirror(i)) {
                 out.setGl(i, dimmed(frame, i));
                 continue;
             }
             const RayInfo info = unpackRayInfo(c.info[i].y);
-            Rgb col(0.5f);
-            if (info.status == RayStatus::Hit) col = {0.2f, 0.85f, 0.3f};
-            if (info.status == RayStatus::Sky) col = {0.3f, 0.55f, 1.0f};
+            Rgb col = colourOf(info);
             if (info.status == RayStatus::Unresolved) col = {1.0f, 0.0f, 1.0f};
             if (info.fallback) col = {1.0f, 0.55f, 0.1f};
-            out.setGl(i, col * std::pow(0.7f, float(info.bounces)));
+            out.setGl(i, col * std::pow(perBounce, float(info.bounces)));
         }
+    };
+    if (kind == "status") {
+        paintRays(0.7f, [](const RayInfo& info) {
+            if (info.status == RayStatus::Hit) return Rgb(0.2f, 0.85f, 0.3f);
+            if (info.status == RayStatus::Sky) return Rgb(0.3f, 0.55f, 1.0f);
+            return Rgb(0.5f);
+        });
     } else if (kind == "layer") {
-        // Which probe layer answered the ray's last segment: a colour per layer, darker for each
-        // bounce; sky light blue, a reflector hit (no probe) white, unresolved magenta, the exact
-        // fallback orange (as in the status view).
+        // Which probe layer answered the ray's last segment: a colour per layer; sky light blue,
+        // a reflector hit (no probe) white, unresolved magenta, the exact fallback orange (as in
+        // the status view).
         const Rgb layers[8] = {{0.2f, 0.85f, 0.3f}, {0.95f, 0.85f, 0.1f}, {0.1f, 0.6f, 1.0f}, {0.9f, 0.2f, 0.2f},
                                {0.6f, 0.3f, 0.9f}, {0.1f, 0.85f, 0.85f}, {0.6f, 0.45f, 0.25f}, {0.55f, 0.55f, 0.55f}};
-        for (std::size_t i = 0; i < n; ++i) {
-            if (!isMirror(i)) {
-                out.setGl(i, dimmed(frame, i));
-                continue;
-            }
-            const RayInfo info = unpackRayInfo(c.info[i].y);
-            Rgb col(1.0f);
-            if (info.layer >= 0) col = layers[std::min(info.layer, 7)];
-            if (info.status == RayStatus::Sky) col = {0.6f, 0.8f, 1.0f};
-            if (info.status == RayStatus::Unresolved) col = {1.0f, 0.0f, 1.0f};
-            if (info.fallback) col = {1.0f, 0.55f, 0.1f};
-            out.setGl(i, col * std::pow(0.75f, float(info.bounces)));
-        }
+        paintRays(0.75f, [&](const RayInfo& info) {
+            if (info.status == RayStatus::Sky) return Rgb(0.6f, 0.8f, 1.0f);
+            return info.layer >= 0 ? layers[std::min(info.layer, 7)] : Rgb(1.0f);
+        });
         // Legend: a swatch per layer the probes have, from layer 0 at the left.
         const int bar = std::max(2, c.height / 40), count = std::clamp(stats.layers, 1, 8);
         for (int y = c.height - bar; y < c.height; ++y)

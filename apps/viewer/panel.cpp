@@ -1,5 +1,6 @@
 #include "panel.h"
 
+#include <cstdint>
 #include <functional>
 #include <string>
 
@@ -79,7 +80,16 @@ void costSection(const Viewer& viewer) {
                 s.width > 0 && s.height > 0 ? 100.0 * double(r.mirror) / double(s.width * s.height) : 0.0);
     ImGui::Text("hit %.1f %%  sky %.1f %%  unresolved %.2f %%", 100.0 * r.share(r.hit), 100.0 * r.share(r.sky),
                 100.0 * r.share(r.unresolved));
-    ImGui::Text("exact fallback %.2f %%", 100.0 * r.share(r.fallback));
+    ImGui::Text("probes alone %.2f %%  exact fallback %.2f %%", 100.0 * r.share(r.probeAnswered()), 100.0 * r.share(r.fallback));
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("rays the probes answered without the BVH: what says cubemap tracing works");
+    if (!r.layerHits.empty()) {
+        std::string hits = "hits per probe layer:";
+        for (std::uint64_t h : r.layerHits) {
+            hits += ' ';  // appended piecewise: GCC 12 warns falsely (-Wrestrict) on " " + std::string
+            hits += std::to_string(h);
+        }
+        ImGui::TextUnformatted(hits.c_str());
+    }
     if (r.fetches > 0)
         ImGui::Text("fetches per ray: mean %.1f, max %llu", r.mirror ? double(r.fetches) / double(r.mirror) : 0.0,
                     static_cast<unsigned long long>(r.fetchesMax));
@@ -147,6 +157,8 @@ void renderingSection(Viewer& viewer, PanelState& state) {
     changed |= combo("unresolved", o.unresolved, {"exact", "envmap", "flag"});
     changed |= combo("self", o.self, {"exact", "probe"});
     changed |= combo("path", o.path, {"fragment", "compute"});
+    changed |= ImGui::SliderInt("layers", &o.layers, 1, kMaxProbeLayers);
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("depth layers per probe texel: what the probes see behind a nearer surface");
     std::string size = std::to_string(o.probeSize);
     if (combo("probe size", size, {"32", "64", "128", "256", "512", "1024", "2048"})) {
         o.probeSize = std::stoi(size);
