@@ -170,9 +170,9 @@ int main(int argc, char** argv) {
     render->add_option("--out", out, "output PNG (default out/<scene>-<method>.png)");
     render->add_option("--stats", statsPath, "stats JSON (default: the PNG's path with .json)");
     std::string debug;
-    render->add_option("--debug", debug,
-                       "also write debug views beside the PNG (<out>-<view>.png): status, fetches, normal, position, mirror, probes "
-                       "(comma-separated)");
+    std::string views;
+    for (std::string_view k : cubetrace::debugViewKinds()) views += std::string(views.empty() ? "" : ", ") + std::string(k);
+    render->add_option("--debug", debug, "also write debug views beside the PNG (<out>-<view>.png): " + views + " (comma-separated)");
 
     SceneArgs compareSceneArgs;
     FrameArgs compareFrameArgs;

@@ -49,7 +49,7 @@ void FrameArgs::add(CLI::App* app) {
         ->capture_default_str();
     app->add_option("--probes", probes, "probe centres x,y,z[;x,y,z...] (default: see --placement)");
     app->add_option("--placement", placement,
-                    "where probes go without --probes: scene (the scene's own probes - built-in or glTF probe* nodes - else "
+                    "where probes go without --probes: scene (the scene's own probes - glTF probe* nodes - else "
                     "automatic), auto (automatic even when the scene has probes), view (automatic, scored by the reflections "
                     "the scene camera sees when the probes are placed)")
         ->capture_default_str();

@@ -40,7 +40,7 @@ struct RenderOptions {
     std::string method = std::string(kDefaultMethod);
     std::vector<glm::vec3> probes = {};  ///< probe centres; empty = the placement rule below
     /// Where probes go when `probes` is empty (docs/tracing.md, "Probe placement"): "scene" (the
-    /// scene's own probes, built-in default or glTF probe* nodes, else automatic), "auto"
+    /// scene's own probes, glTF probe* nodes, else automatic), "auto"
     /// (automatic, ignoring the scene's probes) or "view" (automatic, scored by the scene
     /// camera's reflected rays instead of every view).
     std::string placement = "scene";

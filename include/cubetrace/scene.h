@@ -82,7 +82,8 @@ struct Scene {
     DirectionalLight light;
     glm::vec3 ambient{0.15f};  ///< linear RGB ambient radiance
     Camera camera;
-    /// Probe positions given by the scene (built-in default, or glTF empty nodes named probe*).
+    /// Probe positions given by the scene (glTF empty nodes named probe*; the built-in scenes give
+    /// none and leave their probes to the automatic placement).
     std::vector<glm::vec3> probes;
 
     bool isMirror(const Mesh& mesh) const { return materials.at(mesh.material).mirror; }

@@ -20,7 +20,7 @@ struct Probe {
     std::vector<std::size_t> excludedMeshes;
 };
 
-/// Probe centres for a scene: the scene's own (built-in default or glTF probe* nodes), else one
+/// Probe centres for a scene: the scene's own (glTF probe* nodes), else one
 /// per mirror at the centre of its world bounds.
 std::vector<glm::vec3> defaultProbeCenters(const Scene& scene);
 
