@@ -1,8 +1,9 @@
 #version 450 core
 #extension GL_ARB_shader_viewport_layer_array : require
-// All six faces of one probe in one instanced draw: instance i renders face i by writing
-// gl_Layer from the vertex shader (no geometry shader). The framebuffer holds one depth layer
-// of every probe (src/passes/probes.cpp), so the layer index is 6 p + f.
+// The faces of one probe a mesh can appear in, in one instanced draw: instance i renders the
+// i-th face set in uFaceMask (the faces the mesh's bounds reach, src/passes/probes.cpp) by
+// writing gl_Layer from the vertex shader (no geometry shader). The framebuffer holds one depth
+// layer of every probe, so the layer index is 6 p + f.
 #include "common/cube.glsl"
 
 layout(location = 0) in vec3 inPosition;
@@ -13,6 +14,7 @@ uniform vec3 uProbeCenter;
 uniform int uProbeIndex;
 uniform float uNear;
 uniform float uFar;
+uniform uint uFaceMask = 63u;
 
 out vec3 vPosition;
 out vec3 vNormal;
@@ -20,7 +22,9 @@ out vec2 vUv;
 flat out int vSlice;
 
 void main() {
-    int face = gl_InstanceID;
+    int face = 0;
+    for (int seen = -1; face < 6; ++face)
+        if ((uFaceMask & (1u << uint(face))) != 0u && ++seen == gl_InstanceID) break;
     vec3 v = faceBasis(face) * (inPosition - uProbeCenter);
     // 90 degree symmetric perspective: x_clip = x, y_clip = y, w_clip = -z.
     float a = -(uFar + uNear) / (uFar - uNear);

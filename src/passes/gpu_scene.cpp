@@ -1,5 +1,6 @@
 #include "passes/gpu_scene.h"
 
+#include <bit>
 #include <cmath>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -135,18 +136,27 @@ void GpuScene::bind() const {
 void GpuScene::uploadCamera(const CameraUniforms& camera) { camera_.upload(&camera, sizeof camera); }
 
 void GpuScene::draw(GLuint program, const std::function<bool(std::size_t)>& include, int instances) const {
+    const std::uint32_t all = (1u << instances) - 1u;
+    drawFaces(program, [&](std::size_t i) { return include(i) ? all : 0u; });
+}
+
+void GpuScene::drawFaces(GLuint program, const std::function<std::uint32_t(std::size_t)>& faces) const {
     bind();
     glBindSampler(binding::kTexBaseColor, sampler_.id());
     const GLint materialLoc = glGetUniformLocation(program, "uMaterial");
     const GLint meshLoc = glGetUniformLocation(program, "uMesh");
+    const GLint maskLoc = glGetUniformLocation(program, "uFaceMask");
     for (std::size_t i = 0; i < scene_.meshes.size(); ++i) {
-        if (!include(i)) continue;
+        const std::uint32_t mask = faces(i);
+        if (mask == 0) continue;
+        const int instances = std::popcount(mask);
         const Mesh& mesh = scene_.meshes[i];
         const Material& material = scene_.materials[std::size_t(mesh.material)];
         glBindTextureUnit(binding::kTexBaseColor,
                           material.texture >= 0 ? textures_[std::size_t(material.texture)].id() : white_.id());
         if (materialLoc >= 0) glProgramUniform1ui(program, materialLoc, GLuint(mesh.material));
         if (meshLoc >= 0) glProgramUniform1ui(program, meshLoc, GLuint(i));
+        if (maskLoc >= 0) glProgramUniform1ui(program, maskLoc, GLuint(mask));
         const Range& r = ranges_[i];
         glDrawElementsInstancedBaseVertex(GL_TRIANGLES, r.count, GL_UNSIGNED_INT,
                                           reinterpret_cast<const void*>(std::uintptr_t(r.firstIndex) * sizeof(std::uint32_t)),

@@ -3,6 +3,7 @@
 // uniform blocks. Every raster pass draws through it.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <vector>
 
@@ -51,6 +52,10 @@ public:
     /// Draws every mesh for which `include(meshIndex)` is true, with uMaterial/uMesh set on the
     /// program and the base colour texture bound; `instances` > 1 for layered (cube) draws.
     void draw(GLuint program, const std::function<bool(std::size_t)>& include, int instances = 1) const;
+    /// Layered cube draws: each mesh once per cube face in its bit mask `faces(meshIndex)` (bit f
+    /// = face f; 0 skips the mesh), as popcount instances with the mask in uFaceMask, so the
+    /// vertex shader maps instance i to the i-th face set.
+    void drawFaces(GLuint program, const std::function<std::uint32_t(std::size_t)>& faces) const;
     void uploadCamera(const CameraUniforms& camera);
     /// Rewrites one mesh's world-space vertices after its transform or positions changed. False
     /// (and nothing written) when its vertex or index count changed: build a new GpuScene then.

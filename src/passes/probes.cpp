@@ -34,6 +34,28 @@ std::vector<Probe> makeProbes(const Scene& scene, const std::vector<glm::vec3>& 
     return probes;
 }
 
+std::uint32_t cubeFacesReached(const Bounds& bounds, glm::vec3 center) {
+    if (bounds.empty()) return 0;
+    const glm::vec3 lo = bounds.min - center, hi = bounds.max - center;
+    // Face f sees the directions p with p.M >= |p.S| and p.M >= |p.T| (OpenGL's face table:
+    // src/passes/cube_math.h): a convex cone bounded by four planes through C. A box can reach
+    // it only when each plane's largest value over the box is >= 0 (a conservative test: some
+    // boxes pass that touch the cone's planes only outside it).
+    auto maxOver = [&](glm::vec3 n) {
+        return std::max(n.x * lo.x, n.x * hi.x) + std::max(n.y * lo.y, n.y * hi.y) + std::max(n.z * lo.z, n.z * hi.z);
+    };
+    static const glm::vec3 kM[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    static const glm::vec3 kS[6] = {{0, 0, -1}, {0, 0, 1}, {1, 0, 0}, {1, 0, 0}, {1, 0, 0}, {-1, 0, 0}};
+    static const glm::vec3 kT[6] = {{0, -1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}, {0, -1, 0}, {0, -1, 0}};
+    std::uint32_t mask = 0;
+    for (int f = 0; f < 6; ++f) {
+        const glm::vec3 m = kM[f], s = kS[f], t = kT[f];
+        if (maxOver(m - s) >= 0.0f && maxOver(m + s) >= 0.0f && maxOver(m - t) >= 0.0f && maxOver(m + t) >= 0.0f)
+            mask |= 1u << f;
+    }
+    return mask;
+}
+
 ProbeBakePass::ProbeBakePass(const gl::ShaderSources& shaders)
     : program_(gl::buildProgram(shaders, {.label = "probe bake", .stages = {"probe_bake.vert.glsl", "probe_bake.frag.glsl"}})) {}
 
@@ -125,6 +147,17 @@ void ProbeBakePass::run(const GpuScene& scene, ProbeSet& s, const std::vector<bo
     glProgramUniform1f(prog, glGetUniformLocation(prog, "uFar"), s.far);
     const GLint centerLoc = glGetUniformLocation(prog, "uProbeCenter"), indexLoc = glGetUniformLocation(prog, "uProbeIndex");
     const GLint layerLoc = glGetUniformLocation(prog, "uLayer");
+    // Per probe and mesh, the faces the mesh's bounds reach (none for a mesh it leaves out):
+    // each layer's pass draws a mesh only into those.
+    std::vector<std::vector<std::uint32_t>> masks(s.probes.size());
+    for (std::size_t i = 0; i < s.probes.size(); ++i) {
+        if (!active[i]) continue;
+        const Probe& p = s.probes[i];
+        for (std::size_t m = 0; m < scene.scene().meshes.size(); ++m) {
+            const bool excluded = std::find(p.excludedMeshes.begin(), p.excludedMeshes.end(), m) != p.excludedMeshes.end();
+            masks[i].push_back(excluded ? 0u : cubeFacesReached(scene.scene().worldBounds(scene.scene().meshes[m]), p.center));
+        }
+    }
     std::vector<gl::Object<gl::traits::Query>> queries;
     for (std::size_t i = 0; i < s.probes.size(); ++i) queries.emplace_back("probe bake samples", GL_ANY_SAMPLES_PASSED);
     for (int k = 0; k < s.layers; ++k) {
@@ -145,9 +178,8 @@ void ProbeBakePass::run(const GpuScene& scene, ProbeSet& s, const std::vector<bo
             glProgramUniform1i(prog, indexLoc, GLint(i));
             const bool last = k + 1 == s.layers;
             if (!last) glBeginQuery(GL_ANY_SAMPLES_PASSED, queries[i].id());
-            scene.draw(prog, [&](std::size_t mesh) {
-                return std::find(p.excludedMeshes.begin(), p.excludedMeshes.end(), mesh) == p.excludedMeshes.end();
-            }, 6);
+            const std::vector<std::uint32_t>& faces = masks[i];
+            scene.drawFaces(prog, [&](std::size_t mesh) { return faces[mesh]; });
             if (!last) glEndQuery(GL_ANY_SAMPLES_PASSED);
         }
         if (!any || k + 1 == s.layers) break;

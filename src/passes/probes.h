@@ -3,6 +3,7 @@
 // one layered pass per probe: gl_Layer from the vertex shader picks the face.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include <cubetrace/scene.h>
@@ -28,6 +29,10 @@ std::vector<glm::vec3> defaultProbeCenters(const Scene& scene);
 /// contains the centre (winding number > 0.5), or every mirror with `excludeAllMirrors` (when
 /// the reflection method traces mirrors exactly and the probes answer for the rest).
 std::vector<Probe> makeProbes(const Scene& scene, const std::vector<glm::vec3>& centers, bool excludeAllMirrors = false);
+
+/// The cube faces (bit f = face f, OpenGL's order +X, -X, +Y, -Y, +Z, -Z) that anything inside
+/// `bounds` can appear in, seen from `center`: conservative, every face for a box around it.
+std::uint32_t cubeFacesReached(const Bounds& bounds, glm::vec3 center);
 
 /// The far plane of a bake: the diagonal of the box around the scene and the probes, so past
 /// every point from every probe. The near plane is 1e-5 of it, so geometry that close to a
