@@ -11,6 +11,7 @@
 #include "passes/cube_math.h"
 #include "passes/probe_hierarchy.h"
 #include "passes/probes.h"
+#include "scene/builtin_scenes.h"
 #include "testsupport/gl_fixture.h"
 
 namespace cubetrace {
@@ -25,7 +26,8 @@ TEST_F(HierarchyGlTest, PyramidBoundsTheReconstructedSurfaceOnEveryLayer) {
     GpuScene gpu(scene);
     const gl::ShaderSources shaders;
     ProbeBakePass bake(shaders);
-    ProbeSet probes = bake.makeTarget(scene, makeProbes(scene, defaultProbeCenters(scene), true), size, layers);
+    // The single probe at the ellipsoid mirror's centre: every pillar, face on and from behind.
+    ProbeSet probes = bake.makeTarget(scene, makeProbes(scene, {builtin::kEllipsoidCenter}, true), size, layers);
     bake.run(gpu, probes);
     ProbeHierarchyPass hierarchy(shaders);
     hierarchy.run(probes);

@@ -23,6 +23,12 @@ struct GpuLighting {  // std140 layout of shaders/common/scene.glsl Lighting
     glm::vec4 lightDirection, lightColor, ambientColor, skyZenith, skyHorizon, skyGround;
 };
 
+Bounds boundsOf(const std::vector<WorldVertex>& vertices) {
+    Bounds b;
+    for (const WorldVertex& v : vertices) b.extend(v.position);
+    return b;
+}
+
 }  // namespace
 
 std::vector<WorldVertex> worldVertices(const Mesh& mesh) {
@@ -63,9 +69,10 @@ CameraUniforms makeCameraUniforms(const Camera& camera, const Bounds& bounds, in
 bool GpuScene::updateMesh(std::size_t index) {
     CT_CHECK(index < ranges_.size()) << "mesh " << index << " of " << ranges_.size();
     const Mesh& mesh = scene_.meshes[index];
-    const Range& r = ranges_[index];
+    Range& r = ranges_[index];
     if (mesh.positions.size() != r.vertexCount || mesh.indices.size() != std::size_t(r.count)) return false;
     const std::vector<WorldVertex> world = worldVertices(mesh);
+    r.bounds = boundsOf(world);
     vertices_.upload(world.data(), world.size() * sizeof(WorldVertex), std::size_t(r.baseVertex) * sizeof(WorldVertex));
     return true;
 }
@@ -74,8 +81,9 @@ GpuScene::GpuScene(const Scene& scene) : scene_(scene), vao_("scene vertices") {
     std::vector<WorldVertex> vertices;
     std::vector<std::uint32_t> indices;
     for (const Mesh& mesh : scene.meshes) {
-        ranges_.push_back({GLint(vertices.size()), GLuint(indices.size()), GLsizei(mesh.indices.size()), mesh.positions.size()});
         const std::vector<WorldVertex> world = worldVertices(mesh);
+        ranges_.push_back({GLint(vertices.size()), GLuint(indices.size()), GLsizei(mesh.indices.size()), mesh.positions.size(),
+                           boundsOf(world)});
         vertices.insert(vertices.end(), world.begin(), world.end());
         indices.insert(indices.end(), mesh.indices.begin(), mesh.indices.end());
     }

@@ -60,6 +60,8 @@ public:
     /// Rewrites one mesh's world-space vertices after its transform or positions changed. False
     /// (and nothing written) when its vertex or index count changed: build a new GpuScene then.
     bool updateMesh(std::size_t index);
+    /// World bounds of a mesh as uploaded (kept with its vertices: no pass over them per use).
+    const Bounds& meshBounds(std::size_t index) const { return ranges_.at(index).bounds; }
     /// The shared linear-mipmap-linear, repeat sampler of base colour textures.
     GLuint textureSampler() const { return sampler_.id(); }
 
@@ -69,6 +71,7 @@ private:
         GLuint firstIndex;
         GLsizei count;
         std::size_t vertexCount;
+        Bounds bounds;
     };
     const Scene& scene_;
     gl::Buffer vertices_, indices_, materials_, lighting_, camera_;

@@ -3,21 +3,13 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
-#include <string>
 #include <limits>
+#include <string>
 
 #include <cubetrace/error.h>
 #include <cubetrace/headless_context.h>
 
 namespace cubetrace {
-
-std::vector<glm::vec3> defaultProbeCenters(const Scene& scene) {
-    if (!scene.probes.empty()) return scene.probes;
-    std::vector<glm::vec3> centers;
-    for (const Mesh& mesh : scene.meshes)
-        if (scene.isMirror(mesh)) centers.push_back(scene.worldBounds(mesh).center());
-    return centers;
-}
 
 std::vector<Probe> makeProbes(const Scene& scene, const std::vector<glm::vec3>& centers, bool excludeAllMirrors) {
     std::vector<Probe> probes;
@@ -99,7 +91,7 @@ ProbeSet ProbeBakePass::makeTarget(const Scene& scene, std::vector<Probe> probes
     // Layered attachments must share one target: every one is a 2D array (views of the cube
     // map arrays where shaders sample cubes).
     s.radianceLayers = gl::Texture::view("probes:radiance as 2D array", s.radiance, GL_TEXTURE_2D_ARRAY);
-    s.distanceSlices = gl::Texture::view("probes:distance as 2D array", s.distance, GL_TEXTURE_2D_ARRAY);
+    s.distanceLayers = gl::Texture::view("probes:distance as 2D array", s.distance, GL_TEXTURE_2D_ARRAY);
     for (int k = 0; k < layers; ++k) {
         const std::string n = std::to_string(k);
         s.radianceSlices.push_back(gl::Texture::view("probes:radiance layer " + n, s.radiance, GL_TEXTURE_2D_ARRAY, faces * k, faces));
@@ -110,7 +102,7 @@ ProbeSet ProbeBakePass::makeTarget(const Scene& scene, std::vector<Probe> probes
         // Layer k writes its distance where layer k + 1 reads it (layer 0: the kept distance).
         glNamedFramebufferTexture(fb, GL_COLOR_ATTACHMENT0, s.radianceSlices.back().id(), 0);
         glNamedFramebufferTexture(fb, GL_COLOR_ATTACHMENT1, s.surfaceSlices.back().id(), 0);
-        glNamedFramebufferTexture(fb, GL_COLOR_ATTACHMENT2, k == 0 ? s.distanceSlices.id() : s.peel[k % 2].id(), 0);
+        glNamedFramebufferTexture(fb, GL_COLOR_ATTACHMENT2, k == 0 ? s.distanceLayers.id() : s.peel[k % 2].id(), 0);
         glNamedFramebufferTexture(fb, GL_DEPTH_ATTACHMENT, s.depth.id(), 0);
         const GLenum buffers[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
         glNamedFramebufferDrawBuffers(fb, 3, buffers);
@@ -155,7 +147,7 @@ void ProbeBakePass::run(const GpuScene& scene, ProbeSet& s, const std::vector<bo
         const Probe& p = s.probes[i];
         for (std::size_t m = 0; m < scene.scene().meshes.size(); ++m) {
             const bool excluded = std::find(p.excludedMeshes.begin(), p.excludedMeshes.end(), m) != p.excludedMeshes.end();
-            masks[i].push_back(excluded ? 0u : cubeFacesReached(scene.scene().worldBounds(scene.scene().meshes[m]), p.center));
+            masks[i].push_back(excluded ? 0u : cubeFacesReached(scene.meshBounds(m), p.center));
         }
     }
     std::vector<gl::Object<gl::traits::Query>> queries;
@@ -163,7 +155,7 @@ void ProbeBakePass::run(const GpuScene& scene, ProbeSet& s, const std::vector<bo
     for (int k = 0; k < s.layers; ++k) {
         glBindFramebuffer(GL_FRAMEBUFFER, s.framebuffers[std::size_t(k)].id());
         glProgramUniform1i(prog, layerLoc, k);
-        if (k > 0) glBindTextureUnit(1, k == 1 ? s.distanceSlices.id() : s.peel[(k - 1) % 2].id());
+        if (k > 0) glBindTextureUnit(1, k == 1 ? s.distanceLayers.id() : s.peel[(k - 1) % 2].id());
         bool any = false;
         for (std::size_t i = 0; i < s.probes.size(); ++i) {
             if (!active[i]) continue;

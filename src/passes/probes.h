@@ -21,10 +21,6 @@ struct Probe {
     std::vector<std::size_t> excludedMeshes;
 };
 
-/// Probe centres for a scene: the scene's own (glTF probe* nodes), else one
-/// per mirror at the centre of its world bounds.
-std::vector<glm::vec3> defaultProbeCenters(const Scene& scene);
-
 /// A probe at each centre, with the mirrors it must leave out: those whose closed surface
 /// contains the centre (winding number > 0.5), or every mirror with `excludeAllMirrors` (when
 /// the reflection method traces mirrors exactly and the probes answer for the rest).
@@ -66,7 +62,7 @@ struct ProbeSet {
     gl::Texture hierarchy;
     /// The radiance seen as a 2D array (nearest texel fetches of deeper layers), and layer 0's
     /// distance seen as one (what layer 0's pass writes and layer 1's reads).
-    gl::Texture radianceLayers, distanceSlices;
+    gl::Texture radianceLayers, distanceLayers;
     /// Per layer: views of radiance and surface restricted to that layer, and its framebuffer.
     std::vector<gl::Texture> radianceSlices, surfaceSlices;
     std::vector<gl::Framebuffer> framebuffers;
