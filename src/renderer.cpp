@@ -28,9 +28,10 @@ constexpr int kMaxProbeSize = 4096;
 
 double probeBytes(std::size_t count, int size, int layers) {
     // Per texel of a face and layer (src/passes/probes.h): radiance RGBA16F 8, surface RG32UI 8,
-    // and the RG32F min/max hierarchy 8 with its mip chain (4/3). Once per texel: layer 0's
-    // distance R32F 4 and the bake's depth 4, and with layers the two R32F peel targets.
-    const double perLayer = 8.0 + 8.0 + 8.0 * 4.0 / 3.0;
+    // and the RG32F min/max hierarchy's atlas of levels >= 1, 8 bytes per 8/3 texels. Once per
+    // texel: layer 0's distance R32F 4 and the bake's depth 4, and with layers the two R32F
+    // peel targets.
+    const double perLayer = 8.0 + 8.0 + 8.0 * 3.0 / 8.0;
     const double once = 4.0 + 4.0 + (layers > 1 ? 8.0 : 0.0);
     return double(count) * 6.0 * double(size) * double(size) * (perLayer * double(layers) + once);
 }
@@ -95,7 +96,8 @@ struct Renderer::Impl {
     std::unique_ptr<GpuScene> gpuScene;
     std::unique_ptr<ReflectionMethod> method;
     std::optional<ProbeSet> probes;
-    std::vector<bool> stale;  ///< per probe: bake it on the next frame
+    /// Per probe, the faces to bake on the next frame (bit f; kAllFaces: the whole probe).
+    std::vector<std::uint32_t> stale;
     std::vector<glm::vec3> autoCenters;  ///< the last automatic placement (empty: none yet)
     Bounds bounds;            ///< the scene's world bounds, kept with the GPU copy
 
@@ -130,9 +132,16 @@ struct Renderer::Impl {
         placeProbes({});
     }
 
-    /// (Re)places the probes and marks stale those whose bake no longer holds: new or moved
-    /// probes, probes whose left-out meshes changed, and probes that can see a changed mesh.
-    void placeProbes(const std::vector<std::size_t>& changedMeshes) {
+    /// A mesh that changed, with its bounds before the change.
+    struct ChangedMesh {
+        std::size_t mesh;
+        Bounds before;
+    };
+
+    /// (Re)places the probes and marks stale what no longer holds: new or moved probes and
+    /// probes whose left-out meshes changed (every face), and of the other probes, the faces
+    /// through which a changed mesh could be seen before or after its change.
+    void placeProbes(const std::vector<ChangedMesh>& changedMeshes) {
         // A scene without mirrors has no reflection to compute: no probes, no trace.
         if (!method->usesProbes() || scene.mirrorCount() == 0) {
             probes.reset();
@@ -144,8 +153,8 @@ struct Renderer::Impl {
         if (centers.empty()) {
             // Automatic placement follows the mirrors: what they reflect is sampled once per
             // mirror pose, so a box moving past (the orbit scene) re-bakes probes, never moves them.
-            const bool mirrorMoved = changedMeshes.empty() || std::any_of(changedMeshes.begin(), changedMeshes.end(), [&](std::size_t m) {
-                                         return scene.isMirror(scene.meshes[m]);
+            const bool mirrorMoved = changedMeshes.empty() || std::any_of(changedMeshes.begin(), changedMeshes.end(), [&](const ChangedMesh& c) {
+                                         return scene.isMirror(scene.meshes[c.mesh]);
                                      });
             if (autoCenters.empty() || mirrorMoved)
                 autoCenters = cubetrace::placeProbes(
@@ -161,7 +170,7 @@ struct Renderer::Impl {
         if (!probes || probes->probes.size() != next.size()) {
             probes.reset();
             probes = bakePass.makeTarget(scene, std::move(next), options.probeSize, layers());
-            stale.assign(probes->probes.size(), true);
+            stale.assign(probes->probes.size(), kAllFaces);
             return;
         }
         // Another far plane (the scene or the probes' box grew or shrank) changes what every
@@ -170,15 +179,18 @@ struct Renderer::Impl {
         if (const float far = probeFarPlane(bounds, next); far != probes->far) {
             probes->far = far;
             probes->near = far * kProbeNearFraction;
-            stale.assign(stale.size(), true);
+            stale.assign(stale.size(), kAllFaces);
         }
         for (std::size_t i = 0; i < next.size(); ++i) {
             const Probe& before = probes->probes[i];
-            bool changed = before.center != next[i].center || before.excludedMeshes != next[i].excludedMeshes;
-            for (std::size_t mesh : changedMeshes)
-                changed |= std::find(next[i].excludedMeshes.begin(), next[i].excludedMeshes.end(), mesh) ==
-                           next[i].excludedMeshes.end();
-            if (changed) stale[i] = true;
+            if (before.center != next[i].center || before.excludedMeshes != next[i].excludedMeshes) {
+                stale[i] = kAllFaces;
+                continue;
+            }
+            // A face that sees neither where the mesh was nor where it is now holds the same.
+            for (const ChangedMesh& c : changedMeshes)
+                if (std::find(next[i].excludedMeshes.begin(), next[i].excludedMeshes.end(), c.mesh) == next[i].excludedMeshes.end())
+                    stale[i] |= cubeFacesReached(c.before, next[i].center) | cubeFacesReached(gpuScene->meshBounds(c.mesh), next[i].center);
         }
         probes->probes = std::move(next);
     }
@@ -187,24 +199,31 @@ struct Renderer::Impl {
     /// others read layer 0 only.
     int layers() const { return method->tracesProbeLayers() ? options.layers : 1; }
 
-    /// Bakes what must be baked this frame; returns how many probes that was.
-    std::size_t bake(gl::PassTimer& timer) {
-        if (!probes) return 0;
-        const std::size_t count = options.rebakeEveryFrame
-                                      ? probes->probes.size()
-                                      : std::size_t(std::count(stale.begin(), stale.end(), true));
-        if (count == 0) return 0;
-        const std::vector<bool>* only = count == probes->probes.size() ? nullptr : &stale;
+    struct Baked {
+        std::size_t probes = 0, faces = 0;
+    };
+
+    /// Bakes what must be baked this frame: the stale faces of each probe.
+    Baked bake(gl::PassTimer& timer) {
+        if (!probes) return {};
+        if (options.rebakeEveryFrame) stale.assign(stale.size(), kAllFaces);
+        Baked baked;
+        for (std::uint32_t faces : stale) {
+            baked.probes += faces != 0;
+            baked.faces += std::size_t(std::popcount(faces));
+        }
+        if (baked.faces == 0) return {};
+        const bool all = baked.faces == 6 * stale.size();
         timer.begin("bake");
-        bakePass.run(*gpuScene, *probes, only);
+        bakePass.run(*gpuScene, *probes, all ? nullptr : &stale);
         timer.end();
         if (method->usesHierarchy()) {
             timer.begin("hierarchy");
-            hierarchyPass.run(*probes, only);
+            hierarchyPass.run(*probes, all ? nullptr : &stale);
             timer.end();
         }
-        stale.assign(stale.size(), false);
-        return count;
+        stale.assign(stale.size(), 0u);
+        return baked;
     }
 };
 
@@ -222,11 +241,14 @@ void Renderer::meshesChanged(const std::vector<std::size_t>& meshes) {
     for (std::size_t m : meshes)
         CT_CHECK_AS(ErrorKind::Usage, m < r.scene.meshes.size()) << "mesh " << m << ": the scene has " << r.scene.meshes.size();
     validateScene(r.scene);
-    for (std::size_t m : meshes)
+    std::vector<Impl::ChangedMesh> changed;
+    for (std::size_t m : meshes) {
+        changed.push_back({m, r.gpuScene->meshBounds(m)});
         if (!r.gpuScene->updateMesh(m)) return sceneChanged();  // the mesh changed shape: rebuild all
+    }
     r.bounds = r.scene.worldBounds();
     r.method->meshesChanged(r.scene, meshes);
-    r.placeProbes(meshes);
+    r.placeProbes(changed);
 }
 
 void Renderer::setProbes(std::vector<glm::vec3> centers) {
@@ -265,7 +287,7 @@ std::vector<glm::vec3> Renderer::probeCenters() const {
     return out;
 }
 
-void Renderer::invalidateProbes() { impl_->stale.assign(impl_->stale.size(), true); }
+void Renderer::invalidateProbes() { impl_->stale.assign(impl_->stale.size(), kAllFaces); }
 
 const RenderOptions& Renderer::options() const { return impl_->options; }
 
@@ -288,7 +310,7 @@ void Renderer::renderFrame(FrameStats* stats, FrameCapture* capture) {
     timer.begin("gbuffer");
     r.gbufferPass.run(*r.gpuScene, r.gbuffer);
     timer.end();
-    const std::size_t baked = r.bake(timer);
+    const Impl::Baked baked = r.bake(timer);
     timer.begin("reflection");
     const float zero[4] = {0, 0, 0, 0};
     glClearNamedFramebufferfv(r.reflection.framebuffer.id(), GL_COLOR, 0, zero);
@@ -330,7 +352,8 @@ void Renderer::renderFrame(FrameStats* stats, FrameCapture* capture) {
         stats->probes = probeCenters();
         stats->rays = r.rayStatsPass.run(r.gbuffer, r.reflection);
         stats->mirrorPixels = std::size_t(stats->rays.mirror);
-        stats->probesBaked = baked;
+        stats->probesBaked = baked.probes;
+        stats->facesBaked = baked.faces;
         stats->timeMs = timer.results();
         stats->timing = timer.modeName();
         stats->glRenderer = glRenderer();

@@ -20,9 +20,11 @@ namespace {
 class HierarchyGlTest : public test::GlTest {};
 
 TEST_F(HierarchyGlTest, PyramidBoundsTheReconstructedSurfaceOnEveryLayer) {
-    // occluders: boxes in a room, so layers 1 and 2 hold back faces and walls behind them.
+    // occluders: boxes in a room, so layers 1 and 2 hold back faces and walls behind them. At
+    // 128² a slice takes 4 x 4 workgroups, so levels 6 and 7 come from the last of them to
+    // finish (shaders/probe_hierarchy.comp.glsl).
     const Scene scene = loadScene("occluders");
-    const int size = 32, layers = 3;
+    const int size = 128, layers = 3, levels = 8;
     GpuScene gpu(scene);
     const gl::ShaderSources shaders;
     ProbeBakePass bake(shaders);
@@ -31,71 +33,94 @@ TEST_F(HierarchyGlTest, PyramidBoundsTheReconstructedSurfaceOnEveryLayer) {
     bake.run(gpu, probes);
     ProbeHierarchyPass hierarchy(shaders);
     hierarchy.run(probes);
-    const int levels = probes.hierarchy.desc().levels;
-    ASSERT_EQ(levels, 6);
-    int deeper = 0, solid = 0;
+    int deeper = 0, solid = 0, loose = 0;
     for (int layer = 0; layer < layers; ++layer)
         for (int face = 0; face < 6; ++face) {
             const std::vector<ProbeTexel> texels = ProbeBakePass::readSurface(probes, 0, face, layer);
             const std::vector<ProbeTexel> nearer =
                 layer > 0 ? ProbeBakePass::readSurface(probes, 0, face, layer - 1) : std::vector<ProbeTexel>{};
-            const std::vector<glm::vec2> level0 = ProbeHierarchyPass::read(probes, 0, face, 0, layer);
+            // Level 0 by brute force, as the walk's finest test reconstructs each texel: the
+            // plane's depth (+inf where a direction misses it) over a 9 x 9 grid of directions
+            // covering the texel, edges included; (+inf, +inf) for an empty texel.
+            std::vector<glm::vec2> finer(std::size_t(size * size));
+            std::vector<bool> solidTexel(finer.size());
             for (int j = 0; j < size; ++j)
                 for (int i = 0; i < size; ++i) {
                     const std::size_t k = std::size_t(j * size + i);
                     const ProbeTexel& t = texels[k];
                     if (std::isinf(t.distance)) {
-                        // T_INF (3e38) in the shader: never below any distance.
-                        EXPECT_GE(level0[k].x, 3e38f) << "an empty texel must not lower a minimum";
+                        finer[k] = glm::vec2(INFINITY);
                         continue;
                     }
                     deeper += layer > 0;
                     // The solid flag: a back face right behind a front face.
-                    const bool isSolid = layer > 0 && t.backFacing && !std::isinf(nearer[k].distance) && !nearer[k].backFacing;
-                    solid += isSolid;
-                    EXPECT_EQ(level0[k].y < 0.0f, isSolid) << layer << " " << face << " " << i << "," << j;
-                    // Brute force over a 17 x 17 grid of directions covering the texel, edges included.
+                    solidTexel[k] = layer > 0 && t.backFacing && !std::isinf(nearer[k].distance) && !nearer[k].backFacing;
+                    solid += solidTexel[k];
                     const glm::vec3 s = glm::normalize(cubeFaceDirection(face, (i + 0.5f) / size, (j + 0.5f) / size)) * t.distance;
+                    const float num = glm::dot(s, t.normal);
                     float mn = INFINITY, mx = 0.0f;
-                    for (int b = 0; b <= 16; ++b)
-                        for (int a = 0; a <= 16; ++a) {
-                            const glm::vec3 w = glm::normalize(cubeFaceDirection(face, (i + a / 16.0f) / size, (j + b / 16.0f) / size));
+                    for (int b = 0; b <= 8; ++b)
+                        for (int a = 0; a <= 8; ++a) {
+                            const glm::vec3 w = glm::normalize(cubeFaceDirection(face, (i + a / 8.0f) / size, (j + b / 8.0f) / size));
                             const float den = glm::dot(w, t.normal);
-                            const float depth = den < 0.0f ? glm::dot(s, t.normal) / den : INFINITY;
+                            const float depth = den < 0.0f && num < 0.0f ? num / den : INFINITY;
                             mn = std::min(mn, depth);
                             mx = std::max(mx, depth);
                         }
-                    // Conservative: no sampled depth below the stored minimum or above the maximum.
-                    EXPECT_LE(level0[k].x, mn * (1.0f + 1e-5f)) << layer << " " << face << " " << i << "," << j;
-                    EXPECT_GE(std::abs(level0[k].y), mx * (1.0f - 1e-5f)) << layer << " " << face << " " << i << "," << j;
-                    // And useful: the bound (shaders/probe_hierarchy_base.comp.glsl) widens the angle
-                    // to the plane's nearest point by the texel's angular radius rho, which lowers the
-                    // minimum by about tan(angle) * rho: at 32² (rho ~ 0.044) at most ~10 % for planes
-                    // seen up to ~65 degrees off; 1024² probes have 32x less slack.
-                    EXPECT_GE(level0[k].x, mn * 0.9f) << layer << " " << face << " " << i << "," << j;
+                    finer[k] = glm::vec2(mn, mx);
+                }
+            // Level 1 holds, per 2 x 2 texels, a range around all four (conservative) that is
+            // still useful: the closed-form bound loses a little against the exact minimum.
+            const std::vector<glm::vec2> level1 = ProbeHierarchyPass::read(probes, 0, face, 1, layer);
+            const int s1 = size / 2;
+            for (int j = 0; j < s1; ++j)
+                for (int i = 0; i < s1; ++i) {
+                    float mn = INFINITY, mx = 0.0f;
+                    bool anySolid = false, anySurface = false;
+                    for (int q = 0; q < 4; ++q) {
+                        const std::size_t k = std::size_t((2 * j + q / 2) * size + 2 * i + q % 2);
+                        mn = std::min(mn, finer[k].x);
+                        mx = std::max(mx, finer[k].y);
+                        anySolid = anySolid || solidTexel[k];
+                        anySurface = anySurface || !std::isinf(texels[k].distance);
+                    }
+                    const glm::vec2 got = level1[std::size_t(j * s1 + i)];
+                    EXPECT_EQ(got.y < 0.0f, anySolid) << layer << " " << face << " " << i << "," << j;
+                    if (!anySurface) {
+                        // T_INF (3e38) in the shader: never below any distance.
+                        EXPECT_GE(got.x, 3e38f) << "an empty cell must not lower a minimum";
+                        continue;
+                    }
+                    EXPECT_LE(got.x, mn * (1.0f + 1e-5f)) << layer << " " << face << " " << i << "," << j;
+                    EXPECT_GE(std::abs(got.y), std::min(mx, 3e38f) * (1.0f - 1e-5f)) << layer << " " << face << " " << i << "," << j;
+                    loose += got.x < 0.98f * mn;
                 }
             // Every coarser cell holds the min and max of its four children, flagged solid when any is.
-            std::vector<glm::vec2> finer = level0;
-            for (int level = 1; level < levels; ++level) {
+            std::vector<glm::vec2> child = level1;
+            for (int level = 2; level < levels; ++level) {
                 const std::vector<glm::vec2> coarse = ProbeHierarchyPass::read(probes, 0, face, level, layer);
                 const int cs = size >> level, fs = cs * 2;
                 for (int j = 0; j < cs; ++j)
                     for (int i = 0; i < cs; ++i) {
-                        const glm::vec2 c[4] = {finer[std::size_t(2 * j * fs + 2 * i)], finer[std::size_t(2 * j * fs + 2 * i + 1)],
-                                                finer[std::size_t((2 * j + 1) * fs + 2 * i)],
-                                                finer[std::size_t((2 * j + 1) * fs + 2 * i + 1)]};
+                        const glm::vec2 c[4] = {child[std::size_t(2 * j * fs + 2 * i)], child[std::size_t(2 * j * fs + 2 * i + 1)],
+                                                child[std::size_t((2 * j + 1) * fs + 2 * i)],
+                                                child[std::size_t((2 * j + 1) * fs + 2 * i + 1)]};
                         const glm::vec2 got = coarse[std::size_t(j * cs + i)];
-                        EXPECT_EQ(got.x, std::min(std::min(c[0].x, c[1].x), std::min(c[2].x, c[3].x)));
+                        EXPECT_EQ(got.x, std::min(std::min(c[0].x, c[1].x), std::min(c[2].x, c[3].x))) << level;
                         EXPECT_EQ(std::abs(got.y), std::max(std::max(std::abs(c[0].y), std::abs(c[1].y)),
-                                                            std::max(std::abs(c[2].y), std::abs(c[3].y))));
-                        EXPECT_EQ(got.y < 0.0f, c[0].y < 0.0f || c[1].y < 0.0f || c[2].y < 0.0f || c[3].y < 0.0f);
+                                                            std::max(std::abs(c[2].y), std::abs(c[3].y))))
+                            << level;
+                        EXPECT_EQ(got.y < 0.0f, c[0].y < 0.0f || c[1].y < 0.0f || c[2].y < 0.0f || c[3].y < 0.0f) << level;
                     }
-                finer = coarse;
+                child = coarse;
             }
+            EXPECT_EQ(child.size(), 1u) << "the atlas ends at one cell per face";
         }
     // The scene exercises the deeper layers and the solid flag at all.
-    EXPECT_GT(deeper, 100);
-    EXPECT_GT(solid, 10);
+    EXPECT_GT(deeper, 1000);
+    EXPECT_GT(solid, 100);
+    // At 128² the closed-form bound is within 2 % of the exact minimum nearly everywhere.
+    EXPECT_LE(loose, 20) << "level-1 minima more than 2 % below the exact one";
 }
 
 FrameCapture capture(const Scene& scene, RenderOptions o) {

@@ -50,7 +50,9 @@ TEST_F(RendererUpdatesGlTest, StillSceneBakesOnceThenReusesTheProbes) {
     const std::size_t probes = renderer.probeCenters().size();
     ASSERT_GE(probes, 1u);
     EXPECT_EQ(first.probesBaked, probes);
+    EXPECT_EQ(first.facesBaked, 6 * probes);
     EXPECT_EQ(second.probesBaked, 0u);
+    EXPECT_EQ(second.facesBaked, 0u);
     const auto hasPass = [](const FrameStats& s, std::string_view name) {
         return std::any_of(s.timeMs.begin(), s.timeMs.end(), [&](const auto& t) { return t.first == name; });
     };
@@ -80,8 +82,13 @@ TEST_F(RendererUpdatesGlTest, MovingAnObjectRebakesAndMatchesAFreshRenderer) {
         FrameStats stats;
         const Image moved = renderer.render(&stats);
         EXPECT_EQ(renderer.probeCenters(), placed);
-        // Every probe sees the orbiter.
-        EXPECT_EQ(stats.probesBaked, std::string_view(method) == "cubetrace" ? placed.size() : 0u);
+        // Every probe sees the orbiter, each through some of its faces only: those re-bake.
+        const bool probes = std::string_view(method) == "cubetrace";
+        EXPECT_EQ(stats.probesBaked, probes ? placed.size() : 0u);
+        if (probes) {
+            EXPECT_GE(stats.facesBaked, placed.size());
+            EXPECT_LT(stats.facesBaked, 6 * placed.size());
+        }
         options.probes = placed;
         EXPECT_EQ(moved.rgba, freshRender(scene, options).rgba);
     }

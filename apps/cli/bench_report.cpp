@@ -289,7 +289,7 @@ std::string layersCell(const Row& r) {
 std::string resultsCsv(const std::vector<Row>& rows) {
     const std::vector<std::string> passes = passNames(rows);
     static const char* kScalar[] = {"scene", "method", "width", "height", "probe_size", "layers", "probe_budget",
-                                    "probe_count", "probe_source", "probes", "probes_baked", "probe_bytes",
+                                    "probe_count", "probe_source", "probes", "probes_baked", "faces_baked", "probe_bytes",
                                     "mirror_pixels", "triangles", "timing", "gl_renderer", "version", "bounces",
                                     "hit_accuracy", "hit_accuracy_strict", "false_hits", "unresolved", "mae", "psnr_db",
                                     "ssim", "reference_ms", "reference_rays_per_second", "fetches_mean", "fetches_median",

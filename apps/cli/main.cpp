@@ -143,6 +143,9 @@ int runCompare(const SceneArgs& sceneArgs, const FrameArgs& frameArgs, const std
         std::printf("  %-22s %10s\n", "PSNR (dB)", "inf");
     std::printf("  %-22s %10.4f\n", "SSIM", r.ssim);
     for (const auto& [name, ms] : r.stats.timeMs) std::printf("  %-22s %10.1f ms\n", (name + " time").c_str(), ms);
+    // One frame, the renderer's first: its times include first-use costs (programs linked and
+    // textures allocated on first use, caches cold).
+    std::printf("  (the pass times are of one cold frame, first-use costs included: `cubetrace bench` times warm frames)\n");
     std::printf("  %-22s %10.1f ms (%.2f M rays/s)\n", "reference (Embree)", r.referenceMs, r.referenceRaysPerSecond * 1e-6);
     std::printf("  wrote %s/{image,reference,error}.png, metrics.json\n", dir.string().c_str());
     return 0;

@@ -95,6 +95,7 @@ nlohmann::json statsJson(const Scene& scene, const FrameStats& st) {
     j["probes"] = nlohmann::json::array();
     for (const glm::vec3& p : st.probes) j["probes"].push_back(vec3(p));
     j["probes_baked"] = st.probesBaked;
+    j["faces_baked"] = st.facesBaked;
     j["mirror_pixels"] = st.mirrorPixels;
     const RayCounts& r = st.rays;
     j["rays"] = {{"hit", r.hit},

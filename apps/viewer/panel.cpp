@@ -93,7 +93,7 @@ void costSection(const Viewer& viewer) {
     if (r.fetches > 0)
         ImGui::Text("fetches per ray: mean %.1f, max %llu", r.mirror ? double(r.fetches) / double(r.mirror) : 0.0,
                     static_cast<unsigned long long>(r.fetchesMax));
-    ImGui::Text("probes baked this frame: %zu", s.probesBaked);
+    ImGui::Text("probes baked this frame: %zu (%zu faces)", s.probesBaked, s.facesBaked);
 }
 
 /// File menu: open a scene (a file path typed in, or a built-in one), screenshot, quit.

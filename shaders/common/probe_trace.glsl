@@ -59,6 +59,15 @@ uniform int uProbeLayers;  // K
 
 int probeSlice(int probe, int layer, int f) { return 6 * (layer * uProbeCount + probe) + f; }
 
+// Where cell c of level l >= 1 of the min/max hierarchy lies in its slice's atlas (one RG32F
+// texel per cell): level 1 (N/2 a side) at the origin, then levels 2, 3, ... stacked in a
+// column to its right, so a slice is (N/2 + N/4) x N/2 texels and the coarse levels a walk
+// reads again and again sit together (shaders/probe_hierarchy.comp.glsl builds it).
+ivec2 hierarchyCell(ivec2 c, int l) {
+    int halfSize = uProbeSize >> 1;
+    return l == 1 ? c : c + ivec2(halfSize, halfSize - (uProbeSize >> (l - 1)));
+}
+
 struct ProbeResult {
     int status;
     float t;       // ray parameter of the hit (world units along the unit direction)
@@ -567,7 +576,7 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
 
 #elif defined(CUBETRACE_HIER)
 
-layout(binding = 6) uniform sampler2DArray uProbeHierarchy;  // RG32F min/max per layer, mip l = 2^l texels
+layout(binding = 6) uniform sampler2DArray uProbeHierarchy;  // RG32F min/max per layer, atlas of levels >= 1 (hierarchyCell)
 uniform int uHierarchyLevels;                               // log2(N) + 1
 
 // cubetrace: the texel walk over the min/max hierarchy, Hi-Z style. In interval j a cell can
@@ -599,11 +608,11 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
             int size = 1 << lvl;
             ivec2 cell = ij >> lvl;
             ivec2 lo2 = cell * size;
-            vec2 mmHi = texelFetch(uProbeHierarchy, ivec3(cell, probeSlice(probe, j, f)), lvl).rg;
+            vec2 mmHi = texelFetch(uProbeHierarchy, ivec3(hierarchyCell(cell, lvl), probeSlice(probe, j, f)), 0).rg;
             ++fetches;
             float maxLo = -1.0;
             if (j > 0) {
-                maxLo = abs(texelFetch(uProbeHierarchy, ivec3(cell, probeSlice(probe, j - 1, f)), lvl).g);
+                maxLo = abs(texelFetch(uProbeHierarchy, ivec3(hierarchyCell(cell, lvl), probeSlice(probe, j - 1, f)), 0).g);
                 ++fetches;
             }
             bool solid = mmHi.y < 0.0;

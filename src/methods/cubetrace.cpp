@@ -1,6 +1,7 @@
 #include "methods/cubetrace.h"
 
 #include <algorithm>
+#include <bit>
 
 #include <string>
 
@@ -114,7 +115,7 @@ void CubetraceMethod::bindInputs(const FrameInputs& in) {
     if (options_.walk == ProbeWalk::Hierarchical) {
         CT_CHECK(bool(probes.hierarchy)) << "the probe hierarchy was not built";
         glBindTextureUnit(6, probes.hierarchy.id());
-        glProgramUniform1i(program, glGetUniformLocation(program, "uHierarchyLevels"), probes.hierarchy.desc().levels);
+        glProgramUniform1i(program, glGetUniformLocation(program, "uHierarchyLevels"), std::bit_width(unsigned(probes.size)));
     }
 }
 

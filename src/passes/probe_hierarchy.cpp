@@ -6,63 +6,65 @@
 
 namespace cubetrace {
 
-ProbeHierarchyPass::ProbeHierarchyPass(const gl::ShaderSources& shaders)
-    : base_(gl::buildProgram(shaders, {.label = "hierarchy base", .stages = {"probe_hierarchy_base.comp.glsl"}})),
-      reduce_(gl::buildProgram(shaders, {.label = "hierarchy reduce", .stages = {"probe_hierarchy_reduce.comp.glsl"}})) {}
+glm::ivec2 hierarchyLevelOrigin(int size, int level) {
+    const int half = size >> 1;
+    return level == 1 ? glm::ivec2(0) : glm::ivec2(half, half - (size >> (level - 1)));
+}
 
-void ProbeHierarchyPass::run(ProbeSet& probes, const std::vector<bool>* only) {
+glm::ivec2 hierarchyAtlasSize(int size) { return glm::max(glm::ivec2((size >> 1) + (size >> 2), size >> 1), glm::ivec2(1)); }
+
+ProbeHierarchyPass::ProbeHierarchyPass(const gl::ShaderSources& shaders)
+    : program_(gl::buildProgram(shaders, {.label = "probe hierarchy", .stages = {"probe_hierarchy.comp.glsl"}})) {}
+
+void ProbeHierarchyPass::run(ProbeSet& probes, const std::vector<std::uint32_t>* faces) {
     CT_CHECK_AS(ErrorKind::Usage, std::has_single_bit(unsigned(probes.size)))
         << "--probe-size " << probes.size << ": the hierarchical method needs a power of two";
-    CT_CHECK(!only || only->size() == probes.probes.size()) << "one flag per probe";
-    const int levels = std::bit_width(unsigned(probes.size));
-    const int layers = 6 * int(probes.probes.size()) * probes.layers;
+    CT_CHECK(!faces || faces->size() == probes.probes.size()) << "one face mask per probe";
+    const int count = int(probes.probes.size());
     if (!probes.hierarchy) {
-        probes.hierarchy = gl::Texture("probes:hierarchy", {.target = GL_TEXTURE_2D_ARRAY, .format = GL_RG32F, .width = probes.size,
-                                                            .height = probes.size, .layers = layers, .levels = levels});
+        const glm::ivec2 atlas = hierarchyAtlasSize(probes.size);
+        probes.hierarchy = gl::Texture("probes:hierarchy", {.target = GL_TEXTURE_2D_ARRAY, .format = GL_RG32F, .width = atlas.x,
+                                                            .height = atlas.y, .layers = 6 * count * probes.layers});
     }
-    // Runs of consecutive probes to build: one run of all of them, or one per stale stretch.
-    std::vector<std::pair<int, int>> runs;  // first probe, probe count
-    for (int p = 0; p < int(probes.probes.size()); ++p) {
-        if (only && !(*only)[std::size_t(p)]) continue;
-        if (!runs.empty() && runs.back().first + runs.back().second == p)
-            ++runs.back().second;
-        else
-            runs.emplace_back(p, 1);
-    }
-    glBindTextureUnit(4, probes.surface.id());
-    const GLint baseFirst = glGetUniformLocation(base_.id(), "uFirstLayer");
-    const GLint reduceFirst = glGetUniformLocation(reduce_.id(), "uFirstLayer");
-    glProgramUniform1i(base_.id(), glGetUniformLocation(base_.id(), "uProbeSize"), probes.size);
-    glProgramUniform1i(base_.id(), glGetUniformLocation(base_.id(), "uProbeCount"), int(probes.probes.size()));
-    glProgramUniform1i(base_.id(), glGetUniformLocation(base_.id(), "uProbeLayers"), probes.layers);
-    // One run of slices per layer and stretch of probes (slice 6 (k P + p) + f).
-    std::vector<std::pair<int, int>> sliceRuns;
+    // The slices to build: every layer of each stale face.
+    std::vector<std::uint32_t> slices;
     for (int k = 0; k < probes.layers; ++k)
-        for (const auto& [first, count] : runs) sliceRuns.emplace_back(probes.probeSlice(k, first) / 6, count);
-    for (const auto& [first, count] : sliceRuns) {
-        glUseProgram(base_.id());
-        glProgramUniform1i(base_.id(), baseFirst, 6 * first);
-        glBindImageTexture(0, probes.hierarchy.id(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RG32F);
-        const GLuint groups = GLuint((probes.size + 7) / 8);
-        glDispatchCompute(groups, groups, GLuint(6 * count));
-        glUseProgram(reduce_.id());
-        glProgramUniform1i(reduce_.id(), reduceFirst, 6 * first);
-        for (int level = 1; level < levels; ++level) {
-            glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
-            glBindImageTexture(0, probes.hierarchy.id(), level - 1, GL_TRUE, 0, GL_READ_ONLY, GL_RG32F);
-            glBindImageTexture(1, probes.hierarchy.id(), level, GL_TRUE, 0, GL_WRITE_ONLY, GL_RG32F);
-            const GLuint g = GLuint(((probes.size >> level) + 7) / 8);
-            glDispatchCompute(g, g, GLuint(6 * count));
-        }
+        for (int p = 0; p < count; ++p)
+            for (int f = 0; f < 6; ++f)
+                if (!faces || ((*faces)[std::size_t(p)] >> f & 1u)) slices.push_back(std::uint32_t(probes.probeSlice(k, p) + f));
+    if (slices.empty()) return;
+    const std::size_t bytes = slices.size() * sizeof(std::uint32_t);
+    if (slices_.size() < bytes) {
+        // Room for every slice of the set: later partial rebuilds reuse the buffers.
+        const std::size_t all = std::size_t(6 * count * probes.layers) * sizeof(std::uint32_t);
+        slices_ = gl::Buffer("probe hierarchy slices", all);
+        done_ = gl::Buffer("probe hierarchy counters", all);
     }
+    slices_.upload(slices.data(), bytes);
+    glClearNamedBufferSubData(done_.id(), GL_R32UI, 0, GLsizeiptr(bytes), GL_RED_INTEGER, GL_UNSIGNED_INT, nullptr);
+    const GLuint prog = program_.id();
+    glUseProgram(prog);
+    glProgramUniform1i(prog, glGetUniformLocation(prog, "uProbeSize"), probes.size);
+    glProgramUniform1i(prog, glGetUniformLocation(prog, "uProbeCount"), count);
+    glProgramUniform1i(prog, glGetUniformLocation(prog, "uProbeLayers"), probes.layers);
+    glProgramUniform1i(prog, glGetUniformLocation(prog, "uLevels"), std::bit_width(unsigned(probes.size)));
+    glBindTextureUnit(4, probes.surface.id());
+    glBindImageTexture(0, probes.hierarchy.id(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_RG32F);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, slices_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, done_.id());
+    // A workgroup covers 32 x 32 texels of one slice (8 x 8 invocations of 4 x 4).
+    const GLuint groups = GLuint(std::max(1, probes.size / 32));
+    glDispatchCompute(groups, groups, GLuint(slices.size()));
     glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
 }
 
 std::vector<glm::vec2> ProbeHierarchyPass::read(const ProbeSet& probes, int probe, int face, int level, int layer) {
+    CT_CHECK(level >= 1 && (probes.size >> level) >= 1) << "hierarchy level " << level << " of a " << probes.size << "² probe";
     const int size = probes.size >> level;
+    const glm::ivec2 origin = hierarchyLevelOrigin(probes.size, level);
     std::vector<glm::vec2> out(std::size_t(size) * std::size_t(size));
-    glGetTextureSubImage(probes.hierarchy.id(), level, 0, 0, probes.probeSlice(layer, probe) + face, size, size, 1, GL_RG, GL_FLOAT,
-                         GLsizei(out.size() * sizeof(glm::vec2)), out.data());
+    glGetTextureSubImage(probes.hierarchy.id(), 0, origin.x, origin.y, probes.probeSlice(layer, probe) + face, size, size, 1, GL_RG,
+                         GL_FLOAT, GLsizei(out.size() * sizeof(glm::vec2)), out.data());
     return out;
 }
 

@@ -1,8 +1,10 @@
-// The min/max distance hierarchy of the probes, built on the GPU right after the bake: per
-// probe, layer and face a mip chain of (min, max) distance (RG32F), conservative for the finest
-// test's surface reconstruction (shaders/probe_hierarchy_base.comp.glsl).
+// The min/max distance hierarchy of the probes, built on the GPU right after the bake, in one
+// dispatch: per probe, layer and face the levels l >= 1 of (min, max) distance (RG32F, cells
+// of 2^l x 2^l texels), conservative for the finest test's surface reconstruction
+// (shaders/probe_hierarchy.comp.glsl). Level 0 is the probe texel itself.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "gl/objects.h"
@@ -11,18 +13,27 @@
 
 namespace cubetrace {
 
+/// Texel of cell (0, 0) of level `level` >= 1 in a slice of the hierarchy atlas of probes of
+/// size N (the C++ side of hierarchyCell in shaders/common/probe_trace.glsl): level 1 at the
+/// origin, N/2 a side; levels 2, 3, ... stacked in a column at x = N/2.
+glm::ivec2 hierarchyLevelOrigin(int size, int level);
+/// Atlas size per slice: (N/2 + N/4) x N/2 (at least 1 x 1).
+glm::ivec2 hierarchyAtlasSize(int size);
+
 class ProbeHierarchyPass {
 public:
     explicit ProbeHierarchyPass(const gl::ShaderSources& shaders);
     /// Allocates probes.hierarchy on first use (probe sizes must be powers of two) and builds it
-    /// for every probe, or with `only`, for the probes i with only[i] (the ones just baked).
-    void run(ProbeSet& probes, const std::vector<bool>* only = nullptr);
-    /// Level `level` of one face of one layer, (min, max) per cell (max negated where the
+    /// for every face of every probe, or with `faces`, for the faces set in faces[p] (bit f,
+    /// every layer: the ones just baked).
+    void run(ProbeSet& probes, const std::vector<std::uint32_t>* faces = nullptr);
+    /// Level `level` >= 1 of one face of one layer, (min, max) per cell (max negated where the
     /// interval in front of the layer is solid), row 0 = t = 0 (for tests).
     static std::vector<glm::vec2> read(const ProbeSet& probes, int probe, int face, int level, int layer = 0);
 
 private:
-    gl::Program base_, reduce_;
+    gl::Program program_;
+    gl::Buffer slices_, done_;  ///< the dispatch's slice list and per-slice counters
 };
 
 }  // namespace cubetrace

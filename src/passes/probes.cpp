@@ -72,7 +72,7 @@ ProbeSet ProbeBakePass::makeTarget(const Scene& scene, std::vector<Probe> probes
     // Mesa's software rasterizers address a texture with 32-bit byte offsets: past 2 GiB one
     // (the min/max hierarchy of many large layered probes) silently reads back wrong texels.
     // Refused there, with the figures; GPUs take what the probe memory budget allows.
-    const double hierarchyBytes = double(size) * double(size) * double(faces) * double(layers) * 8.0 * 4.0 / 3.0;
+    const double hierarchyBytes = double(size) * double(size) * double(faces) * double(layers) * 8.0 * 3.0 / 8.0;
     CT_CHECK_AS(ErrorKind::Usage, hierarchyBytes < 2147483648.0 || !isSoftwareRenderer())
         << s.probes.size() << " probes of " << size << "² with " << layers << " layers need a "
         << hierarchyBytes / (1024.0 * 1024.0 * 1024.0) << " GiB texture, more than the 2 GiB " << glRenderer()
@@ -111,24 +111,39 @@ ProbeSet ProbeBakePass::makeTarget(const Scene& scene, std::vector<Probe> probes
     return s;
 }
 
-void ProbeBakePass::run(const GpuScene& scene, ProbeSet& s, const std::vector<bool>* only) const {
-    CT_CHECK(!only || only->size() == s.probes.size()) << "one flag per probe: " << only->size() << " for " << s.probes.size();
+void ProbeBakePass::run(const GpuScene& scene, ProbeSet& s, const std::vector<std::uint32_t>* faces) const {
+    CT_CHECK(!faces || faces->size() == s.probes.size()) << "one face mask per probe: " << faces->size() << " for " << s.probes.size();
     const float inf = std::numeric_limits<float>::infinity();
     const float zero[4] = {0, 0, 0, 0};
     const float one = 1.0f;
     const GLuint emptySurface[2] = {0x7F800000u, 0u};  // +inf distance bits: no surface
+    std::vector<std::uint32_t> stale(s.probes.size(), kAllFaces);
+    if (faces)
+        for (std::size_t i = 0; i < s.probes.size(); ++i) stale[i] = (*faces)[i] & kAllFaces;
     std::vector<bool> active(s.probes.size());
-    for (std::size_t i = 0; i < s.probes.size(); ++i) active[i] = !only || (*only)[i];
-    // Every layer of a probe to bake starts empty: a layer that peels nothing stays so.
-    for (std::size_t i = 0; i < s.probes.size(); ++i) {
-        if (!active[i]) continue;
-        for (int k = 0; k < s.layers; ++k) {
-            const GLint z = GLint(s.probeSlice(k, int(i)));
-            glClearTexSubImage(s.radiance.id(), 0, 0, 0, z, s.size, s.size, 6, GL_RGBA, GL_FLOAT, zero);
-            glClearTexSubImage(s.surface.id(), 0, 0, 0, z, s.size, s.size, 6, GL_RG_INTEGER, GL_UNSIGNED_INT, emptySurface);
+    for (std::size_t i = 0; i < s.probes.size(); ++i) active[i] = stale[i] != 0;
+    // Runs of consecutive faces to bake of probe i, as (first face, count).
+    auto faceRuns = [&](std::size_t i) {
+        std::vector<std::pair<int, int>> runs;
+        for (int f = 0; f < 6; ++f) {
+            if (!(stale[i] >> f & 1u)) continue;
+            if (!runs.empty() && runs.back().first + runs.back().second == f)
+                ++runs.back().second;
+            else
+                runs.emplace_back(f, 1);
         }
-        glClearTexSubImage(s.distance.id(), 0, 0, 0, GLint(6 * i), s.size, s.size, 6, GL_RED, GL_FLOAT, &inf);
-    }
+        return runs;
+    };
+    // Every layer of a face to bake starts empty: a layer that peels nothing stays so.
+    for (std::size_t i = 0; i < s.probes.size(); ++i)
+        for (const auto& [f, n] : faceRuns(i)) {
+            for (int k = 0; k < s.layers; ++k) {
+                const GLint z = GLint(s.probeSlice(k, int(i)) + f);
+                glClearTexSubImage(s.radiance.id(), 0, 0, 0, z, s.size, s.size, n, GL_RGBA, GL_FLOAT, zero);
+                glClearTexSubImage(s.surface.id(), 0, 0, 0, z, s.size, s.size, n, GL_RG_INTEGER, GL_UNSIGNED_INT, emptySurface);
+            }
+            glClearTexSubImage(s.distance.id(), 0, 0, 0, GLint(6 * i) + f, s.size, s.size, n, GL_RED, GL_FLOAT, &inf);
+        }
     glViewport(0, 0, s.size, s.size);
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
@@ -139,15 +154,15 @@ void ProbeBakePass::run(const GpuScene& scene, ProbeSet& s, const std::vector<bo
     glProgramUniform1f(prog, glGetUniformLocation(prog, "uFar"), s.far);
     const GLint centerLoc = glGetUniformLocation(prog, "uProbeCenter"), indexLoc = glGetUniformLocation(prog, "uProbeIndex");
     const GLint layerLoc = glGetUniformLocation(prog, "uLayer");
-    // Per probe and mesh, the faces the mesh's bounds reach (none for a mesh it leaves out):
-    // each layer's pass draws a mesh only into those.
+    // Per probe and mesh, the faces to bake that the mesh's bounds reach (none for a mesh it
+    // leaves out): each layer's pass draws a mesh only into those.
     std::vector<std::vector<std::uint32_t>> masks(s.probes.size());
     for (std::size_t i = 0; i < s.probes.size(); ++i) {
         if (!active[i]) continue;
         const Probe& p = s.probes[i];
         for (std::size_t m = 0; m < scene.scene().meshes.size(); ++m) {
             const bool excluded = std::find(p.excludedMeshes.begin(), p.excludedMeshes.end(), m) != p.excludedMeshes.end();
-            masks[i].push_back(excluded ? 0u : cubeFacesReached(scene.meshBounds(m), p.center));
+            masks[i].push_back(excluded ? 0u : cubeFacesReached(scene.meshBounds(m), p.center) & stale[i]);
         }
     }
     std::vector<gl::Object<gl::traits::Query>> queries;
@@ -160,11 +175,13 @@ void ProbeBakePass::run(const GpuScene& scene, ProbeSet& s, const std::vector<bo
         for (std::size_t i = 0; i < s.probes.size(); ++i) {
             if (!active[i]) continue;
             any = true;
-            const GLint z = GLint(6 * i);
-            glClearTexSubImage(s.depth.id(), 0, 0, 0, z, s.size, s.size, 6, GL_DEPTH_COMPONENT, GL_FLOAT, &one);
-            // The next layer peels from behind this one: where this one holds nothing, +inf
-            // drops everything.
-            if (k > 0) glClearTexSubImage(s.peel[k % 2].id(), 0, 0, 0, z, s.size, s.size, 6, GL_RED, GL_FLOAT, &inf);
+            for (const auto& [f, n] : faceRuns(i)) {
+                const GLint z = GLint(6 * i) + f;
+                glClearTexSubImage(s.depth.id(), 0, 0, 0, z, s.size, s.size, n, GL_DEPTH_COMPONENT, GL_FLOAT, &one);
+                // The next layer peels from behind this one: where this one holds nothing, +inf
+                // drops everything.
+                if (k > 0) glClearTexSubImage(s.peel[k % 2].id(), 0, 0, 0, z, s.size, s.size, n, GL_RED, GL_FLOAT, &inf);
+            }
             const Probe& p = s.probes[i];
             glProgramUniform3fv(prog, centerLoc, 1, &p.center.x);
             glProgramUniform1i(prog, indexLoc, GLint(i));

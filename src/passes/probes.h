@@ -30,6 +30,9 @@ std::vector<Probe> makeProbes(const Scene& scene, const std::vector<glm::vec3>& 
 /// `bounds` can appear in, seen from `center`: conservative, every face for a box around it.
 std::uint32_t cubeFacesReached(const Bounds& bounds, glm::vec3 center);
 
+/// Every face of a probe, as a face mask.
+inline constexpr std::uint32_t kAllFaces = 0x3Fu;
+
 /// The far plane of a bake: the diagonal of the box around the scene and the probes, so past
 /// every point from every probe. The near plane is 1e-5 of it, so geometry that close to a
 /// probe centre is the only thing clipped.
@@ -55,10 +58,10 @@ struct ProbeSet {
     gl::Texture distance;  ///< R32F cube map array (6 P faces): layer 0's distance, +inf = sky
     gl::Texture depth;     ///< DEPTH_COMPONENT32F 2D array (6 P), visibility while baking a layer
     gl::Texture peel[2];   ///< R32F 2D arrays (6 P): the previous layer's distance while peeling
-    /// RG32F 2D array (6 P K layers), full mip chain: per cell and layer, (min, max) distance of
-    /// the layer's reconstructed surface, max negated where the free-space interval in front of
-    /// the layer is solid somewhere in the cell; made by ProbeHierarchyPass for methods that
-    /// walk it, empty otherwise.
+    /// RG32F 2D array (6 P K layers), one atlas of levels >= 1 per slice (hierarchyLevelOrigin):
+    /// per cell and layer, (min, max) distance of the layer's reconstructed surface, max negated
+    /// where the free-space interval in front of the layer is solid somewhere in the cell; made
+    /// by ProbeHierarchyPass for methods that walk it, empty otherwise.
     gl::Texture hierarchy;
     /// The radiance seen as a 2D array (nearest texel fetches of deeper layers), and layer 0's
     /// distance seen as one (what layer 0's pass writes and layer 1's reads).
@@ -82,10 +85,11 @@ class ProbeBakePass {
 public:
     explicit ProbeBakePass(const gl::ShaderSources& shaders);
     ProbeSet makeTarget(const Scene& scene, std::vector<Probe> probes, int size, int layers = 1) const;
-    /// Bakes every probe, or with `only`, the probes i with only[i] (one flag per probe); the
-    /// others keep what they hold. Layer k + 1 is peeled from behind layer k; a probe whose
-    /// layer k held nothing anywhere skips the deeper layers.
-    void run(const GpuScene& scene, ProbeSet& probes, const std::vector<bool>* only = nullptr) const;
+    /// Bakes every face of every probe, or with `faces`, the faces set in faces[p] (bit f, one
+    /// mask per probe), every layer of them; the others keep what they hold. Layer k + 1 is
+    /// peeled from behind layer k; a probe whose layer k held nothing anywhere skips the deeper
+    /// layers.
+    void run(const GpuScene& scene, ProbeSet& probes, const std::vector<std::uint32_t>* faces = nullptr) const;
     /// Layer 0's distances of one face (size * size, row 0 = t = 0 of the face, as GL stores it).
     static std::vector<float> readDistance(const ProbeSet& probes, int probe, int face);
     /// One face of one layer, decoded.

@@ -1,0 +1,164 @@
+#version 450 core
+// The min/max distance hierarchy of every stale probe face and layer, in one dispatch.
+//
+// Per cell of 2^l x 2^l texels (l >= 1) and layer: the range of distances from C that the
+// finest test's surface reconstruction (each texel's plane) takes anywhere inside the cell's
+// pyramid. Conservative by construction (the test checks it against brute force). Cells
+// without a surface on the layer hold (+inf, +inf): they never stop a ray in front of the
+// layer. The max is negated where the interval in front of the layer is solid in some texel
+// (a back face right behind a front face): the walk may not skip through such a cell.
+//
+// Level 0 (one texel) is never stored: the walk's finest step reads the texel itself. Each
+// invocation bounds its 4 x 4 texels straight from the bake's output and reduces them to
+// levels 1 and 2 in registers, a workgroup of 8 x 8 reduces its 32 x 32 texels on to level 5
+// in shared memory, and the last workgroup of a slice to finish (a counter per slice) builds
+// the levels above from the level-5 cells all of them wrote. Few invocations and barriers per
+// texel: what a software rasterizer pays most for, a GPU does not mind.
+// Layout: one atlas per slice (common/probe_trace.glsl, hierarchyCell).
+#include "common/probe_trace.glsl"
+
+layout(local_size_x = 8, local_size_y = 8) in;
+layout(binding = 0, rg32f) coherent uniform image2DArray uHierarchy;
+layout(std430, binding = 6) readonly buffer Slices {
+    uint slices[];  // per workgroup layer z: the probe slice 6 (k P + p) + f it builds
+};
+layout(std430, binding = 7) coherent buffer Done {
+    uint done[];  // per z: workgroups finished (zeroed before the dispatch)
+};
+uniform int uLevels;  // log2(N) + 1, level 0 included
+
+shared vec2 sCells[8][8];
+shared bool sLast;
+
+const vec2 kNone = vec2(T_INF, 0.0);  // identity of the reduction (outside the face)
+
+vec2 combine(vec2 a, vec2 b) {
+    float mx = max(abs(a.y), abs(b.y));
+    return vec2(min(a.x, b.x), (a.y < 0.0 || b.y < 0.0) ? -mx : mx);
+}
+
+// Bounds of texel ij's plane over the texel. Along W(u, v) = M + u S + v T (unnormalized,
+// |W| = sqrt(1 + u^2 + v^2)) the plane through P with normal n = -m lies at depth
+// h |W| / (W . m), h = P . m. W . m is linear in (u, v), so its extremes over the texel's
+// rectangle are at corners, and |W| has closed-form extremes: min |W| / max (W . m) and
+// max |W| / min (W . m) bound the depth from both sides without a normalize (+inf where a
+// direction of the texel sees the plane edge-on).
+// The depth does not change with the length of m: the decoded normal is used unnormalized.
+// `face` = (M, S, T) of the slice's face, looked up once per invocation.
+vec2 texelBounds(int slice, int nearerSlice, mat3 face, ivec2 ij) {
+    uvec2 v = texelFetch(uProbeSurface, ivec3(ij, slice), 0).xy;
+    float d = uintBitsToFloat(v.x);
+    if (isinf(d)) return vec2(T_INF, T_INF);
+    vec2 q = vec2(float((v.y >> 17) & 0x7FFFu), float((v.y >> 2) & 0x7FFFu)) / 32767.0 * 2.0 - 1.0;
+    vec3 m = vec3(q, 1.0 - abs(q.x) - abs(q.y));
+    if (m.z < 0.0) m.xy = (1.0 - abs(m.yx)) * octSign(m.xy);
+    m = -m;
+    float texel = 2.0 / float(uProbeSize);
+    vec2 lo = vec2(ij) * texel - 1.0, hi = lo + texel, c = lo + 0.5 * texel;
+    vec3 abt = m * face;  // (M . m, S . m, T . m)
+    float a = abt.x, bs = abt.y, bt = abt.z;
+    float h = d * (a + bs * c.x + bt * c.y) * inversesqrt(1.0 + dot(c, c));
+    float dotMax = a + max(bs * lo.x, bs * hi.x) + max(bt * lo.y, bt * hi.y);
+    float dotMin = a + min(bs * lo.x, bs * hi.x) + min(bt * lo.y, bt * hi.y);
+    vec2 far2 = max(lo * lo, hi * hi);
+    vec2 near2 = mix(min(lo * lo, hi * hi), vec2(0.0), lessThanEqual(lo * hi, vec2(0.0)));
+    float mn = 0.0, mx = T_INF;  // a plane quantized edge-on through C: never skipped
+    if (h > 0.0 && dotMax > 0.0) {
+        mn = min(h * sqrt(1.0 + near2.x + near2.y) / dotMax, d);
+        if (dotMin > 0.0) mx = h * sqrt(1.0 + far2.x + far2.y) / dotMin;
+    }
+    // Round outward by a few ulps: the walk compares against these in float.
+    mn *= 1.0 - 1e-5;
+    mx = mx >= T_INF ? T_INF : mx * (1.0 + 1e-5);
+    bool solid = false;
+    if (nearerSlice >= 0 && (v.y & PROBE_TEXEL_BACK) != 0u) {
+        uvec2 nearer = texelFetch(uProbeSurface, ivec3(ij, nearerSlice), 0).xy;
+        solid = !isinf(uintBitsToFloat(nearer.x)) && (nearer.y & PROBE_TEXEL_BACK) == 0u;
+    }
+    return vec2(mn, solid ? -mx : mx);
+}
+
+// Levels 1 and 2 of the 4 x 4 texels from `base`: level 1 stored, level 2 returned.
+vec2 block(int slice, int nearerSlice, mat3 face, ivec2 base) {
+    vec2 b2 = kNone;
+    for (int c = 0; c < 4; ++c) {
+        ivec2 t = base + 2 * ivec2(c & 1, c >> 1);
+        vec2 b1 = combine(combine(texelBounds(slice, nearerSlice, face, t), texelBounds(slice, nearerSlice, face, t + ivec2(1, 0))),
+                          combine(texelBounds(slice, nearerSlice, face, t + ivec2(0, 1)), texelBounds(slice, nearerSlice, face, t + ivec2(1, 1))));
+        imageStore(uHierarchy, ivec3(hierarchyCell(t >> 1, 1), slice), vec4(b1, 0.0, 0.0));
+        b2 = combine(b2, b1);
+    }
+    return b2;
+}
+
+void main() {
+    uint z = gl_WorkGroupID.z;
+    int slice = int(slices[z]);
+    int f = slice % 6, probe = slice / 6 % uProbeCount, layer = slice / 6 / uProbeCount;
+    int N = uProbeSize, top = uLevels - 1;
+    ivec2 lid = ivec2(gl_LocalInvocationID.xy);
+    ivec2 group = ivec2(gl_WorkGroupID.xy);
+
+    int nearerSlice = layer > 0 ? probeSlice(probe, layer - 1, f) : -1;
+    mat3 face = mat3(kFaceM[f], kFaceS[f], kFaceT[f]);
+    if (top == 1) {
+        // A 2² probe: one level-1 cell, nothing to reduce.
+        if (lid == ivec2(0)) {
+            vec2 b1 = combine(combine(texelBounds(slice, nearerSlice, face, ivec2(0)), texelBounds(slice, nearerSlice, face, ivec2(1, 0))),
+                              combine(texelBounds(slice, nearerSlice, face, ivec2(0, 1)), texelBounds(slice, nearerSlice, face, ivec2(1))));
+            imageStore(uHierarchy, ivec3(hierarchyCell(ivec2(0), 1), slice), vec4(b1, 0.0, 0.0));
+        }
+        return;
+    }
+
+    // Levels 1 and 2: this invocation's 4 x 4 texels.
+    ivec2 cell = group * 8 + lid;  // level-2 cell
+    vec2 b = kNone;
+    if (all(lessThan(cell, ivec2(N >> 2)))) {
+        b = block(slice, nearerSlice, face, 4 * cell);
+        imageStore(uHierarchy, ivec3(hierarchyCell(cell, 2), slice), vec4(b, 0.0, 0.0));
+    }
+    sCells[lid.y][lid.x] = b;
+
+    // Levels 3..5 in shared memory: level l has 8 >> (l - 2) cells a side in the group.
+    int groupTop = min(top, 5);
+    for (int l = 3; l <= groupTop; ++l) {
+        barrier();
+        int side = 8 >> (l - 2);
+        bool inside = all(lessThan(lid, ivec2(side)));
+        vec2 r = kNone;
+        if (inside) {
+            ivec2 q = 2 * lid;
+            r = combine(combine(sCells[q.y][q.x], sCells[q.y][q.x + 1]), combine(sCells[q.y + 1][q.x], sCells[q.y + 1][q.x + 1]));
+        }
+        barrier();
+        if (inside) {
+            sCells[lid.y][lid.x] = r;
+            ivec2 c = group * side + lid;
+            if (all(lessThan(c, ivec2(N >> l)))) imageStore(uHierarchy, ivec3(hierarchyCell(c, l), slice), vec4(r, 0.0, 0.0));
+        }
+    }
+    if (top <= 5) return;
+
+    // Levels 6.. need every workgroup's level-5 cells: the last workgroup of the slice builds
+    // them. Its own writes and the others' are visible once the counter says all are done.
+    memoryBarrierImage();
+    barrier();
+    if (gl_LocalInvocationIndex == 0u) sLast = atomicAdd(done[z], 1u) == gl_NumWorkGroups.x * gl_NumWorkGroups.y - 1u;
+    barrier();
+    if (!sLast) return;
+    memoryBarrierImage();
+    for (int l = 6; l <= top; ++l) {
+        int side = N >> l;
+        for (int i = int(gl_LocalInvocationIndex); i < side * side; i += 64) {
+            ivec2 c = ivec2(i % side, i / side), q = 2 * c;
+            vec2 r = combine(combine(imageLoad(uHierarchy, ivec3(hierarchyCell(q, l - 1), slice)).rg,
+                                     imageLoad(uHierarchy, ivec3(hierarchyCell(q + ivec2(1, 0), l - 1), slice)).rg),
+                             combine(imageLoad(uHierarchy, ivec3(hierarchyCell(q + ivec2(0, 1), l - 1), slice)).rg,
+                                     imageLoad(uHierarchy, ivec3(hierarchyCell(q + ivec2(1, 1), l - 1), slice)).rg));
+            imageStore(uHierarchy, ivec3(hierarchyCell(c, l), slice), vec4(r, 0.0, 0.0));
+        }
+        memoryBarrierImage();
+        barrier();
+    }
+}
