@@ -1,8 +1,9 @@
 #version 450 core
 // One depth layer of a probe (depth peeling): layer 0 is the nearest surface along each
-// texel's direction; layer k > 0 the nearest one behind layer k - 1, whose distance the pass
-// reads back (uPeel) — the same fragment of the same triangle computes the same distance in
-// every pass, so "not farther than the layer before" drops exactly what that layer holds.
+// texel's direction; layer k > 0 the nearest one behind layer k - 1, whose surface texel the
+// pass reads back (uPrevious, a view of layer k - 1's slices of the same texture) — the same
+// fragment of the same triangle computes the same distance in every pass, so "not farther
+// than the layer before" drops exactly what that layer holds.
 #include "common/shading.glsl"
 #include "common/probe_texel.glsl"
 
@@ -15,16 +16,20 @@ uniform vec3 uProbeCenter;
 uniform uint uMaterial;
 uniform int uLayer;
 layout(binding = BINDING_TEX_BASE_COLOR) uniform sampler2D uBaseColor;
-layout(binding = 1) uniform sampler2DArray uPeel;  // the previous layer's distance (6 p + f)
+layout(binding = 1) uniform usampler2DArray uPrevious;  // layer k - 1's surface texels (6 p + f)
 
 layout(location = 0) out vec4 outRadiance;  // shaded, view-independent radiance; a = material
 layout(location = 1) out uvec2 outSurface;  // common/probe_texel.glsl
-layout(location = 2) out float outDistance; // this layer's distance, for the next layer's pass
+layout(location = 2) out float outDistance; // layer 0's distance (the R32F cube map; unused deeper)
 
 void main() {
     vec3 toCenter = uProbeCenter - vPosition;
     float dist = length(toCenter);
-    if (uLayer > 0 && dist <= texelFetch(uPeel, ivec3(ivec2(gl_FragCoord.xy), vSlice), 0).r) discard;
+    uvec2 previous = uvec2(0u);
+    if (uLayer > 0) {
+        previous = texelFetch(uPrevious, ivec3(ivec2(gl_FragCoord.xy), vSlice), 0).xy;
+        if (dist <= probeDistance(previous.x)) discard;
+    }
     vec3 own = normalize(vNormal);
     // Facing from the triangle's own plane, oriented like its shading normal: interpolated
     // normals turn toward C near a smooth solid's silhouette even on its back side, and the
@@ -40,6 +45,9 @@ void main() {
     // outside: a back face behind a front face is the far side of a solid, lit as the mesh's
     // own normal says, and a front face's own normal faces C anyway.
     outRadiance = vec4(shadeSurface(albedo, uLayer == 0 ? n : own), float(uMaterial));
-    outSurface = uvec2(floatBitsToUint(dist), packProbeNormal(n, backFacing, isMirrorMaterial(uMaterial)));
+    // A back face right behind a front face: the interval in front of this layer is solid.
+    bool solidInFront = backFacing && uLayer > 0 && (previous.y & PROBE_TEXEL_BACK) == 0u;
+    outSurface = uvec2(floatBitsToUint(dist) | (solidInFront ? PROBE_TEXEL_SOLID_IN_FRONT : 0u),
+                       packProbeNormal(n, backFacing, isMirrorMaterial(uMaterial)));
     outDistance = dist;
 }

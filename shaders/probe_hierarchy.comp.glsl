@@ -45,9 +45,9 @@ vec2 combine(vec2 a, vec2 b) {
 // direction of the texel sees the plane edge-on).
 // The depth does not change with the length of m: the decoded normal is used unnormalized.
 // `face` = (M, S, T) of the slice's face, looked up once per invocation.
-vec2 texelBounds(int slice, int nearerSlice, mat3 face, ivec2 ij) {
+vec2 texelBounds(int slice, mat3 face, ivec2 ij) {
     uvec2 v = texelFetch(uProbeSurface, ivec3(ij, slice), 0).xy;
-    float d = uintBitsToFloat(v.x);
+    float d = probeDistance(v.x);
     if (isinf(d)) return vec2(T_INF, T_INF);
     vec2 q = vec2(float((v.y >> 17) & 0x7FFFu), float((v.y >> 2) & 0x7FFFu)) / 32767.0 * 2.0 - 1.0;
     vec3 m = vec3(q, 1.0 - abs(q.x) - abs(q.y));
@@ -70,21 +70,16 @@ vec2 texelBounds(int slice, int nearerSlice, mat3 face, ivec2 ij) {
     // Round outward by a few ulps: the walk compares against these in float.
     mn *= 1.0 - 1e-5;
     mx = mx >= T_INF ? T_INF : mx * (1.0 + 1e-5);
-    bool solid = false;
-    if (nearerSlice >= 0 && (v.y & PROBE_TEXEL_BACK) != 0u) {
-        uvec2 nearer = texelFetch(uProbeSurface, ivec3(ij, nearerSlice), 0).xy;
-        solid = !isinf(uintBitsToFloat(nearer.x)) && (nearer.y & PROBE_TEXEL_BACK) == 0u;
-    }
-    return vec2(mn, solid ? -mx : mx);
+    return vec2(mn, (v.x & PROBE_TEXEL_SOLID_IN_FRONT) != 0u ? -mx : mx);
 }
 
 // Levels 1 and 2 of the 4 x 4 texels from `base`: level 1 stored, level 2 returned.
-vec2 block(int slice, int nearerSlice, mat3 face, ivec2 base) {
+vec2 block(int slice, mat3 face, ivec2 base) {
     vec2 b2 = kNone;
     for (int c = 0; c < 4; ++c) {
         ivec2 t = base + 2 * ivec2(c & 1, c >> 1);
-        vec2 b1 = combine(combine(texelBounds(slice, nearerSlice, face, t), texelBounds(slice, nearerSlice, face, t + ivec2(1, 0))),
-                          combine(texelBounds(slice, nearerSlice, face, t + ivec2(0, 1)), texelBounds(slice, nearerSlice, face, t + ivec2(1, 1))));
+        vec2 b1 = combine(combine(texelBounds(slice, face, t), texelBounds(slice, face, t + ivec2(1, 0))),
+                          combine(texelBounds(slice, face, t + ivec2(0, 1)), texelBounds(slice, face, t + ivec2(1, 1))));
         imageStore(uHierarchy, ivec3(hierarchyCell(t >> 1, 1), slice), vec4(b1, 0.0, 0.0));
         b2 = combine(b2, b1);
     }
@@ -94,18 +89,17 @@ vec2 block(int slice, int nearerSlice, mat3 face, ivec2 base) {
 void main() {
     uint z = gl_WorkGroupID.z;
     int slice = int(slices[z]);
-    int f = slice % 6, probe = slice / 6 % uProbeCount, layer = slice / 6 / uProbeCount;
+    int f = slice % 6;
     int N = uProbeSize, top = uLevels - 1;
     ivec2 lid = ivec2(gl_LocalInvocationID.xy);
     ivec2 group = ivec2(gl_WorkGroupID.xy);
 
-    int nearerSlice = layer > 0 ? probeSlice(probe, layer - 1, f) : -1;
     mat3 face = mat3(kFaceM[f], kFaceS[f], kFaceT[f]);
     if (top == 1) {
         // A 2² probe: one level-1 cell, nothing to reduce.
         if (lid == ivec2(0)) {
-            vec2 b1 = combine(combine(texelBounds(slice, nearerSlice, face, ivec2(0)), texelBounds(slice, nearerSlice, face, ivec2(1, 0))),
-                              combine(texelBounds(slice, nearerSlice, face, ivec2(0, 1)), texelBounds(slice, nearerSlice, face, ivec2(1))));
+            vec2 b1 = combine(combine(texelBounds(slice, face, ivec2(0)), texelBounds(slice, face, ivec2(1, 0))),
+                              combine(texelBounds(slice, face, ivec2(0, 1)), texelBounds(slice, face, ivec2(1))));
             imageStore(uHierarchy, ivec3(hierarchyCell(ivec2(0), 1), slice), vec4(b1, 0.0, 0.0));
         }
         return;
@@ -115,7 +109,7 @@ void main() {
     ivec2 cell = group * 8 + lid;  // level-2 cell
     vec2 b = kNone;
     if (all(lessThan(cell, ivec2(N >> 2)))) {
-        b = block(slice, nearerSlice, face, 4 * cell);
+        b = block(slice, face, 4 * cell);
         imageStore(uHierarchy, ivec3(hierarchyCell(cell, 2), slice), vec4(b, 0.0, 0.0));
     }
     sCells[lid.y][lid.x] = b;

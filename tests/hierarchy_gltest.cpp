@@ -56,6 +56,7 @@ TEST_F(HierarchyGlTest, PyramidBoundsTheReconstructedSurfaceOnEveryLayer) {
                     // The solid flag: a back face right behind a front face.
                     solidTexel[k] = layer > 0 && t.backFacing && !std::isinf(nearer[k].distance) && !nearer[k].backFacing;
                     solid += solidTexel[k];
+                    EXPECT_EQ(t.solidInFront, solidTexel[k]) << "the bake's flag, " << layer << " " << face << " " << i << "," << j;
                     const glm::vec3 s = glm::normalize(cubeFaceDirection(face, (i + 0.5f) / size, (j + 0.5f) / size)) * t.distance;
                     const float num = glm::dot(s, t.normal);
                     float mn = INFINITY, mx = 0.0f;

@@ -1,7 +1,10 @@
 // One probe texel's surface on one depth layer, as the bake writes it and the trace reads it:
 // an RG32UI texel, so the finest test takes one fetch per layer (src/passes/probes.h).
-//   x = the true distance |P - C| as float bits; +inf: no surface on this layer (sky or fewer
-//       surfaces than layers along the texel's direction);
+//   x = the true distance |P - C| as float bits (bits 0-30; +inf: no surface on this layer, sky
+//       or fewer surfaces than layers along the texel's direction), bit 31 (the float's sign,
+//       a distance has none) = the interval in front of this layer is solid: this texel is a
+//       back face right behind a front face on the layer before (set by the bake, read by the
+//       hierarchy without fetching that layer);
 //   y = the unit normal facing C, octahedral, 15 bits per coordinate (bits 17-31 and 2-16:
 //       about 1e-4 rad, far below a texel's angular size at any probe size cubetrace takes),
 //       bit 1 = mirror material, bit 0 = back-facing (the mesh's own normal points away from C).
@@ -10,6 +13,9 @@
 
 #define PROBE_TEXEL_BACK 1u
 #define PROBE_TEXEL_MIRROR 2u
+#define PROBE_TEXEL_SOLID_IN_FRONT 0x80000000u
+
+float probeDistance(uint x) { return uintBitsToFloat(x & 0x7FFFFFFFu); }
 
 vec2 octSign(vec2 v) { return vec2(v.x >= 0.0 ? 1.0 : -1.0, v.y >= 0.0 ? 1.0 : -1.0); }
 

@@ -128,7 +128,7 @@ TexelPlane fetchLayer(int probe, int layer, int f, ivec2 ij, inout uint fetches)
     uvec2 v = texelFetch(uProbeSurface, ivec3(ij, probeSlice(probe, layer, f)), 0).xy;
     ++fetches;
     TexelPlane s = noSurface();
-    float d = uintBitsToFloat(v.x);
+    float d = probeDistance(v.x);
     if (isinf(d)) return s;
     s.sky = false;
     s.point = normalize(texelDirection(f, ij)) * d;

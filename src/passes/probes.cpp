@@ -84,10 +84,6 @@ ProbeSet ProbeBakePass::makeTarget(const Scene& scene, std::vector<Probe> probes
     s.surface = gl::Texture("probes:surface", desc(GL_TEXTURE_2D_ARRAY, GL_RG32UI, faces * layers));
     s.distance = gl::Texture("probes:distance", desc(GL_TEXTURE_CUBE_MAP_ARRAY, GL_R32F, faces));
     s.depth = gl::Texture("probes:depth", desc(GL_TEXTURE_2D_ARRAY, GL_DEPTH_COMPONENT32F, faces));
-    if (layers > 1) {
-        s.peel[0] = gl::Texture("probes:peel 0", desc(GL_TEXTURE_2D_ARRAY, GL_R32F, faces));
-        s.peel[1] = gl::Texture("probes:peel 1", desc(GL_TEXTURE_2D_ARRAY, GL_R32F, faces));
-    }
     // Layered attachments must share one target: every one is a 2D array (views of the cube
     // map arrays where shaders sample cubes).
     s.radianceLayers = gl::Texture::view("probes:radiance as 2D array", s.radiance, GL_TEXTURE_2D_ARRAY);
@@ -99,12 +95,13 @@ ProbeSet ProbeBakePass::makeTarget(const Scene& scene, std::vector<Probe> probes
         s.framebuffers.emplace_back("probes layer " + n);
         const GLuint fb = s.framebuffers.back().id();
         // Whole layered attachments of 6 P layers each: gl_Layer = 6 p + f selects the face.
-        // Layer k writes its distance where layer k + 1 reads it (layer 0: the kept distance).
+        // Layer 0 also writes the R32F distance cube map; layer k + 1 peels by reading layer
+        // k's surface texels (its own view), so no other target holds a layer's distance.
         glNamedFramebufferTexture(fb, GL_COLOR_ATTACHMENT0, s.radianceSlices.back().id(), 0);
         glNamedFramebufferTexture(fb, GL_COLOR_ATTACHMENT1, s.surfaceSlices.back().id(), 0);
-        glNamedFramebufferTexture(fb, GL_COLOR_ATTACHMENT2, k == 0 ? s.distanceLayers.id() : s.peel[k % 2].id(), 0);
+        if (k == 0) glNamedFramebufferTexture(fb, GL_COLOR_ATTACHMENT2, s.distanceLayers.id(), 0);
         glNamedFramebufferTexture(fb, GL_DEPTH_ATTACHMENT, s.depth.id(), 0);
-        const GLenum buffers[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
+        const GLenum buffers[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, k == 0 ? GL_COLOR_ATTACHMENT2 : GLenum(GL_NONE)};
         glNamedFramebufferDrawBuffers(fb, 3, buffers);
         CT_CHECK(glCheckNamedFramebufferStatus(fb, GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE) << "probe framebuffer incomplete";
     }
@@ -170,18 +167,14 @@ void ProbeBakePass::run(const GpuScene& scene, ProbeSet& s, const std::vector<st
     for (int k = 0; k < s.layers; ++k) {
         glBindFramebuffer(GL_FRAMEBUFFER, s.framebuffers[std::size_t(k)].id());
         glProgramUniform1i(prog, layerLoc, k);
-        if (k > 0) glBindTextureUnit(1, k == 1 ? s.distanceLayers.id() : s.peel[(k - 1) % 2].id());
+        // Layer k - 1's surface: where it holds nothing (+inf), everything is dropped.
+        if (k > 0) glBindTextureUnit(1, s.surfaceSlices[std::size_t(k - 1)].id());
         bool any = false;
         for (std::size_t i = 0; i < s.probes.size(); ++i) {
             if (!active[i]) continue;
             any = true;
-            for (const auto& [f, n] : faceRuns(i)) {
-                const GLint z = GLint(6 * i) + f;
-                glClearTexSubImage(s.depth.id(), 0, 0, 0, z, s.size, s.size, n, GL_DEPTH_COMPONENT, GL_FLOAT, &one);
-                // The next layer peels from behind this one: where this one holds nothing, +inf
-                // drops everything.
-                if (k > 0) glClearTexSubImage(s.peel[k % 2].id(), 0, 0, 0, z, s.size, s.size, n, GL_RED, GL_FLOAT, &inf);
-            }
+            for (const auto& [f, n] : faceRuns(i))
+                glClearTexSubImage(s.depth.id(), 0, 0, 0, GLint(6 * i) + f, s.size, s.size, n, GL_DEPTH_COMPONENT, GL_FLOAT, &one);
             const Probe& p = s.probes[i];
             glProgramUniform3fv(prog, centerLoc, 1, &p.center.x);
             glProgramUniform1i(prog, indexLoc, GLint(i));
@@ -235,7 +228,8 @@ std::vector<ProbeTexel> ProbeBakePass::readSurface(const ProbeSet& s, int probe,
     std::vector<ProbeTexel> out(raw.size());
     for (std::size_t i = 0; i < raw.size(); ++i) {
         ProbeTexel& t = out[i];
-        t.distance = std::bit_cast<float>(raw[i].x);
+        t.distance = std::bit_cast<float>(raw[i].x & 0x7FFFFFFFu);
+        t.solidInFront = (raw[i].x & 0x80000000u) != 0;
         const std::uint32_t y = raw[i].y;
         t.backFacing = (y & 1u) != 0;
         t.mirror = (y & 2u) != 0;

@@ -52,12 +52,12 @@ struct ProbeSet {
     /// arrive from the surface's far side; a = material index.
     gl::Texture radiance;
     /// RG32UI 2D array (6 P K layers), what the finest test reads in one fetch: x = the true
-    /// distance |P - C| as float bits (+inf: no surface on this layer), y = the packed normal
-    /// facing C and the facing/mirror flags (shaders/common/probe_texel.glsl).
+    /// distance |P - C| as float bits (+inf: no surface on this layer) and a solid-in-front
+    /// flag in the sign bit, y = the packed normal facing C and the facing/mirror flags
+    /// (shaders/common/probe_texel.glsl). Layer k + 1's bake peels by reading layer k's.
     gl::Texture surface;
     gl::Texture distance;  ///< R32F cube map array (6 P faces): layer 0's distance, +inf = sky
     gl::Texture depth;     ///< DEPTH_COMPONENT32F 2D array (6 P), visibility while baking a layer
-    gl::Texture peel[2];   ///< R32F 2D arrays (6 P): the previous layer's distance while peeling
     /// RG32F 2D array (6 P K layers), one atlas of levels >= 1 per slice (hierarchyLevelOrigin):
     /// per cell and layer, (min, max) distance of the layer's reconstructed surface, max negated
     /// where the free-space interval in front of the layer is solid somewhere in the cell; made
@@ -78,6 +78,7 @@ struct ProbeTexel {
     float distance = 0.0f;  ///< +inf: none
     glm::vec3 normal{0.0f};  ///< unit, facing C
     bool backFacing = false;  ///< the mesh's own normal points away from C
+    bool solidInFront = false;  ///< a back face right behind a front face on the layer before
     bool mirror = false;
 };
 
