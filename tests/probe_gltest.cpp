@@ -5,6 +5,7 @@
 
 #include "passes/cube_math.h"
 #include "passes/gpu_scene.h"
+#include "passes/probe_hierarchy.h"
 #include "passes/probes.h"
 #include "scene/mesh_builder.h"
 #include "testsupport/gl_fixture.h"
@@ -103,6 +104,38 @@ TEST_F(ProbeGlTest, MirrorContainingTheProbeIsLeftOut) {
     // (8, 8) of 16² looks half a texel (1/16 in face coordinates) off the axis in s and t.
     const std::vector<float> d = ProbeBakePass::readDistance(probes, 0, 0);
     EXPECT_NEAR(d[8 * 16 + 8], 3.0f * std::sqrt(1.0f + 2.0f / 256.0f), 1e-3f);
+}
+
+/// Bytes of one texel of level 0 as the driver stores it, from the component sizes it reports.
+int storedTexelBytes(const gl::Texture& t) {
+    int bits = 0;
+    for (GLenum c : {GL_TEXTURE_RED_SIZE, GL_TEXTURE_GREEN_SIZE, GL_TEXTURE_BLUE_SIZE, GL_TEXTURE_ALPHA_SIZE}) {
+        GLint b = 0;
+        glGetTextureLevelParameteriv(t.id(), 0, c, &b);
+        bits += b;
+    }
+    return bits / 8;
+}
+
+TEST_F(ProbeGlTest, EveryTextureTheWalkFetchesHasTheCountedTexelSize) {
+    // Bytes per ray count kProbeTexelBytes per probe fetch: the driver's own sizes of the
+    // surface, radiance (as cube array and as the 2D array view) and hierarchy must agree, as
+    // must the table the library checks its formats with.
+    const Scene scene = emptyRoom(glm::vec3(2.0f));
+    const gl::ShaderSources shaders;
+    ProbeBakePass bake(shaders);
+    GpuScene gpu(scene);
+    ProbeSet probes = bake.makeTarget(scene, makeProbes(scene, {glm::vec3(0.0f)}), 8, 2);
+    bake.run(gpu, probes);
+    ProbeHierarchyPass(shaders).run(probes);
+    for (const gl::Texture* t : {&probes.surface, &probes.radiance, &probes.radianceLayers, &probes.hierarchy}) {
+        EXPECT_EQ(storedTexelBytes(*t), int(kProbeTexelBytes)) << "format " << t->desc().format;
+        EXPECT_EQ(gl::texelBytes(t->desc().format), kProbeTexelBytes) << "format " << t->desc().format;
+    }
+    // The table itself, against the driver, for the formats it lists that are not probe ones.
+    const gl::Texture rgba32ui("rgba32ui", {.format = GL_RGBA32UI}), r32f("r32f", {.format = GL_R32F});
+    EXPECT_EQ(std::size_t(storedTexelBytes(rgba32ui)), gl::texelBytes(GL_RGBA32UI));
+    EXPECT_EQ(std::size_t(storedTexelBytes(r32f)), gl::texelBytes(GL_R32F));
 }
 
 }  // namespace

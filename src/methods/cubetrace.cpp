@@ -113,6 +113,11 @@ void CubetraceMethod::bindInputs(const FrameInputs& in) {
     glProgramUniform1i(program, glGetUniformLocation(program, "uMirrorRoot"), bvh_.root(1));
     if (options_.walk == ProbeWalk::Hierarchical) {
         CT_CHECK(bool(probes.hierarchy)) << "the probe hierarchy was not built";
+        // Bytes per ray count kProbeTexelBytes per fetch, hierarchy fetches included; its
+        // format is the hierarchy pass's choice, so checked here where the walk meets it.
+        CT_CHECK(gl::texelBytes(probes.hierarchy.desc().format) == kProbeTexelBytes)
+            << "probe hierarchy texels are " << gl::texelBytes(probes.hierarchy.desc().format) << " bytes, but fetches are counted as "
+            << kProbeTexelBytes;
         glBindTextureUnit(6, probes.hierarchy.id());
         glProgramUniform1i(program, glGetUniformLocation(program, "uHierarchyLevels"), probes.hierarchy.desc().levels);
     }

@@ -80,8 +80,8 @@ ProbeSet ProbeBakePass::makeTarget(const Scene& scene, std::vector<Probe> probes
     auto desc = [&](GLenum target, GLenum format, int count) {
         return gl::TextureDesc{.target = target, .format = format, .width = size, .height = size, .layers = count};
     };
-    s.radiance = gl::Texture("probes:radiance", desc(GL_TEXTURE_CUBE_MAP_ARRAY, GL_RGBA16F, faces * layers));
-    s.surface = gl::Texture("probes:surface", desc(GL_TEXTURE_2D_ARRAY, GL_RG32UI, faces * layers));
+    s.radiance = gl::Texture("probes:radiance", desc(GL_TEXTURE_CUBE_MAP_ARRAY, kProbeRadianceFormat, faces * layers));
+    s.surface = gl::Texture("probes:surface", desc(GL_TEXTURE_2D_ARRAY, kProbeSurfaceFormat, faces * layers));
     s.distance = gl::Texture("probes:distance", desc(GL_TEXTURE_CUBE_MAP_ARRAY, GL_R32F, faces));
     s.depth = gl::Texture("probes:depth", desc(GL_TEXTURE_2D_ARRAY, GL_DEPTH_COMPONENT32F, faces));
     if (layers > 1) {

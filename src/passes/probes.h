@@ -8,6 +8,7 @@
 
 #include <cubetrace/scene.h>
 
+#include "gl/formats.h"
 #include "gl/objects.h"
 #include "gl/shader.h"
 #include "passes/gpu_scene.h"
@@ -35,6 +36,17 @@ std::uint32_t cubeFacesReached(const Bounds& bounds, glm::vec3 center);
 /// probe centre is the only thing clipped.
 float probeFarPlane(const Bounds& sceneBounds, const std::vector<Probe>& probes);
 inline constexpr float kProbeNearFraction = 1e-5f;
+
+/// Formats of the probe textures the walks fetch from (ProbeSet::radiance, ::surface; the
+/// min/max hierarchy is ProbeHierarchyPass's RG32F).
+inline constexpr GLenum kProbeRadianceFormat = GL_RGBA16F;
+inline constexpr GLenum kProbeSurfaceFormat = GL_RG32UI;
+/// Bytes one counted probe fetch reads: every texel a walk fetches (surface, hierarchy,
+/// radiance) is 8 bytes, so a ray's probe bytes are 8 x its fetches. Checked against the
+/// formats here and, for the hierarchy, where the cubetrace methods bind it.
+inline constexpr std::uint32_t kProbeTexelBytes = 8;
+static_assert(gl::texelBytes(kProbeRadianceFormat) == kProbeTexelBytes && gl::texelBytes(kProbeSurfaceFormat) == kProbeTexelBytes,
+              "a probe fetch is counted as kProbeTexelBytes: change both together");
 
 /// Probe textures, layer-major: slice `probeSlice(k, p)` = 6 (k P + p) holds the six faces of
 /// depth layer k of probe p (P probes), so one layer of every probe is a contiguous range that
