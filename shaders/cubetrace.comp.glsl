@@ -9,7 +9,7 @@ layout(binding = 1) uniform sampler2D uPosition;
 layout(binding = 2) uniform sampler2D uNormal;
 layout(binding = 0, rgba16f) uniform writeonly image2D uColor;
 layout(binding = 1, rgba32f) uniform writeonly image2D uHit;
-layout(binding = 2, rg32ui) uniform writeonly uimage2D uInfo;
+layout(binding = 2, rgba32ui) uniform writeonly uimage2D uInfo;
 layout(std430, binding = 6) readonly buffer RayList {
     uint rayCount;
     uint dispatch[3];
@@ -26,5 +26,5 @@ void main() {
     PathResult r = tracePath(origin, dir);
     imageStore(uColor, px, vec4(r.color, 1.0));
     imageStore(uHit, px, vec4(r.hit, r.status));
-    imageStore(uInfo, px, uvec4(r.fetches, packRayInfo(r.status, r.probe, r.bounces, r.layer) | (r.fallback ? RAY_INFO_FALLBACK : 0u), 0u, 0u));
+    imageStore(uInfo, px, pathInfo(r));
 }

@@ -7,7 +7,7 @@ layout(binding = 2) uniform sampler2D uNormal;
 
 layout(location = 0) out vec4 outColor;
 layout(location = 1) out vec4 outHit;
-layout(location = 2) out uvec2 outInfo;
+layout(location = 2) out uvec4 outInfo;
 
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
@@ -18,5 +18,5 @@ void main() {
     PathResult r = tracePath(origin, dir);
     outColor = vec4(r.color, 1.0);
     outHit = vec4(r.hit, r.status);
-    outInfo = uvec2(r.fetches, packRayInfo(r.status, r.probe, r.bounces, r.layer) | (r.fallback ? RAY_INFO_FALLBACK : 0u));
+    outInfo = pathInfo(r);
 }

@@ -14,7 +14,7 @@ uniform vec3 uProbeCenter;
 
 layout(location = 0) out vec4 outColor;
 layout(location = 1) out vec4 outHit;
-layout(location = 2) out uvec2 outInfo;  // envmap does not count fetches: x = 0
+layout(location = 2) out uvec4 outInfo;  // envmap counts neither fetches nor bytes: x = z = 0
 
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
@@ -28,5 +28,5 @@ void main() {
     // The point the probe saw in direction d, as if the ray started at the probe centre: what
     // an environment map implicitly assumes, and what the accuracy metrics judge.
     outHit = vec4(sky ? vec3(0.0) : uProbeCenter + d * dist, sky ? STATUS_SKY : STATUS_HIT);
-    outInfo = uvec2(0u, packRayInfo(outHit.w, uProbe, 0, -1));
+    outInfo = uvec4(0u, packRayInfo(outHit.w, uProbe, 0, -1), 0u, 0u);
 }

@@ -14,7 +14,7 @@ layout(binding = 1) uniform sampler2D uPosition;
 layout(binding = 2) uniform sampler2D uNormal;
 layout(binding = 0, rgba16f) uniform writeonly image2D uColor;
 layout(binding = 1, rgba32f) uniform writeonly image2D uHit;
-layout(binding = 2, rg32ui) uniform writeonly uimage2D uInfo;
+layout(binding = 2, rgba32ui) uniform writeonly uimage2D uInfo;
 
 // Mirror surfaces a path may reflect off in total, the G-buffer's own included (>= 1).
 uniform int uBounces;
@@ -33,15 +33,16 @@ void main() {
     vec3 hitPoint = vec3(0.0);
     float status = STATUS_SKY;
     int mirrors = 1;
+    uint bytes = 0u;  // read from the BVH buffers, every bounce's traversal and hit
     for (;;) {
-        BvhHit h = bvhClosestHit(origin, dir, 3.0e38);
+        BvhHit h = bvhClosestHit(origin, dir, 3.0e38, bytes);
         if (h.triangle < 0) {
             color = throughput * skyRadiance(dir);
             status = STATUS_SKY;
             hitPoint = vec3(0.0);
             break;
         }
-        BvhSurface s = bvhSurface(h);
+        BvhSurface s = bvhSurface(h, bytes);
         hitPoint = s.position;
         status = STATUS_HIT;
         // Face the normal toward the arriving ray, as the G-buffer faces it toward the camera:
@@ -65,6 +66,6 @@ void main() {
     }
     imageStore(uColor, px, vec4(color, 1.0));
     imageStore(uHit, px, vec4(hitPoint, status));
-    // No texture fetches to count (x = 0); no probe answered.
-    imageStore(uInfo, px, uvec4(0u, packRayInfo(status, -1, mirrors - 1, -1), 0u, 0u));
+    // No probe texture fetches to count (x = 0); no probe answered.
+    imageStore(uInfo, px, uvec4(0u, packRayInfo(status, -1, mirrors - 1, -1), bytes, 0u));
 }

@@ -17,7 +17,7 @@ uniform vec3 uBoxMax;
 
 layout(location = 0) out vec4 outColor;
 layout(location = 1) out vec4 outHit;
-layout(location = 2) out uvec2 outInfo;  // parallax does not count fetches: x = 0
+layout(location = 2) out uvec4 outInfo;  // parallax counts neither fetches nor bytes: x = z = 0
 
 // Ray parameter where origin + t * dir leaves the box: the nearest of the three exit planes.
 // An axis the ray does not move along never limits it (no division by zero).
@@ -48,5 +48,5 @@ void main() {
     // The surface the probe saw toward the box point: what the method shows, and what the
     // accuracy metrics judge.
     outHit = vec4(sky ? vec3(0.0) : uProbeCenter + l * dist, sky ? STATUS_SKY : STATUS_HIT);
-    outInfo = uvec2(0u, packRayInfo(outHit.w, uProbe, 0, -1));
+    outInfo = uvec4(0u, packRayInfo(outHit.w, uProbe, 0, -1), 0u, 0u);
 }

@@ -10,7 +10,7 @@ layout(binding = 4) uniform sampler2D uMirroredPosition;  // w = 1 where the ref
 
 layout(location = 0) out vec4 outColor;
 layout(location = 1) out vec4 outHit;
-layout(location = 2) out uvec2 outInfo;  // planar counts no fetches and uses no probe
+layout(location = 2) out uvec4 outInfo;  // planar counts no fetches or bytes and uses no probe
 
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
@@ -22,5 +22,5 @@ void main() {
     bool hit = seen.w > 0.5;
     outColor = hit ? vec4(texelFetch(uMirroredRadiance, px, 0).rgb, 1.0) : vec4(skyRadiance(d), 1.0);
     outHit = vec4(hit ? seen.xyz : vec3(0.0), hit ? STATUS_HIT : STATUS_SKY);
-    outInfo = uvec2(0u, packRayInfo(outHit.w, -1, 0, -1));
+    outInfo = uvec4(0u, packRayInfo(outHit.w, -1, 0, -1), 0u, 0u);
 }

@@ -316,9 +316,10 @@ void Renderer::renderFrame(FrameStats* stats, FrameCapture* capture) {
         glGetTextureImage(r.reflection.color.id(), 0, GL_RGBA, GL_FLOAT, GLsizei(n * sizeof(glm::vec4)),
                           capture->reflection.data());
         capture->info.resize(n);
-        glGetTextureImage(r.reflection.info.id(), 0, GL_RG_INTEGER, GL_UNSIGNED_INT, GLsizei(n * sizeof(glm::uvec2)),
+        glGetTextureImage(r.reflection.info.id(), 0, GL_RGBA_INTEGER, GL_UNSIGNED_INT, GLsizei(n * sizeof(glm::uvec4)),
                           capture->info.data());
         capture->countsFetches = r.method->countsFetches();
+        capture->countsBytes = r.method->countsBytes();
     }
     if (stats) {
         stats->method = r.options.method;
@@ -328,7 +329,7 @@ void Renderer::renderFrame(FrameStats* stats, FrameCapture* capture) {
         stats->layers = r.probes ? r.probes->layers : 0;
         stats->probeBytes = r.probes ? probeBytes(r.probes->probes.size(), r.probes->size, r.probes->layers) : 0.0;
         stats->probes = probeCenters();
-        stats->rays = r.rayStatsPass.run(r.gbuffer, r.reflection);
+        stats->rays = r.rayStatsPass.run(r.gbuffer, r.reflection, r.method->countsBytes());
         stats->mirrorPixels = std::size_t(stats->rays.mirror);
         stats->probesBaked = baked;
         stats->timeMs = timer.results();

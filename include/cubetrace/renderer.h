@@ -84,11 +84,19 @@ struct RayCounts {
     std::uint64_t fallback = 0;    ///< the exact fallback resolved part of the path
     std::uint64_t fetches = 0;     ///< texture fetches, all rays (0 for methods that count none)
     std::uint64_t fetchesMax = 0;  ///< the most one ray took
+    /// Bytes the rays read, all rays: probe texels and BVH records (docs/accuracy.md, "Bytes
+    /// per ray"); empty for methods that count none (envmap, parallax, planar).
+    std::optional<std::uint64_t> bytes;
     /// Per probe layer: rays whose last segment a probe answered with a hit on that layer.
     std::vector<std::uint64_t> layerHits;
     /// Rays the probes answered alone: neither unresolved nor resolved by the exact fallback.
     std::uint64_t probeAnswered() const { return mirror - unresolved - fallback; }
     double share(std::uint64_t n) const { return mirror ? double(n) / double(mirror) : 0.0; }
+    /// Mean bytes read per ray; empty where none were counted, 0 for a frame without rays.
+    std::optional<double> bytesPerRay() const {
+        if (!bytes) return std::nullopt;
+        return mirror ? double(*bytes) / double(mirror) : 0.0;
+    }
 };
 
 struct FrameStats {
@@ -115,9 +123,11 @@ struct FrameCapture {
     std::vector<glm::uvec2> ids;        ///< G-buffer: mesh index + 1, material index
     std::vector<glm::vec4> hit;         ///< method: final hit position, w = status (0 none, 1 hit, 2 sky, 3 unresolved)
     std::vector<glm::vec4> reflection;  ///< method: linear reflected radiance
-    /// method: x = texture fetches, y = packed status / probe / bounces (src/methods/method.h)
-    std::vector<glm::uvec2> info;
+    /// method: x = texture fetches, y = packed status / probe / bounces, z = bytes read
+    /// (src/methods/method.h)
+    std::vector<glm::uvec4> info;
     bool countsFetches = false;  ///< whether info.x holds fetch counts
+    bool countsBytes = false;    ///< whether info.z holds bytes read
 };
 
 /// Probes one frame can use: the ray info packs the answering probe in 8 bits.

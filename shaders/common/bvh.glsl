@@ -16,6 +16,18 @@
 #define BVH_STACK_SIZE 64
 #endif
 
+// Bytes read, counted per ray into the caller's `bytes` (bytes per ray, docs/accuracy.md): the
+// record sizes above, passed in by bvhDefines() (src/methods/bvh.h) from the C++ structs the
+// buffers are uploaded from. Every read of a record counts the whole record: each vec3 shares
+// its 16-byte std430 slot with the int or uint after it, so the 16-byte loads that fetch a
+// node's bounds (or its first and count, one in each slot) or a triangle's vertices bring the
+// whole node or triangle. No cache is modelled: a record read twice (a child's box by its
+// parent, then its first and count when it is entered; a hit triangle tested, then shaded)
+// counts twice.
+#if !defined(BVH_NODE_BYTES) || !defined(BVH_TRIANGLE_BYTES) || !defined(BVH_ATTRIBUTE_BYTES)
+#error "bvh.glsl needs BVH_NODE_BYTES, BVH_TRIANGLE_BYTES and BVH_ATTRIBUTE_BYTES (bvhDefines())"
+#endif
+
 #define BINDING_SSBO_BVH_NODES 1
 #define BINDING_SSBO_BVH_TRIANGLES 2
 #define BINDING_SSBO_BVH_ATTRIBUTES 3
@@ -128,8 +140,9 @@ void bvhTriangleTest(BvhRay r, int index, inout BvhHit hit) {
 
 // Closest hit along origin + t * dir (dir unit length) for t in (0, tMax) in the BVH whose
 // root node is `root` (GpuBvh::root; several BVHs may share the buffers), no hit for root < 0.
-// No bias beyond the origin offset the caller applied (rays.glsl).
-BvhHit bvhClosestHitFrom(int root, vec3 origin, vec3 dir, float tMax) {
+// No bias beyond the origin offset the caller applied (rays.glsl). Adds the bytes it reads to
+// `bytes`: a node per box test and per node entered, a triangle per triangle test.
+BvhHit bvhClosestHitFrom(int root, vec3 origin, vec3 dir, float tMax, inout uint bytes) {
     BvhHit hit;
     hit.t = tMax;
     hit.triangle = -1;
@@ -137,6 +150,7 @@ BvhHit bvhClosestHitFrom(int root, vec3 origin, vec3 dir, float tMax) {
     if (root < 0 || root >= bvhNodes.length()) return hit;
     BvhRay r = bvhMakeRay(origin, dir);
     float tEntry;
+    bytes += uint(BVH_NODE_BYTES);
     if (!bvhBoxTest(r, bvhNodes[root].boundsMin, bvhNodes[root].boundsMax, tMax, tEntry)) return hit;
 
     int stackNode[BVH_STACK_SIZE];
@@ -145,13 +159,16 @@ BvhHit bvhClosestHitFrom(int root, vec3 origin, vec3 dir, float tMax) {
     int node = root;
     for (;;) {
         BvhNode n = bvhNodes[node];
+        bytes += uint(BVH_NODE_BYTES);
         if (n.count > 0) {
+            bytes += uint(n.count) * uint(BVH_TRIANGLE_BYTES);
             for (int i = n.first; i < n.first + n.count; ++i) bvhTriangleTest(r, i, hit);
         } else {
             // Test both children here and walk the nearer first, so the farther one is often
             // culled by the hit found meanwhile.
             int near = node + 1, far = n.first;
             float tNear, tFar;
+            bytes += 2u * uint(BVH_NODE_BYTES);
             bool hitNear = bvhBoxTest(r, bvhNodes[near].boundsMin, bvhNodes[near].boundsMax, hit.t, tNear);
             bool hitFar = bvhBoxTest(r, bvhNodes[far].boundsMin, bvhNodes[far].boundsMax, hit.t, tFar);
             if (hitNear && hitFar) {
@@ -187,7 +204,7 @@ BvhHit bvhClosestHitFrom(int root, vec3 origin, vec3 dir, float tMax) {
 }
 
 // Closest hit in the first (or only) BVH of the buffers.
-BvhHit bvhClosestHit(vec3 origin, vec3 dir, float tMax) { return bvhClosestHitFrom(0, origin, dir, tMax); }
+BvhHit bvhClosestHit(vec3 origin, vec3 dir, float tMax, inout uint bytes) { return bvhClosestHitFrom(0, origin, dir, tMax, bytes); }
 
 // Shading inputs at a hit, as the CPU reference computes them (src/reference/embree_tracer.cpp).
 struct BvhSurface {
@@ -199,9 +216,11 @@ struct BvhSurface {
     uint mesh;
 };
 
-BvhSurface bvhSurface(BvhHit hit) {
+// Reads the hit's triangle again and its attributes; adds both to `bytes`.
+BvhSurface bvhSurface(BvhHit hit, inout uint bytes) {
     BvhTriangle tri = bvhTriangles[hit.triangle];
     BvhAttributes a = bvhAttributes[hit.triangle];
+    bytes += uint(BVH_TRIANGLE_BYTES + BVH_ATTRIBUTE_BYTES);
     vec3 b = hit.barycentric;
     BvhSurface s;
     s.position = b.x * tri.v0 + b.y * tri.v1 + b.z * tri.v2;

@@ -18,6 +18,10 @@
 #ifndef UNRESOLVED_POLICY
 #define UNRESOLVED_POLICY 2
 #endif
+// Bytes one counted probe fetch reads (kProbeTexelBytes, src/passes/probes.h).
+#ifndef PROBE_TEXEL_BYTES
+#error "reflection_path.glsl needs PROBE_TEXEL_BYTES (kProbeTexelBytes)"
+#endif
 #define MAX_PROBES 16
 
 uniform int uBounces;      // mirror surfaces a path may reflect off, the G-buffer's included
@@ -28,6 +32,7 @@ struct PathResult {
     vec3 hit;         // final hit point
     float status;     // STATUS_*
     uint fetches;     // probe texture fetches
+    uint bvhBytes;    // bytes read from the BVH buffers: self test, reflector hits, exact fallback
     int probe;        // probe that answered the last segment, -1 for none
     int layer;        // the probe layer its hit lay on, -1 for none (sky, a reflector hit, unresolved)
     int bounces;      // extra mirror bounces after the G-buffer mirror
@@ -39,14 +44,14 @@ const vec3 kFlagColor = vec3(1.0, 0.0, 1.0);
 // Exact continuation through the whole scene (UNRESOLVED_POLICY 2), mirrors followed.
 void exactContinuation(vec3 origin, vec3 dir, vec3 throughput, int mirrors, inout PathResult res) {
     for (;;) {
-        BvhHit h = bvhClosestHitFrom(0, origin, dir, T_INF);
+        BvhHit h = bvhClosestHitFrom(0, origin, dir, T_INF, res.bvhBytes);
         if (h.triangle < 0) {
             res.color = throughput * skyRadiance(dir);
             res.status = STATUS_SKY;
             res.hit = vec3(0.0);
             return;
         }
-        BvhSurface s = bvhSurface(h);
+        BvhSurface s = bvhSurface(h, res.bvhBytes);
         vec3 sn = dot(s.normal, dir) > 0.0 ? -s.normal : s.normal;
         res.hit = s.position;
         res.status = STATUS_HIT;
@@ -73,6 +78,7 @@ PathResult tracePath(vec3 origin, vec3 dir) {
     res.hit = vec3(0.0);
     res.status = STATUS_UNRESOLVED;
     res.fetches = 0u;
+    res.bvhBytes = 0u;
     res.probe = -1;
     res.layer = -1;
     res.bounces = 0;
@@ -85,7 +91,7 @@ PathResult tracePath(vec3 origin, vec3 dir) {
         BvhHit mirrorHit;
         mirrorHit.triangle = -1;
 #ifdef SELF_EXACT
-        mirrorHit = bvhClosestHitFrom(uMirrorRoot, origin, dir, T_INF);
+        mirrorHit = bvhClosestHitFrom(uMirrorRoot, origin, dir, T_INF, res.bvhBytes);
         if (mirrorHit.triangle >= 0) tMirror = mirrorHit.t;
 #endif
         // Probes nearest to the segment's origin first: pick the nearest untried one each time
@@ -122,7 +128,7 @@ PathResult tracePath(vec3 origin, vec3 dir) {
         uint material;
         if (pr.status == PROBE_BEYOND) {
             // The reflector is nearer than anything the probes answered: it wins and bounces.
-            BvhSurface s = bvhSurface(mirrorHit);
+            BvhSurface s = bvhSurface(mirrorHit, res.bvhBytes);
             p = s.position;
             n = dot(s.normal, dir) > 0.0 ? -s.normal : s.normal;
             material = s.material;
@@ -177,4 +183,11 @@ PathResult tracePath(vec3 origin, vec3 dir) {
         dir = normalize(reflect(dir, n));
     }
     return res;
+}
+
+// ReflectionTarget::info of a traced path (src/methods/method.h): fetches, the packed outcome,
+// and the bytes it read: kProbeTexelBytes per probe fetch and the BVH's bytes.
+uvec4 pathInfo(PathResult r) {
+    return uvec4(r.fetches, packRayInfo(r.status, r.probe, r.bounces, r.layer) | (r.fallback ? RAY_INFO_FALLBACK : 0u),
+                 uint(PROBE_TEXEL_BYTES) * r.fetches + r.bvhBytes, 0u);
 }

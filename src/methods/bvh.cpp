@@ -233,6 +233,13 @@ FlatBvh buildBvh(const BvhBuildInput& input, const BvhBuildOptions& options) {
     return out;
 }
 
+gl::Defines bvhDefines() {
+    return {{"BVH_STACK_SIZE", std::to_string(kBvhMaxDepth)},
+            {"BVH_NODE_BYTES", std::to_string(sizeof(BvhNode))},
+            {"BVH_TRIANGLE_BYTES", std::to_string(sizeof(GpuBvhTriangle))},
+            {"BVH_ATTRIBUTE_BYTES", std::to_string(sizeof(GpuBvhAttributes))}};
+}
+
 BvhGpuArrays makeBvhGpuArrays(const Scene& scene, const BvhBuildInput& input, const FlatBvh& bvh) {
     // World normals and uvs of each mesh the BVH uses, computed once per mesh.
     std::vector<std::vector<WorldVertex>> world(scene.meshes.size());

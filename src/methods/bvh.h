@@ -21,6 +21,7 @@
 #include <cubetrace/scene.h>
 
 #include "gl/objects.h"
+#include "gl/shader.h"
 
 namespace cubetrace {
 
@@ -99,6 +100,10 @@ struct GpuBvhAttributes {
     glm::vec4 v;           ///< texture v of the three vertices, w unused
 };
 static_assert(sizeof(GpuBvhAttributes) == 64, "GpuBvhAttributes must match the std430 layout of bvh.glsl");
+
+/// The defines every program that includes shaders/common/bvh.glsl needs: the traversal
+/// stack (kBvhMaxDepth) and the std430 record sizes the traversal counts bytes read with.
+gl::Defines bvhDefines();
 
 /// The leaf-ordered triangle arrays of a BVH built over `input` (taken from `scene`).
 struct BvhGpuArrays {

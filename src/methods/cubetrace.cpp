@@ -40,8 +40,9 @@ CubetraceOptions cubetraceOptions(ProbeWalk walk, const RenderOptions& o) {
 CubetraceMethod::CubetraceMethod(const gl::ShaderSources& shaders, const Scene& scene, const CubetraceOptions& options)
     : options_(options), emptyVao_("cubetrace fullscreen"), radianceSampler_("sampler:cubetrace radiance") {
     CT_CHECK_AS(ErrorKind::Usage, options.bounces >= 1) << "--bounces must be at least 1";
-    gl::Defines defines = {{"UNRESOLVED_POLICY", std::to_string(options.unresolvedPolicy)},
-                           {"BVH_STACK_SIZE", std::to_string(kBvhMaxDepth)}};
+    gl::Defines defines = bvhDefines();
+    defines.push_back({"UNRESOLVED_POLICY", std::to_string(options.unresolvedPolicy)});
+    defines.push_back({"PROBE_TEXEL_BYTES", std::to_string(kProbeTexelBytes)});
     defines.push_back({options.selfExact ? "SELF_EXACT" : "SELF_PROBE", "1"});
     if (options.walk == ProbeWalk::Hierarchical) defines.push_back({"CUBETRACE_HIER", "1"});
     if (options.walk == ProbeWalk::Linear) {
@@ -147,7 +148,7 @@ void CubetraceMethod::trace(const FrameInputs& in, ReflectionTarget& target) {
         glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT);
         glBindImageTexture(0, target.color.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA16F);
         glBindImageTexture(1, target.hit.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
-        glBindImageTexture(2, target.info.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RG32UI);
+        glBindImageTexture(2, target.info.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32UI);
         glUseProgram(compute_.id());
         glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, rayList_.id());
         glDispatchComputeIndirect(sizeof(std::uint32_t));  // dispatch[3] follows rayCount

@@ -38,6 +38,7 @@ public:
     bool tracesProbeLayers() const override { return true; }
     bool probesExcludeMirrors() const override { return options_.selfExact; }
     bool countsFetches() const override { return true; }
+    bool countsBytes() const override { return true; }
     bool usesHierarchy() const override { return options_.walk == ProbeWalk::Hierarchical; }
     void trace(const FrameInputs& inputs, ReflectionTarget& target) override;
     void prepare(const Scene& scene) override;

@@ -57,7 +57,7 @@ void SurfaceTextures::bind() const {
 ExactMethod::ExactMethod(const gl::ShaderSources& shaders, const ExactOptions& options)
     : program_(gl::buildProgram(shaders, {.label = "exact",
                                           .stages = {"exact.comp.glsl"},
-                                          .defines = {{"BVH_STACK_SIZE", std::to_string(kBvhMaxDepth)}}})),
+                                          .defines = bvhDefines()})),
       options_(options) {
     setBounces(options.bounces);
 }
@@ -104,7 +104,7 @@ void ExactMethod::trace(const FrameInputs& in, ReflectionTarget& target) {
     glBindSampler(2, 0);
     glBindImageTexture(0, target.color.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA16F);
     glBindImageTexture(1, target.hit.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
-    glBindImageTexture(2, target.info.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RG32UI);
+    glBindImageTexture(2, target.info.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32UI);
     glDispatchCompute(GLuint((target.width + 7) / 8), GLuint((target.height + 7) / 8), 1);
     // Later passes sample the results (compose), read them back (tests, captures) or clear
     // them as framebuffer attachments (the next frame).

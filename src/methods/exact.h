@@ -44,6 +44,7 @@ public:
     explicit ExactMethod(const gl::ShaderSources& shaders, const ExactOptions& options = {});
     std::string_view name() const override { return "exact"; }
     bool usesProbes() const override { return false; }
+    bool countsBytes() const override { return true; }
     /// The registry makes methods without a scene, so the first trace() takes it from
     /// inputs.scene.scene() and calls prepare(); that first frame includes the BVH build.
     void trace(const FrameInputs& inputs, ReflectionTarget& target) override;

@@ -25,10 +25,12 @@ struct ReflectionTarget {
     int width = 0, height = 0;
     gl::Texture color;  ///< RGBA16F: linear reflected radiance (attachment 0 / image unit 0)
     gl::Texture hit;    ///< RGBA32F: xyz final hit position, w = RayStatus (attachment 1 / image unit 1)
-    /// RG32UI (attachment 2 / image unit 2): x = texture fetches the ray took, y = packed
+    /// RGBA32UI (attachment 2 / image unit 2): x = texture fetches the ray took, y = packed
     /// outcome: bits 0-3 RayStatus, 4-11 probe index + 1 that answered (0: none), 12-15 extra
     /// mirror bounces, 16 exact fallback used, 17-20 probe layer + 1 of the last segment's hit
-    /// (0: none). Layout in shaders/common/rays.glsl (packRayInfo).
+    /// (0: none), z = bytes the whole path read (probe texels and BVH records, for methods
+    /// that count them: ReflectionMethod::countsBytes), w = 0. Layout of y in
+    /// shaders/common/rays.glsl (packRayInfo).
     gl::Texture info;
     gl::Framebuffer framebuffer;
 };
@@ -70,6 +72,9 @@ public:
     virtual bool usesHierarchy() const { return false; }
     /// Whether the method counts texture fetches per ray in ReflectionTarget::info.x.
     virtual bool countsFetches() const { return false; }
+    /// Whether the method counts the bytes each ray reads in ReflectionTarget::info.z (the
+    /// others leave 0 there, which means "not counted", not "read nothing").
+    virtual bool countsBytes() const { return false; }
     virtual void trace(const FrameInputs& inputs, ReflectionTarget& target) = 0;
     /// (Re)builds what the method derives from the scene's content (BVHs, texture arrays),
     /// keeping its compiled programs. Called once by the registry and on Renderer::sceneChanged.

@@ -19,7 +19,7 @@ ReflectionTarget makeReflectionTarget(int width, int height) {
     t.framebuffer = gl::Framebuffer("reflection");
     glNamedFramebufferTexture(t.framebuffer.id(), GL_COLOR_ATTACHMENT0, t.color.id(), 0);
     glNamedFramebufferTexture(t.framebuffer.id(), GL_COLOR_ATTACHMENT1, t.hit.id(), 0);
-    t.info = gl::Texture("reflection:info", {.format = GL_RG32UI, .width = width, .height = height});
+    t.info = gl::Texture("reflection:info", {.format = GL_RGBA32UI, .width = width, .height = height});
     glNamedFramebufferTexture(t.framebuffer.id(), GL_COLOR_ATTACHMENT2, t.info.id(), 0);
     const GLenum buffers[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
     glNamedFramebufferDrawBuffers(t.framebuffer.id(), 3, buffers);

@@ -9,7 +9,7 @@ namespace cubetrace {
 namespace {
 // std430 layout of Counters in shaders/ray_stats.comp.glsl.
 struct RayCounters {
-    std::uint32_t mirror, hit, sky, unresolved, fallback, fetchesLow, fetchesHigh, fetchesMax;
+    std::uint32_t mirror, hit, sky, unresolved, fallback, fetchesLow, fetchesHigh, fetchesMax, bytesLow, bytesHigh;
     std::uint32_t layerHits[15];  // rays whose last segment hit probe layer k (packRayInfo: 4 bits)
 };
 constexpr unsigned kSsboCounters = 7;
@@ -19,7 +19,7 @@ RayStatsPass::RayStatsPass(const gl::ShaderSources& shaders)
     : program_(gl::buildProgram(shaders, {.label = "ray stats", .stages = {"ray_stats.comp.glsl"}})),
       counters_("ray stats counters", sizeof(RayCounters)) {}
 
-RayCounts RayStatsPass::run(const GBuffer& gbuffer, const ReflectionTarget& reflection) {
+RayCounts RayStatsPass::run(const GBuffer& gbuffer, const ReflectionTarget& reflection, bool countsBytes) {
     CT_CHECK(gbuffer.width == reflection.width && gbuffer.height == reflection.height) << "ray stats: size mismatch";
     const RayCounters zero{};
     counters_.upload(&zero, sizeof zero);
@@ -38,7 +38,9 @@ RayCounts RayStatsPass::run(const GBuffer& gbuffer, const ReflectionTarget& refl
                   .fallback = c.fallback,
                   .fetches = (std::uint64_t(c.fetchesHigh) << 32) | c.fetchesLow,
                   .fetchesMax = c.fetchesMax,
+                  .bytes = std::nullopt,
                   .layerHits = {}};
+    if (countsBytes) out.bytes = (std::uint64_t(c.bytesHigh) << 32) | c.bytesLow;
     // Up to the deepest layer that answered anything (empty for methods without probes).
     int used = 0;
     for (int k = 0; k < 15; ++k)

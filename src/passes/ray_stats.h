@@ -1,7 +1,7 @@
 // Counts what a frame's rays did, on the GPU: mirror pixels, hits, sky, unresolved, exact
-// fallbacks, texture fetches (sum and maximum) and hits per probe layer. One small dispatch and a
-// 92-byte read, so stats can be had every frame (the viewer's live panel) without reading the
-// G-buffer back.
+// fallbacks, texture fetches (sum and maximum), bytes read (sum) and hits per probe layer. One
+// small dispatch and a 100-byte read, so stats can be had every frame (the viewer's live panel)
+// without reading the G-buffer back.
 #pragma once
 
 #include <cstdint>
@@ -18,8 +18,9 @@ namespace cubetrace {
 class RayStatsPass {
 public:
     explicit RayStatsPass(const gl::ShaderSources& shaders);
-    /// Counts the frame in `gbuffer` and `reflection` (the same size) and reads the result.
-    RayCounts run(const GBuffer& gbuffer, const ReflectionTarget& reflection);
+    /// Counts the frame in `gbuffer` and `reflection` (the same size) and reads the result;
+    /// RayCounts::bytes only with `countsBytes` (the method counted them: ReflectionMethod).
+    RayCounts run(const GBuffer& gbuffer, const ReflectionTarget& reflection, bool countsBytes);
 
 private:
     gl::Program program_;
