@@ -179,6 +179,11 @@ CompareResult compareFrame(const Scene& scene, Image image, const FrameStats& st
         // Nearest-rank percentile: the smallest count that 99 % of the rays stay at or below.
         out.fetchesP99 = fetches[std::min(fetches.size() - 1, std::size_t(std::ceil(0.99 * double(fetches.size()))) - 1)];
     }
+    if (capture.countsBytes && !frameRays.empty()) {
+        double sum = 0.0;  // exact: a frame's bytes stay far below 2^53
+        for (const ReflectionRay& ray : frameRays) sum += double(capture.info[ray.pixel].z);
+        out.bytesPerRay = sum / double(frameRays.size());
+    }
     const HitMetrics hits = computeHitMetrics(method, reference);
     out.hitAccuracy = hits.hitAccuracy;
     out.hitAccuracyStrict = hits.hitAccuracyStrict;

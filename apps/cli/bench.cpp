@@ -296,6 +296,7 @@ Row makeRow(const Scene& scene, const CompareResult& r, const std::vector<FrameS
     row.fetchesMean = r.fetchesMean;
     row.fetchesMedian = r.fetchesMedian;
     row.fetchesP99 = r.fetchesP99;
+    row.bytesPerRay = r.bytesPerRay;
     // Methods that trace the probes count their fetches; envmap and parallax never say unknown.
     if (r.fetchesMean) row.coverage = r.stats.rays.share(r.stats.rays.probeAnswered());
     row.repeats = int(timed.size());

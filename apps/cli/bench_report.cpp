@@ -171,18 +171,20 @@ Json rowJson(const Row& r) {
 std::vector<SummaryLine> summarize(const std::vector<Row>& rows, const std::vector<std::string>& methods, const SummaryKey& key) {
     std::vector<SummaryLine> out;
     for (const std::string& m : methods) {
-        std::vector<double> acc, fh, refl, fetch, cover;
+        std::vector<double> acc, fh, refl, fetch, bytes, cover;
         for (const Row& r : rows) {
             if (r.method != m || !key.holds(r)) continue;
             acc.push_back(r.hitAccuracy);
             fh.push_back(r.falseHits);
             refl.push_back(r.passMedian("reflection"));
             if (r.fetchesMean) fetch.push_back(*r.fetchesMean);
+            if (r.bytesPerRay) bytes.push_back(*r.bytesPerRay);
             if (r.coverage) cover.push_back(*r.coverage);
         }
         if (acc.empty()) continue;
-        SummaryLine s{m, int(acc.size()), median(acc), median(fh), median(refl), std::nullopt, std::nullopt};
+        SummaryLine s{m, int(acc.size()), median(acc), median(fh), median(refl), std::nullopt, std::nullopt, std::nullopt};
         if (!fetch.empty()) s.fetches = median(fetch);
+        if (!bytes.empty()) s.bytesPerRay = median(bytes);
         if (!cover.empty()) s.coverage = median(cover);
         out.push_back(s);
     }
@@ -192,18 +194,18 @@ std::vector<SummaryLine> summarize(const std::vector<Row>& rows, const std::vect
 std::string summaryText(const std::vector<SummaryLine>& lines, const SummaryKey& key) {
     std::string s;
     char buf[256];
-    std::snprintf(buf, sizeof buf, "%-18s %6s %12s %11s %10s %12s %14s\n", "method", "scenes", "hit acc.", "false hits",
-                  "coverage", "fetches/ray", "reflection ms");
+    std::snprintf(buf, sizeof buf, "%-18s %6s %12s %11s %10s %12s %10s %14s\n", "method", "scenes", "hit acc.", "false hits",
+                  "coverage", "fetches/ray", "bytes/ray", "reflection ms");
     s += buf;
     for (const SummaryLine& l : lines) {
-        std::snprintf(buf, sizeof buf, "%-18s %6d %12s %11s %10s %12s %14s\n", l.method.c_str(), l.scenes,
+        std::snprintf(buf, sizeof buf, "%-18s %6d %12s %11s %10s %12s %10s %14s\n", l.method.c_str(), l.scenes,
                       percent(l.hitAccuracy, 2).c_str(), percent(l.falseHits, 2).c_str(),
                       l.coverage ? percent(*l.coverage, 1).c_str() : "–", l.fetches ? fixed(*l.fetches, 1).c_str() : "–",
-                      ms(l.reflectionMs).c_str());
+                      l.bytesPerRay ? fixed(*l.bytesPerRay, 0).c_str() : "–", ms(l.reflectionMs).c_str());
         s += buf;
     }
     s += "(medians over the scenes each method ran on; for methods with probes at " + key.text() +
-         "; coverage: rays the probes answered alone)\n";
+         "; coverage: rays the probes answered alone; bytes/ray: probe texels and BVH records read, no cache)\n";
     return s;
 }
 
@@ -258,6 +260,7 @@ Json resultsJson(const ReportInputs& in) {
                                 {"hit_accuracy", l.hitAccuracy},
                                 {"false_hits", l.falseHits},
                                 {"fetches_mean", optionalNumber(l.fetches)},
+                                {"bytes_per_ray", optionalNumber(l.bytesPerRay)},
                                 {"coverage", optionalNumber(l.coverage)},
                                 {"reflection_ms", numberOrNull(l.reflectionMs)}});
     return j;
@@ -293,7 +296,7 @@ std::string resultsCsv(const std::vector<Row>& rows) {
                                     "mirror_pixels", "triangles", "timing", "gl_renderer", "version", "bounces",
                                     "hit_accuracy", "hit_accuracy_strict", "false_hits", "unresolved", "mae", "psnr_db",
                                     "ssim", "reference_ms", "reference_rays_per_second", "fetches_mean", "fetches_median",
-                                    "fetches_p99", "coverage", "repeats", "setup_ms", "reference_reused"};
+                                    "fetches_p99", "bytes_per_ray", "coverage", "repeats", "setup_ms", "reference_reused"};
     std::string out;
     for (const char* k : kScalar) out += std::string(out.empty() ? "" : ",") + k;
     for (const std::string& p : passes) out += ",time_ms_" + p + ",time_ms_" + p + "_min,time_ms_" + p + "_max";
@@ -329,24 +332,26 @@ std::string resultsCsv(const std::vector<Row>& rows) {
 }
 
 std::string resultsMarkdown(const ReportInputs& in) {
-    std::string s = "| method | scenes | median hit accuracy | false hits | coverage | fetches / ray | reflection ms |\n"
-                    "|---|---:|---:|---:|---:|---:|---:|\n";
+    std::string s = "| method | scenes | median hit accuracy | false hits | coverage | fetches / ray | bytes / ray | reflection ms |\n"
+                    "|---|---:|---:|---:|---:|---:|---:|---:|\n";
     for (const SummaryLine& l : in.summary)
         s += "| `" + l.method + "` | " + std::to_string(l.scenes) + " | " + percent(l.hitAccuracy, 2) + " | " +
              percent(l.falseHits, 2) + " | " + (l.coverage ? percent(*l.coverage, 1) : "–") + " | " +
-             (l.fetches ? fixed(*l.fetches, 1) : "–") + " | " + ms(l.reflectionMs) + " |\n";
+             (l.fetches ? fixed(*l.fetches, 1) : "–") + " | " + (l.bytesPerRay ? fixed(*l.bytesPerRay, 0) : "–") + " | " +
+             ms(l.reflectionMs) + " |\n";
     s += "\nMedians over the scenes each method ran on, at " + in.key.text() +
          " (methods without probes have one row per scene). Coverage: share of the rays the probes answered alone "
-         "(`--unresolved " + in.options.unresolved + "`).\n";
+         "(`--unresolved " + in.options.unresolved + "`). Bytes / ray: probe texels and BVH records each ray read, "
+         "every read counted, no cache (docs/accuracy.md).\n";
     // Then one table per scene: every row, times as medians of the timed frames.
     const std::vector<std::string> passes = passNames(in.rows);
     for (const SceneReport& sc : in.scenes) {
         s += "\n### " + sc.name + "\n\n" + sc.description + "; " + std::to_string(sc.triangles) + " triangles, " +
              std::to_string(sc.mirrorPixels) + " mirror pixels.\n\n";
         s += "| method | probe | layers | budget | probes | hit acc. | strict | false hits | unresolved | coverage | MAE | "
-             "PSNR dB | fetches mean / p99 |";
+             "PSNR dB | fetches mean / p99 | bytes / ray |";
         for (const std::string& p : passes) s += " " + p + " ms |";
-        s += "\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|";
+        s += "\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|";
         for (std::size_t i = 0; i < passes.size(); ++i) s += "---:|";
         s += "\n";
         bool blind = false;
@@ -358,7 +363,8 @@ std::string resultsMarkdown(const ReportInputs& in) {
                  percent(r.hitAccuracy, 2) + " | " + percent(r.hitAccuracyStrict, 2) + " | " + percent(r.falseHits, 2) +
                  " | " + percent(r.unresolved, 2) + " | " + (r.coverage ? percent(*r.coverage, 1) : "–") + " | " +
                  fixed(r.mae, 2) + " | " + fixed(r.psnr, 1) + " | " +
-                 (r.fetchesMean ? fixed(*r.fetchesMean, 1) + " / " + fixed(*r.fetchesP99, 0) : "–") + " |";
+                 (r.fetchesMean ? fixed(*r.fetchesMean, 1) + " / " + fixed(*r.fetchesP99, 0) : "–") + " | " +
+                 (r.bytesPerRay ? fixed(*r.bytesPerRay, 0) : "–") + " |";
             // Appended piecewise: GCC 12 warns falsely (-Wrestrict) on `" " + std::string` here.
             for (const std::string& p : passes) {
                 s += ' ';
@@ -441,13 +447,15 @@ std::string reportHtml(const ReportInputs& in) {
       << ". Hit accuracy: share of mirror rays whose final hit lies within 1 % of the ray "
          "length of the Embree reference hit (status agreeing). False hits: a hit reported where the reference hit "
          "something else or nothing. Coverage: share of the rays the probes answered alone (neither unresolved nor "
-         "left to the exact fallback). Fetches: texture fetches per ray, counted by the tracing methods.</p>\n";
+         "left to the exact fallback). Fetches: texture fetches per ray, counted by the tracing methods. Bytes: "
+         "what each ray read, probe texels and BVH records, every read counted (no cache), mean per ray.</p>\n";
     h << "<table class=\"data\"><tr><th class=\"l\">method</th><th>scenes</th><th>hit accuracy</th><th>false hits</th>"
-         "<th>coverage</th><th>fetches / ray</th><th>reflection ms</th></tr>\n";
+         "<th>coverage</th><th>fetches / ray</th><th>bytes / ray</th><th>reflection ms</th></tr>\n";
     for (const SummaryLine& l : in.summary)
         h << "<tr><td class=\"l\"><code>" << htmlEscape(l.method) << "</code></td><td>" << l.scenes << "</td><td>"
           << percent(l.hitAccuracy, 2) << "</td><td>" << percent(l.falseHits, 2) << "</td><td>"
-          << (l.coverage ? percent(*l.coverage, 1) : "–") << "</td><td>" << (l.fetches ? fixed(*l.fetches, 1) : "–") << "</td><td>" << ms(l.reflectionMs) << "</td></tr>\n";
+          << (l.coverage ? percent(*l.coverage, 1) : "–") << "</td><td>" << (l.fetches ? fixed(*l.fetches, 1) : "–") << "</td><td>" << (l.bytesPerRay ? fixed(*l.bytesPerRay, 0) : "–")
+          << "</td><td>" << ms(l.reflectionMs) << "</td></tr>\n";
     h << "</table>\n";
 
     for (const SceneReport& sc : in.scenes) {
@@ -499,7 +507,7 @@ std::string reportHtml(const ReportInputs& in) {
         h << "<div class=\"tablewrap\"><table class=\"data\"><tr><th class=\"l\" rowspan=\"2\">method</th>"
              "<th rowspan=\"2\">probe</th><th rowspan=\"2\">layers</th><th rowspan=\"2\">budget</th>"
              "<th rowspan=\"2\">probes</th><th colspan=\"5\">share of mirror rays</th><th colspan=\"3\">colour</th>"
-             "<th rowspan=\"2\">fetches / ray<br>mean / med / p99</th><th colspan=\""
+             "<th rowspan=\"2\">fetches / ray<br>mean / med / p99</th><th rowspan=\"2\">bytes / ray<br>mean</th><th colspan=\""
           << passes.size() << "\">time per frame: median ms (± half the range)</th></tr>\n<tr><th>hit acc.</th>"
              "<th>strict</th><th>false hits</th><th>unresolved</th><th>coverage</th><th>MAE</th><th>PSNR dB</th><th>SSIM</th>";
         for (const std::string& p : passes) h << "<th>" << htmlEscape(p) << "</th>";
@@ -521,7 +529,7 @@ std::string reportHtml(const ReportInputs& in) {
                   << (r.fetchesMean ? fixed(*r.fetchesMean, 1) + " / " + fixed(*r.fetchesMedian, 0) + " / " +
                                           fixed(*r.fetchesP99, 0)
                                     : "–")
-                  << "</td>";
+                  << "</td><td>" << (r.bytesPerRay ? fixed(*r.bytesPerRay, 0) : "–") << "</td>";
                 for (const std::string& name : passes) {
                     const auto it = std::find_if(r.passes.begin(), r.passes.end(), [&](const PassTime& t) { return t.name == name; });
                     if (it == r.passes.end()) {

@@ -62,6 +62,8 @@ struct Row {
     double referenceMs = 0;
     bool referenceReused = false;
     std::optional<double> fetchesMean, fetchesMedian, fetchesP99;
+    /// Mean bytes read per ray (CompareResult::bytesPerRay); unset for methods that count none.
+    std::optional<double> bytesPerRay;
     /// Share of the rays the probes answered alone (neither unresolved nor left to the exact
     /// fallback); unset for methods without probes.
     std::optional<double> coverage;
@@ -104,7 +106,7 @@ struct SummaryLine {
     std::string method;
     int scenes = 0;
     double hitAccuracy = 0, falseHits = 0, reflectionMs = 0;
-    std::optional<double> fetches, coverage;
+    std::optional<double> fetches, bytesPerRay, coverage;
 };
 
 /// Per method over the scenes it ran on, at the summary key: medians across scenes.

@@ -142,6 +142,7 @@ int runCompare(const SceneArgs& sceneArgs, const FrameArgs& frameArgs, const std
     else
         std::printf("  %-22s %10s\n", "PSNR (dB)", "inf");
     std::printf("  %-22s %10.4f\n", "SSIM", r.ssim);
+    if (r.bytesPerRay) std::printf("  %-22s %10.0f\n", "bytes per ray", *r.bytesPerRay);
     for (const auto& [name, ms] : r.stats.timeMs) std::printf("  %-22s %10.1f ms\n", (name + " time").c_str(), ms);
     std::printf("  %-22s %10.1f ms (%.2f M rays/s)\n", "reference (Embree)", r.referenceMs, r.referenceRaysPerSecond * 1e-6);
     std::printf("  wrote %s/{image,reference,error}.png, metrics.json\n", dir.string().c_str());

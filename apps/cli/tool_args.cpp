@@ -107,7 +107,8 @@ nlohmann::json statsJson(const Scene& scene, const FrameStats& st) {
                  {"fallback_share", r.share(r.fallback)},
                  {"layer_hits", r.layerHits},
                  {"fetches_mean", r.mirror ? double(r.fetches) / double(r.mirror) : 0.0},
-                 {"fetches_max", r.fetchesMax}};
+                 {"fetches_max", r.fetchesMax},
+                 {"bytes_per_ray", optionalNumber(r.bytesPerRay())}};
     j["triangles"] = scene.triangleCount();
     nlohmann::json t = nlohmann::json::object();
     double total = 0.0;
@@ -162,6 +163,7 @@ nlohmann::json metricsJson(const Scene& scene, const CompareResult& r, int bounc
     j["fetches_mean"] = optionalNumber(r.fetchesMean);
     j["fetches_median"] = optionalNumber(r.fetchesMedian);
     j["fetches_p99"] = optionalNumber(r.fetchesP99);
+    j["bytes_per_ray"] = optionalNumber(r.bytesPerRay);
     return j;
 }
 

@@ -63,7 +63,7 @@ nlohmann::json metricsJson(const Scene& scene, const CompareResult& result, int 
 
 /// A JSON number, or null where it is not finite (PSNR of identical images).
 nlohmann::json numberOrNull(double v);
-/// A JSON number, or null where there is none (fetches of methods that count none).
+/// A JSON number, or null where there is none (fetches or bytes of methods that count none).
 nlohmann::json optionalNumber(const std::optional<double>& v);
 
 }  // namespace cubetrace::cli

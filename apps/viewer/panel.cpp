@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 
 #include <imgui.h>
@@ -93,6 +94,10 @@ void costSection(const Viewer& viewer) {
     if (r.fetches > 0)
         ImGui::Text("fetches per ray: mean %.1f, max %llu", r.mirror ? double(r.fetches) / double(r.mirror) : 0.0,
                     static_cast<unsigned long long>(r.fetchesMax));
+    if (const std::optional<double> bytes = r.bytesPerRay()) {
+        ImGui::Text("bytes per ray: %.0f", *bytes);
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("probe texels and BVH records each ray read, every read counted (no cache)");
+    }
     ImGui::Text("probes baked this frame: %zu", s.probesBaked);
 }
 

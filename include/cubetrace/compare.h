@@ -69,6 +69,9 @@ struct CompareResult {
     double referenceRaysPerSecond = 0.0;
     /// Texture fetches per ray; empty for methods that do not count them.
     std::optional<double> fetchesMean, fetchesMedian, fetchesP99;
+    /// Mean bytes read per ray (probe texels and BVH records, docs/accuracy.md); empty for
+    /// methods that do not count them.
+    std::optional<double> bytesPerRay;
     ReferenceFrame referenceFrame;  ///< the reference used: pass it on to compare more methods
     bool referenceReused = false;   ///< CompareOptions::reference matched and was used
 };
