@@ -126,6 +126,7 @@ TEST(BenchGlTest, QuickWritesWellFormedResultsAndReport) {
     const CliRun r = cli("bench --quick --out " + out.string());
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_NE(r.out.find("hit acc."), std::string::npos) << r.out;  // the summary table
+    EXPECT_NE(r.out.find("bytes/ray"), std::string::npos) << r.out;
 
     const Json j = readJson(out / "results.json");
     const std::vector<std::string> methods = methodNames();
@@ -155,6 +156,14 @@ TEST(BenchGlTest, QuickWritesWellFormedResultsAndReport) {
         EXPECT_TRUE(row["time_ms"].contains("total"));
         const double acc = row["hit_accuracy"].get<double>();
         EXPECT_TRUE(acc >= 0.0 && acc <= 1.0);
+        // Bytes per ray where the method counts them (the cubemap tracers and exact), null
+        // elsewhere rather than a 0 that reads as measured.
+        const std::string m = row["method"].get<std::string>();
+        if (m.rfind("cubetrace", 0) == 0 || m == "exact") {
+            EXPECT_TRUE(row["bytes_per_ray"].is_number() && row["bytes_per_ray"].get<double>() > 0.0) << m << " " << row["bytes_per_ray"];
+        } else {
+            EXPECT_TRUE(row["bytes_per_ray"].is_null()) << m << " " << row["bytes_per_ray"];
+        }
         runs[{row["scene"].get<std::string>(), row["method"].get<std::string>()}].emplace_back(row["probe_size"].get<int>(),
                                                                                                  row["layers"].get<int>());
         if (row["layers"] == defaultLayers) tracesLayers.insert(row["method"].get<std::string>());
@@ -219,6 +228,7 @@ TEST(BenchGlTest, QuickWritesWellFormedResultsAndReport) {
     EXPECT_GE(countOf(html, "<svg"), scenes.size() * (anyFetches ? 2 : 1));
     EXPECT_NE(html.find("Texture fetches per ray"), std::string::npos);
     EXPECT_NE(html.find("Hit accuracy vs reflection time"), std::string::npos);
+    EXPECT_NE(html.find("<th>bytes / ray</th>"), std::string::npos);  // the summary table's column
     EXPECT_EQ(countOf(html, "Coverage vs probe layers"), 1u);  // the sweep scene only
     // Per scene: the reference, and for every method that ran its frame and its heatmap.
     const std::string img = "<img src=\"data:image/png;base64,";
@@ -227,7 +237,11 @@ TEST(BenchGlTest, QuickWritesWellFormedResultsAndReport) {
     EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
     for (const std::string& s : scenes) EXPECT_NE(html.find("<h2 id=\"scene-" + s + "\""), std::string::npos) << s;
 
-    EXPECT_TRUE(fs::exists(out / "results.md"));
+    EXPECT_NE(slurp(out / "results.md").find("| bytes / ray |"), std::string::npos);
+    for (const Json& line : j["summary"])
+        if (line["method"] == "cubetrace" || line["method"] == "envmap") {
+            EXPECT_EQ(line["bytes_per_ray"].is_number(), line["method"] == "cubetrace") << line.dump();
+        }
     EXPECT_TRUE(fs::exists(out / "summary.txt"));
     std::size_t cached = 0;
     for (const auto& e : fs::directory_iterator(out / "cache")) cached += e.path().extension() == ".bin";

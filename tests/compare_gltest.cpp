@@ -30,6 +30,21 @@ TEST_F(CompareGlTest, EnvmapScoresFarBelowExactOnSphereRoom) {
     EXPECT_EQ(r.error.rgba.size(), r.image.rgba.size());
     EXPECT_GT(r.referenceRaysPerSecond, 0.0);
     EXPECT_FALSE(r.fetchesMean.has_value());  // envmap counts no fetches
+    EXPECT_FALSE(r.bytesPerRay.has_value());  // nor bytes
+}
+
+TEST_F(CompareGlTest, BytesPerRayIsTheMeanOverTheComparedRays) {
+    // compare's mean over the reference's rays and the GPU ray counts' sum over the mirror
+    // pixels describe the same rays: the same figure.
+    const Scene scene = loadScene("sphere-room");
+    for (const char* method : {"exact", "cubetrace"}) {
+        const CompareResult r = compareWithReference(scene, {.width = 32, .height = 32, .probeSize = 32, .method = method});
+        ASSERT_TRUE(r.bytesPerRay.has_value()) << method;
+        ASSERT_TRUE(r.stats.rays.bytes.has_value()) << method;
+        EXPECT_GT(*r.bytesPerRay, 0.0) << method;
+        EXPECT_EQ(r.mirrorPixels, r.stats.rays.mirror) << method;
+        EXPECT_DOUBLE_EQ(*r.bytesPerRay, *r.stats.rays.bytesPerRay()) << method;
+    }
 }
 
 TEST_F(CompareGlTest, SceneWithoutMirrorsGivesZeroPixelsAndFiniteFigures) {

@@ -4,8 +4,10 @@
 
 #include <cubetrace/compare.h>
 
+#include "methods/bvh.h"
 #include "methods/method.h"
 #include "passes/gbuffer.h"
+#include "passes/probes.h"
 #include "reference/embree_tracer.h"
 #include "reference/rays.h"
 #include "scene/builtin_scenes.h"
@@ -168,6 +170,73 @@ TEST_F(CubetraceGlTest, BouncesBetweenFacingMirrorsMatchTheReference) {
     }
     EXPECT_GT(multi, 40u) << "the view should show repeated reflections";  // 80 of 2160 seen
     EXPECT_GE(double(agree), 0.99 * double(rays.size()));
+}
+
+// ---- bytes read per ray ---------------------------------------------------------------------
+
+FrameCapture capture(const Scene& scene, const RenderOptions& options) {
+    FrameCapture c;
+    Renderer r(scene, options);
+    r.render(nullptr, &c);
+    return c;
+}
+
+TEST_F(CubetraceGlTest, WithoutTheBvhBytesAreTheProbeTexelsFetched) {
+    // --self probe --unresolved flag: no BVH is read, so a ray's bytes are its probe fetches
+    // times the texel size, on every walk and both paths.
+    const Scene scene = loadScene("occluders");
+    for (const char* method : {"cubetrace", "cubetrace-dda", "cubetrace-linear"})
+        for (const char* path : {"fragment", "compute"}) {
+            SCOPED_TRACE(std::string(method) + " " + path);
+            const FrameCapture c = capture(scene, {.width = 32, .height = 32, .probeSize = 32, .method = method,
+                                                   .self = "probe", .unresolved = "flag", .path = path});
+            ASSERT_TRUE(c.countsBytes);
+            std::size_t rays = 0;
+            for (std::size_t i = 0; i < c.info.size(); ++i) {
+                if (c.normal[i].w < 0.5f) continue;
+                ++rays;
+                ASSERT_GT(c.info[i].x, 0u) << "pixel " << i;
+                ASSERT_EQ(c.info[i].z, kProbeTexelBytes * c.info[i].x) << "pixel " << i;
+            }
+            EXPECT_GT(rays, 100u);
+        }
+}
+
+TEST_F(CubetraceGlTest, SelfTestAndExactFallbackAddTheirBvhBytes) {
+    // One single-layer probe cannot see behind the pillars: many rays fall back. The same frame
+    // with --unresolved flag stops those rays where the fallback starts and leaves the others
+    // as they were, so the fallback's own bytes are the difference.
+    const Scene scene = loadScene("occluders");
+    const RenderOptions exact{.width = 32, .height = 32, .probeSize = 32, .method = "cubetrace",
+                              .probes = {builtin::kEllipsoidCenter}, .layers = 1};
+    RenderOptions flag = exact;
+    flag.unresolved = "flag";
+    const FrameCapture e = capture(scene, exact), f = capture(scene, flag);
+    std::size_t rays = 0, fallbacks = 0;
+    for (std::size_t i = 0; i < e.info.size(); ++i) {
+        if (e.normal[i].w < 0.5f) continue;
+        ++rays;
+        const glm::uvec4 a = e.info[i], b = f.info[i];
+        const RayInfo info = unpackRayInfo(a.y);
+        // --self exact: every segment tests the mirrors' BVH first, at least its root's box.
+        const std::uint32_t bvhBytes = a.z - kProbeTexelBytes * a.x;
+        ASSERT_GE(a.z, kProbeTexelBytes * a.x) << "pixel " << i;
+        EXPECT_GE(bvhBytes, sizeof(BvhNode) * std::uint32_t(info.bounces + 1)) << "pixel " << i;
+        EXPECT_EQ(bvhBytes % 16, 0u) << "pixel " << i;
+        ASSERT_EQ(a.x, b.x) << "pixel " << i << ": the same probe walk up to the fallback";
+        if (!info.fallback) {
+            EXPECT_EQ(a.z, b.z) << "pixel " << i;
+            continue;
+        }
+        ++fallbacks;
+        // The whole scene's root box at least; a hit adds the root entered, a leaf's triangle
+        // tested, and the hit's triangle and attributes read for shading.
+        const std::uint32_t least = info.status == RayStatus::Hit
+                                        ? 2 * sizeof(BvhNode) + 2 * sizeof(GpuBvhTriangle) + sizeof(GpuBvhAttributes)
+                                        : sizeof(BvhNode);
+        EXPECT_GE(a.z, b.z + least) << "pixel " << i;
+    }
+    EXPECT_GT(fallbacks, rays / 50) << fallbacks << " of " << rays << " rays fell back";
 }
 
 }  // namespace

@@ -168,6 +168,7 @@ struct ExactFrame {
     GBufferData gbuffer;
     std::vector<ReflectionRay> rays;
     std::vector<glm::vec4> hit, color;  // GL row order, like the G-buffer
+    std::vector<glm::uvec4> info;       // ReflectionTarget::info: z = bytes read
 };
 
 ExactFrame renderExact(const Scene& scene, int w, int h, ExactMethod& method) {
@@ -181,6 +182,8 @@ ExactFrame renderExact(const Scene& scene, int w, int h, ExactMethod& method) {
     const float zero[4] = {0, 0, 0, 0};
     glClearNamedFramebufferfv(target.framebuffer.id(), GL_COLOR, 0, zero);
     glClearNamedFramebufferfv(target.framebuffer.id(), GL_COLOR, 1, zero);
+    const GLuint zeroInfo[4] = {0, 0, 0, 0};
+    glClearNamedFramebufferuiv(target.framebuffer.id(), GL_COLOR, 2, zeroInfo);
     method.trace({gpu, g, nullptr}, target);
 
     ExactFrame f;
@@ -191,6 +194,8 @@ ExactFrame renderExact(const Scene& scene, int w, int h, ExactMethod& method) {
     f.color.resize(n);
     glGetTextureImage(target.hit.id(), 0, GL_RGBA, GL_FLOAT, GLsizei(n * sizeof(glm::vec4)), f.hit.data());
     glGetTextureImage(target.color.id(), 0, GL_RGBA, GL_FLOAT, GLsizei(n * sizeof(glm::vec4)), f.color.data());
+    f.info.resize(n);
+    glGetTextureImage(target.info.id(), 0, GL_RGBA_INTEGER, GL_UNSIGNED_INT, GLsizei(n * sizeof(glm::uvec4)), f.info.data());
     return f;
 }
 
@@ -294,6 +299,221 @@ TEST_F(ExactGlTest, ThreeBouncesMatchTheEmbreeReferenceOnEveryBuiltinScene) {
             EXPECT_EQ(hits, f.rays.size()) << "a closed room must give 100 % hits";
         }
     }
+}
+
+// ---- bytes read per ray -------------------------------------------------------------------
+
+/// What the exact method's path reads, modelled on the CPU over the same flat BVH and triangle
+/// arrays: bvh.glsl's ordered walk (a node per box test and per node entered, a triangle per
+/// triangle test, the triangle and its attributes per shaded hit) with its box and triangle
+/// tests in float, and exact.comp.glsl's bounce rule. A model of the shader's order of work to
+/// check its count against, not a tracer anything else uses.
+///
+/// Some decisions of the walk are a matter of rounding: two children entered at the same
+/// distance (a wall split into coplanar leaves: which one first decides what the other's
+/// culling skips), a box or a triangle edge grazed, a pending node that starts just at the
+/// closest hit. The GPU rounds the same ray's arithmetic a few ulps apart (its own normalize,
+/// reflect and possibly fused multiply-adds), so such a ray may take the other branch there.
+/// The model flags a path that met one within kClose, relative.
+class BytesModel {
+public:
+    explicit BytesModel(const Scene& scene)
+        : scene_(scene), input_(gatherTriangles(scene)), bvh_(buildBvh(input_)), arrays_(makeBvhGpuArrays(scene, input_, bvh_)) {}
+
+    const FlatBvh& bvh() const { return bvh_; }
+
+    struct Path {
+        std::uint64_t bytes = 0;
+        bool close = false;  ///< some decision was within rounding of going the other way
+    };
+
+    Path path(glm::vec3 origin, glm::vec3 dir, int bounces) const {
+        Path out;
+        std::uint64_t& bytes = out.bytes;
+        for (int mirrors = 1;; ++mirrors) {
+            const Hit h = closestHit(origin, dir, 3.0e38f, bytes, out.close);
+            if (h.triangle < 0) return out;
+            bytes += sizeof(GpuBvhTriangle) + sizeof(GpuBvhAttributes);  // bvhSurface
+            const GpuBvhTriangle& t = arrays_.triangles[std::size_t(h.triangle)];
+            const GpuBvhAttributes& a = arrays_.attributes[std::size_t(h.triangle)];
+            if (!scene_.materials[t.material].mirror || mirrors >= bounces) return out;
+            const glm::vec3 p = h.b.x * t.v0 + h.b.y * t.v1 + h.b.z * t.v2;
+            glm::vec3 n = h.b.x * glm::vec3(a.normalU[0]) + h.b.y * glm::vec3(a.normalU[1]) + h.b.z * glm::vec3(a.normalU[2]);
+            if (glm::dot(n, n) < 1e-12f) n = glm::cross(t.v1 - t.v0, t.v2 - t.v0);
+            n = glm::normalize(n);
+            if (glm::dot(n, dir) > 0.0f) n = -n;
+            origin = p + rayOffset(p) * n;
+            dir = glm::normalize(glm::reflect(dir, n));
+        }
+    }
+
+private:
+    struct Hit {
+        float t;
+        int triangle;
+        glm::vec3 b;
+    };
+    struct Ray {
+        glm::vec3 origin, invDir, shear;
+        glm::ivec3 k;
+    };
+
+    static Ray makeRay(glm::vec3 o, glm::vec3 d) {
+        Ray r{o, {}, {}, {}};
+        for (int i = 0; i < 3; ++i) r.invDir[i] = 1.0f / (std::abs(d[i]) < 1e-30f ? (d[i] < 0.0f ? -1e-30f : 1e-30f) : d[i]);
+        const glm::vec3 a = glm::abs(d);
+        const int kz = a.x > a.y ? (a.x > a.z ? 0 : 2) : (a.y > a.z ? 1 : 2);
+        int kx = (kz + 1) % 3, ky = (kx + 1) % 3;
+        if (d[kz] < 0.0f) std::swap(kx, ky);
+        r.k = {kx, ky, kz};
+        r.shear = {d[kx] / d[kz], d[ky] / d[kz], 1.0f / d[kz]};
+        return r;
+    }
+
+    static constexpr float kClose = 1e-5f;
+    static bool near(float a, float b) { return std::abs(a - b) <= kClose * std::max({1.0f, std::abs(a), std::abs(b)}); }
+
+    static bool boxTest(const Ray& r, const BvhNode& n, float tMax, float& tEntry) {
+        const glm::vec3 t0 = (n.boundsMin - r.origin) * r.invDir, t1 = (n.boundsMax - r.origin) * r.invDir;
+        const glm::vec3 tn = glm::min(t0, t1), tf = glm::max(t0, t1);
+        tEntry = std::max(std::max(tn.x, tn.y), std::max(tn.z, 0.0f));
+        const float tExit = std::min(std::min(tf.x, tf.y), tf.z) * 1.0000004f;
+        return tEntry <= std::min(tExit, tMax);
+    }
+
+    void triangleTest(const Ray& r, int index, Hit& hit, bool& close) const {
+        const GpuBvhTriangle& tri = arrays_.triangles[std::size_t(index)];
+        const glm::vec3 a = tri.v0 - r.origin, b = tri.v1 - r.origin, c = tri.v2 - r.origin;
+        const int kx = r.k.x, ky = r.k.y, kz = r.k.z;
+        const float ax = a[kx] - r.shear.x * a[kz], ay = a[ky] - r.shear.y * a[kz];
+        const float bx = b[kx] - r.shear.x * b[kz], by = b[ky] - r.shear.y * b[kz];
+        const float cx = c[kx] - r.shear.x * c[kz], cy = c[ky] - r.shear.y * c[kz];
+        const float u = cx * by - cy * bx, v = ax * cy - ay * cx, w = bx * ay - by * ax;
+        // An edge value within rounding of 0 while the other two agree: inside or out is rounding.
+        const float sum = std::abs(u) + std::abs(v) + std::abs(w);
+        const float e[3] = {u, v, w};
+        for (int i = 0; i < 3; ++i)
+            close |= std::abs(e[i]) <= kClose * sum && e[(i + 1) % 3] * e[(i + 2) % 3] >= 0.0f;
+        if ((u < 0.0f || v < 0.0f || w < 0.0f) && (u > 0.0f || v > 0.0f || w > 0.0f)) return;
+        const float det = u + v + w;
+        if (det == 0.0f) return;
+        const float t = r.shear.z * (u * a[kz] + v * b[kz] + w * c[kz]) / det;
+        if (!(t > 0.0f && t < hit.t)) return;
+        hit = {t, index, glm::vec3(u, v, w) / det};
+    }
+
+    Hit closestHit(glm::vec3 origin, glm::vec3 dir, float tMax, std::uint64_t& bytes, bool& close) const {
+        Hit hit{tMax, -1, glm::vec3(0.0f)};
+        if (bvh_.nodes.empty()) return hit;
+        const Ray r = makeRay(origin, dir);
+        const std::vector<BvhNode>& nodes = bvh_.nodes;
+        constexpr std::uint64_t kNode = sizeof(BvhNode), kTriangle = sizeof(GpuBvhTriangle);
+        float tEntry;
+        bytes += kNode;
+        if (!boxTest(r, nodes[0], tMax, tEntry)) return hit;
+        std::vector<std::pair<int, float>> stack;
+        int node = 0;
+        for (;;) {
+            const BvhNode& n = nodes[std::size_t(node)];
+            bytes += kNode;
+            if (n.count > 0) {
+                bytes += std::uint64_t(n.count) * kTriangle;
+                for (int i = n.first; i < n.first + n.count; ++i) triangleTest(r, i, hit, close);
+            } else {
+                int nearer = node + 1, farther = n.first;
+                float tNear, tFar;
+                bytes += 2 * kNode;
+                const bool hitNear = boxTest(r, nodes[std::size_t(nearer)], hit.t, tNear);
+                const bool hitFar = boxTest(r, nodes[std::size_t(farther)], hit.t, tFar);
+                if (hitNear && hitFar) {
+                    // Both entered from inside (0, exactly, either way) is no tie of rounding.
+                    close |= near(tNear, tFar) && !(tNear == 0.0f && tFar == 0.0f);
+                    if (tFar < tNear) {
+                        std::swap(nearer, farther);
+                        std::swap(tNear, tFar);
+                    }
+                    stack.emplace_back(farther, tFar);
+                    node = nearer;
+                    continue;
+                }
+                if (hitNear || hitFar) {
+                    node = hitNear ? nearer : farther;
+                    continue;
+                }
+            }
+            bool more = false;
+            while (!stack.empty() && !more) {
+                more = stack.back().second <= hit.t;
+                node = stack.back().first;
+                stack.pop_back();
+            }
+            if (!more) return hit;
+        }
+    }
+
+    const Scene& scene_;
+    BvhBuildInput input_;
+    FlatBvh bvh_;
+    BvhGpuArrays arrays_;
+};
+
+TEST_F(ExactGlTest, BytesPerRayAreTheBvhRecordsTheWalkReadsOnEveryBuiltinScene) {
+    ExactMethod method{gl::ShaderSources()};  // 3 bounces: the torus reflects itself
+    for (const BuiltinSceneInfo& info : builtinScenes()) {
+        const Scene scene = loadScene(info.name);
+        SCOPED_TRACE(std::string(info.name));
+        const BytesModel model(scene);
+        const ExactFrame f = renderExact(scene, 32, 32, method);
+        ASSERT_FALSE(f.rays.empty());
+        std::size_t close = 0;
+        std::uint64_t gpuSum = 0, modelSum = 0;
+        for (const ReflectionRay& ray : f.rays) {
+            const BytesModel::Path m = model.path(ray.origin, ray.direction, method.bounces());
+            const std::uint64_t gpu = f.info[ray.pixel].z;
+            // Whole records: the root's box at least, and every size a multiple of 16.
+            ASSERT_GE(gpu, sizeof(BvhNode)) << "pixel " << ray.pixel;
+            ASSERT_EQ(gpu % 16, 0u) << "pixel " << ray.pixel;
+            if (m.close)
+                ++close;
+            else
+                EXPECT_EQ(gpu, m.bytes) << "pixel " << ray.pixel;
+            gpuSum += gpu;
+            modelSum += m.bytes;
+        }
+        // Rays with a decision within rounding: 13 % on sphere-room (its walls split into
+        // coplanar leaves, so many rays enter two children at one distance; 6 of its 400 rays
+        // took the other order on llvmpipe), at most 6 % elsewhere. 20 % keeps most rays
+        // checked exactly; the sums stay within 1 % (measured 0.012 %, sphere-room).
+        EXPECT_LE(double(close), 0.2 * double(f.rays.size())) << close << " of " << f.rays.size() << " rays";
+        EXPECT_NEAR(double(gpuSum), double(modelSum), 0.01 * double(modelSum));
+    }
+}
+
+TEST_F(ExactGlTest, OneTriangleSceneReadsTheRootNodeOnly) {
+    // The lone mirror is the whole BVH: one leaf, flat in z = 0. Every reflected ray starts
+    // just in front of it and leaves, so it misses the root's box: one node read, nothing else.
+    Scene scene;
+    scene.name = "lone-mirror";
+    scene.materials.push_back({.name = "mirror", .mirror = true});
+    Mesh m;
+    m.name = "mirror";
+    m.positions = {{-1, -1, 0}, {1, -1, 0}, {0, 1, 0}};
+    m.normals.assign(3, {0, 0, 1});
+    m.uvs.assign(3, {0, 0});
+    m.indices = {0, 1, 2};
+    scene.meshes.push_back(std::move(m));
+    scene.camera = {.position = {0, 0, 3}, .target = {0, 0, 0}};
+    validateScene(scene);
+    ExactMethod method{gl::ShaderSources()};
+    const ExactFrame f = renderExact(scene, 16, 16, method);
+    ASSERT_FALSE(f.rays.empty());
+    ASSERT_EQ(method.bvh()->nodeCount(), 1u);
+    for (const ReflectionRay& ray : f.rays) EXPECT_EQ(f.info[ray.pixel].z, sizeof(BvhNode)) << "pixel " << ray.pixel;
+    // Pixels without a ray read nothing.
+    for (std::size_t i = 0; i < f.info.size(); ++i)
+        if (f.gbuffer.normal[i].w < 0.5f) {
+            EXPECT_EQ(f.info[i].z, 0u) << "pixel " << i;
+        }
 }
 
 TEST_F(ExactGlTest, BounceBudgetEndsPathsOnAMirrorInBlack) {

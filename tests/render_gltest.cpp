@@ -85,6 +85,9 @@ TEST_F(RenderGlTest, CliRenderWritesPngAndStats) {
     EXPECT_EQ(j["scene"], "panel");
     EXPECT_EQ(j["width"], 48);
     EXPECT_TRUE(j["time_ms"].contains("reflection"));
+    // The default method counts the bytes its rays read: probe texels and the BVH.
+    ASSERT_TRUE(j["rays"]["bytes_per_ray"].is_number()) << j["rays"].dump();
+    EXPECT_GT(j["rays"]["bytes_per_ray"].get<double>(), 0.0);
     EXPECT_NE(r.out.find("mirror"), std::string::npos) << r.out;
     // No temporary files left beside the results.
     int files = 0;
@@ -95,6 +98,38 @@ TEST_F(RenderGlTest, CliRenderWritesPngAndStats) {
 std::string slurpBinary(const std::filesystem::path& p) {
     std::ifstream in(p, std::ios::binary);
     return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+TEST_F(RenderGlTest, CliBytesPerRayInStatsAndMetricsOnlyWhereCounted) {
+    // rays.bytes_per_ray in the stats JSON and bytes_per_ray in metrics.json: a number for the
+    // methods that count bytes (exact: the BVH), null for those that do not (envmap), never 0.
+    test::TempDir dir;
+    for (const char* method : {"exact", "envmap"}) {
+        SCOPED_TRACE(method);
+        const std::string m(method);
+        const CliRun r = cli("render --scene panel --size 24x16 --probe-size 16 --method " + m + " --out " + (dir / (m + ".png")).string());
+        ASSERT_EQ(r.code, 0) << r.err;
+        std::ifstream in(dir / (m + ".json"));
+        const nlohmann::json stats = nlohmann::json::parse(in);
+        ASSERT_TRUE(stats["rays"].contains("bytes_per_ray"));
+        const CliRun c = cli("compare --scene panel --size 24x16 --probe-size 16 --method " + m + " --out-dir " + (dir / m).string());
+        ASSERT_EQ(c.code, 0) << c.err;
+        std::ifstream min(dir / m / "metrics.json");
+        const nlohmann::json metrics = nlohmann::json::parse(min);
+        ASSERT_TRUE(metrics.contains("bytes_per_ray"));
+        if (m == "exact") {
+            ASSERT_TRUE(stats["rays"]["bytes_per_ray"].is_number());
+            EXPECT_GT(stats["rays"]["bytes_per_ray"].get<double>(), 0.0);
+            ASSERT_TRUE(metrics["bytes_per_ray"].is_number());
+            // The same frame, rendered again: the count is deterministic.
+            EXPECT_DOUBLE_EQ(metrics["bytes_per_ray"].get<double>(), stats["rays"]["bytes_per_ray"].get<double>());
+            EXPECT_NE(c.out.find("bytes per ray"), std::string::npos) << c.out;
+        } else {
+            EXPECT_TRUE(stats["rays"]["bytes_per_ray"].is_null());
+            EXPECT_TRUE(metrics["bytes_per_ray"].is_null());
+            EXPECT_EQ(c.out.find("bytes per ray"), std::string::npos) << c.out;
+        }
+    }
 }
 
 TEST_F(RenderGlTest, CliRendersTwiceToIdenticalPngs) {

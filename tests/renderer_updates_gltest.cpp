@@ -242,6 +242,7 @@ TEST_P(RendererRayCountsGlTest, GpuRayCountsMatchThePerPixelReadback) {
     FrameCapture capture;
     renderer.render(&stats, &capture);
     RayCounts expected;
+    expected.bytes = 0;
     for (std::size_t i = 0; i < capture.normal.size(); ++i) {
         if (capture.normal[i].w <= 0.5f) continue;
         ++expected.mirror;
@@ -252,6 +253,7 @@ TEST_P(RendererRayCountsGlTest, GpuRayCountsMatchThePerPixelReadback) {
         expected.fallback += info.fallback;
         expected.fetches += capture.info[i].x;
         expected.fetchesMax = std::max<std::uint64_t>(expected.fetchesMax, capture.info[i].x);
+        *expected.bytes += capture.info[i].z;
     }
     ASSERT_GT(expected.mirror, 0u);
     EXPECT_GT(expected.unresolved, 0u);
@@ -264,9 +266,41 @@ TEST_P(RendererRayCountsGlTest, GpuRayCountsMatchThePerPixelReadback) {
     EXPECT_EQ(stats.rays.fallback, expected.fallback);
     EXPECT_EQ(stats.rays.fetches, expected.fetches);
     EXPECT_EQ(stats.rays.fetchesMax, expected.fetchesMax);
+    EXPECT_TRUE(capture.countsBytes);
+    EXPECT_GT(*expected.bytes, expected.fetches);  // the self test reads the BVH besides the probes
+    EXPECT_EQ(stats.rays.bytes, expected.bytes);
 }
 
 INSTANTIATE_TEST_SUITE_P(Paths, RendererRayCountsGlTest, ::testing::Values("fragment", "compute"));
+
+TEST_F(RendererUpdatesGlTest, BytesAreCountedByExactAndNotByEnvmap) {
+    const Scene scene = loadScene("occluders");
+    for (const char* method : {"exact", "envmap"}) {
+        SCOPED_TRACE(method);
+        RenderOptions options = smallOptions();
+        options.method = method;
+        Renderer renderer(scene, options);
+        FrameStats stats;
+        FrameCapture capture;
+        renderer.render(&stats, &capture);
+        std::uint64_t bytes = 0;
+        for (std::size_t i = 0; i < capture.normal.size(); ++i)
+            if (capture.normal[i].w > 0.5f) bytes += capture.info[i].z;
+        ASSERT_GT(stats.rays.mirror, 0u);
+        if (std::string_view(method) == "exact") {
+            EXPECT_TRUE(capture.countsBytes);
+            EXPECT_GT(bytes, 0u);
+            EXPECT_EQ(stats.rays.bytes, bytes);
+            ASSERT_TRUE(stats.rays.bytesPerRay());
+            EXPECT_DOUBLE_EQ(*stats.rays.bytesPerRay(), double(bytes) / double(stats.rays.mirror));
+        } else {
+            // Not measured, which is not the same as nothing read.
+            EXPECT_FALSE(capture.countsBytes);
+            EXPECT_FALSE(stats.rays.bytes.has_value());
+            EXPECT_FALSE(stats.rays.bytesPerRay().has_value());
+        }
+    }
+}
 
 }  // namespace
 }  // namespace cubetrace
