@@ -142,6 +142,7 @@ int runCompare(const SceneArgs& sceneArgs, const FrameArgs& frameArgs, const std
     else
         std::printf("  %-22s %10s\n", "PSNR (dB)", "inf");
     std::printf("  %-22s %10.4f\n", "SSIM", r.ssim);
+    if (r.bytesPerRay) std::printf("  %-22s %10.0f\n", "bytes per ray", *r.bytesPerRay);
     for (const auto& [name, ms] : r.stats.timeMs) std::printf("  %-22s %10.1f ms\n", (name + " time").c_str(), ms);
     // One frame, the renderer's first: its times include first-use costs (programs linked and
     // textures allocated on first use, caches cold).
