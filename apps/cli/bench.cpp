@@ -339,6 +339,7 @@ RenderOptions comboOptions(const BenchOptions& o, const std::string& method, con
     ro.bounces = o.bounces;
     ro.self = o.self;
     ro.unresolved = o.unresolved;
+    ro.path = o.path;
     ro.placement = o.placement;
     ro.probes = o.probes;
     ro.shaderDir = o.shaderDir;
@@ -649,6 +650,8 @@ BenchCommand::BenchCommand(CLI::App& app)
         ->capture_default_str();
     command_->add_option("--self", self_, "cubemap tracing: reflector hits traced exactly (exact) or from the probes (probe)")
         ->capture_default_str();
+    command_->add_option("--path", path_, "cubemap tracing: fragment pass or compute dispatch over compacted rays")
+        ->capture_default_str();
     command_->add_option("--repeat", repeat_, "timed frames per run, after one warm-up frame")->capture_default_str();
     command_->add_option("--bounces", bounces_, "reflections a path may have, the first mirror's included")->capture_default_str();
     command_->add_flag("--quick", quick_,
@@ -675,6 +678,7 @@ int BenchCommand::run() const {
     o.bounces = bounces_;
     o.self = self_;
     o.unresolved = unresolved_;
+    o.path = path_;
     o.placement = placement_;
     // The same parser as `render --probes`; runBench checks the values (validateRenderOptions).
     if (!probes_.empty()) o.probes = parseVec3List(probes_, "--probes");
@@ -704,7 +708,7 @@ int BenchCommand::run() const {
                     (quickSweep ? std::string() : " --layers " + join(o.layers) + " --probe-budgets " + join(o.probeBudgets)) +
                     " --placement " + o.placement +
                     (probes.empty() ? std::string() : " --probes '" + probes + "'") + " --unresolved " + o.unresolved +
-                    " --self " + o.self + " --repeat " + std::to_string(o.repeat) + " --bounces " +
+                    " --self " + o.self + " --path " + o.path + " --repeat " + std::to_string(o.repeat) + " --bounces " +
                     std::to_string(o.bounces) + " --out " + o.out.string();
     return runBench(o);
 }

@@ -31,7 +31,7 @@ struct BenchOptions {
     int bounces = 3;  ///< reflections a path may have (methods and reference)
     /// Tracing options of every run, as RenderOptions has them (defaults: the renderer's).
     std::string self = RenderOptions{}.self, unresolved = RenderOptions{}.unresolved;
-    std::string placement = RenderOptions{}.placement;
+    std::string placement = RenderOptions{}.placement, path = RenderOptions{}.path;
     std::vector<glm::vec3> probes;  ///< explicit probe centres; empty = the placement decides
     std::filesystem::path out;
     std::optional<std::filesystem::path> shaderDir;
@@ -57,7 +57,7 @@ private:
     std::string scenes_, methods_, size_ = "256x256", probeSizes_ = "256,512,1024,2048", out_, shaderDir_;
     std::string layers_ = std::to_string(kDefaultProbeLayers), probeBudgets_ = std::to_string(kDefaultProbeBudget);
     std::string self_ = RenderOptions{}.self, unresolved_ = RenderOptions{}.unresolved;
-    std::string placement_ = RenderOptions{}.placement, probes_;
+    std::string placement_ = RenderOptions{}.placement, probes_, path_ = RenderOptions{}.path;
     int repeat_ = 5, bounces_ = 3;
     bool quick_ = false;
 };

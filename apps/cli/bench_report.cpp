@@ -236,6 +236,7 @@ Json resultsJson(const ReportInputs& in) {
                     {"bounces", o.bounces},
                     {"self", o.self},
                     {"unresolved", o.unresolved},
+                    {"path", o.path},
                     {"placement", o.placement},
                     {"probes", probes},
                     {"summary_probe_size", in.key.probeSize},
@@ -438,7 +439,7 @@ std::string reportHtml(const ReportInputs& in) {
                       ", layers " + layers + ", budgets " + budgets + ", bounces " + std::to_string(in.options.bounces));
     meta("tracing", "--placement " + in.options.placement +
                         (in.options.probes.empty() ? "" : " --probes (" + std::to_string(in.options.probes.size()) + ")") +
-                        ", --unresolved " + in.options.unresolved + ", --self " + in.options.self);
+                        ", --unresolved " + in.options.unresolved + ", --self " + in.options.self + ", --path " + in.options.path);
     meta("command", in.options.commandLine);
     h << "</table>\n";
 

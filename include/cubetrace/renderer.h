@@ -66,6 +66,10 @@ struct RenderOptions {
     /// Bake every probe on every frame (what `render` and `bench` measure: the cost of a fully
     /// dynamic scene), or only the probes a change made stale (the viewer on a still scene).
     bool rebakeEveryFrame = true;
+    /// Cubemap tracing with self = exact: skip the exact self-test of a ray leaving the scene's
+    /// only mirror where that mirror is convex or flat and the ray provably cannot meet it again
+    /// (docs/tracing.md, "Cost"). Same answers, fewer bytes; off tests every segment.
+    bool selfTestBound = true;
 };
 
 /// An 8-bit sRGB RGBA image, row 0 = top row.

@@ -26,6 +26,21 @@
 
 uniform int uBounces;      // mirror surfaces a path may reflect off, the G-buffer's included
 uniform int uMirrorRoot;   // root of the mirrors' BVH in the shared BVH buffers (-1: none)
+// The self-test bound (src/methods/self_test_bound.h): the scene's one mirror mesh when it is
+// convex (kind 1) or flat (kind 2), -1 otherwise; the margin dot(dir, n) must exceed.
+uniform int uSelfBoundMesh = -1;
+uniform int uSelfBoundKind = 0;
+uniform float uSelfBoundMargin = 2.0;
+layout(binding = 7) uniform usampler2D uGBufferIds;  // x = mesh + 1
+
+// Whether the first segment, leaving the G-buffer's mirror at pixel px (normal n, w as the
+// G-buffer writes it) in direction dir, provably meets no mirror: the exact self-test is
+// skipped. Convex: only from the mesh's own outer side (a normal not turned around).
+bool selfTestSkippable(ivec2 px, vec4 n, vec3 dir) {
+    if (uSelfBoundMesh < 0 || int(texelFetch(uGBufferIds, px, 0).x) - 1 != uSelfBoundMesh) return false;
+    if (uSelfBoundKind == 1 && n.w > 1.5) return false;
+    return dot(dir, n.xyz) > uSelfBoundMargin;
+}
 
 struct PathResult {
     vec3 color;       // linear radiance, the first mirror's reflectance not applied (compose does)
@@ -72,7 +87,8 @@ void exactContinuation(vec3 origin, vec3 dir, vec3 throughput, int mirrors, inou
     }
 }
 
-PathResult tracePath(vec3 origin, vec3 dir) {
+// skipSelfTest: the first segment provably meets no mirror (selfTestSkippable).
+PathResult tracePath(vec3 origin, vec3 dir, bool skipSelfTest) {
     PathResult res;
     res.color = vec3(0.0);
     res.hit = vec3(0.0);
@@ -91,7 +107,7 @@ PathResult tracePath(vec3 origin, vec3 dir) {
         BvhHit mirrorHit;
         mirrorHit.triangle = -1;
 #ifdef SELF_EXACT
-        mirrorHit = bvhClosestHitFrom(uMirrorRoot, origin, dir, T_INF, res.bvhBytes);
+        if (!(skipSelfTest && mirrors == 1)) mirrorHit = bvhClosestHitFrom(uMirrorRoot, origin, dir, T_INF, res.bvhBytes);
         if (mirrorHit.triangle >= 0) tMirror = mirrorHit.t;
 #endif
         // Probes nearest to the segment's origin first: pick the nearest untried one each time

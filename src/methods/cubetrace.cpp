@@ -35,7 +35,8 @@ CubetraceOptions cubetraceOptions(ProbeWalk walk, const RenderOptions& o) {
             .unresolvedPolicy = o.unresolved == "envmap" ? 0 : o.unresolved == "flag" ? 1 : 2,
             .computePath = o.path == "compute",
             .steps = o.steps,
-            .bounces = o.bounces};
+            .bounces = o.bounces,
+            .selfTestBound = o.selfTestBound};
 }
 
 CubetraceMethod::CubetraceMethod(const gl::ShaderSources& shaders, const Scene& scene, const CubetraceOptions& options)
@@ -65,8 +66,10 @@ CubetraceMethod::CubetraceMethod(const gl::ShaderSources& shaders, const Scene& 
 }
 
 void CubetraceMethod::prepare(const Scene& scene) {
-    bvh_ = GpuBvh(scene, {gatherTriangles(scene), gatherTriangles(scene, selfTestMirrors(scene))}, std::string(name()) + " bvh");
+    const std::vector<std::size_t> mirrors = selfTestMirrors(scene);
+    bvh_ = GpuBvh(scene, {gatherTriangles(scene), gatherTriangles(scene, mirrors)}, std::string(name()) + " bvh");
     textures_ = SurfaceTextures(scene);
+    selfBound_ = options_.selfExact && options_.selfTestBound ? selfTestBound(scene, mirrors) : SelfTestBound{};
 }
 
 void CubetraceMethod::meshesChanged(const Scene& scene, const std::vector<std::size_t>& meshes) {
@@ -78,6 +81,8 @@ void CubetraceMethod::meshesChanged(const Scene& scene, const std::vector<std::s
     });
     bvh_.rebuild(scene, {gatherTriangles(scene), mirrorMoved ? gatherTriangles(scene, mirrors) : BvhBuildInput{}},
                  {true, mirrorMoved});
+    // Convexity and flatness survive affine moves, the margin (angles) may not: again.
+    if (mirrorMoved && options_.selfExact && options_.selfTestBound) selfBound_ = selfTestBound(scene, mirrors, &selfBound_);
 }
 
 std::string_view CubetraceMethod::name() const {
@@ -107,12 +112,17 @@ void CubetraceMethod::bindInputs(const FrameInputs& in) {
     glBindSampler(3, radianceSampler_.id());
     glBindTextureUnit(4, probes.surface.id());
     glBindTextureUnit(5, probes.radianceLayers.id());
+    glBindTextureUnit(7, in.gbuffer.ids.id());
     const GLuint program = options_.computePath ? compute_.id() : fragment_.id();
     glProgramUniform1i(program, glGetUniformLocation(program, "uBounces"), options_.bounces);
     glProgramUniform1i(program, glGetUniformLocation(program, "uProbeCount"), GLint(probes.probes.size()));
     glProgramUniform1i(program, glGetUniformLocation(program, "uProbeSize"), probes.size);
     glProgramUniform1i(program, glGetUniformLocation(program, "uProbeLayers"), probes.layers);
     glProgramUniform1i(program, glGetUniformLocation(program, "uMirrorRoot"), bvh_.root(1));
+    const bool bound = selfBound_.kind != SelfTestBound::Kind::None;
+    glProgramUniform1i(program, glGetUniformLocation(program, "uSelfBoundMesh"), bound ? GLint(selfBound_.mesh) : -1);
+    glProgramUniform1i(program, glGetUniformLocation(program, "uSelfBoundKind"), selfBound_.kind == SelfTestBound::Kind::Flat ? 2 : 1);
+    glProgramUniform1f(program, glGetUniformLocation(program, "uSelfBoundMargin"), selfBound_.margin);
     if (options_.walk == ProbeWalk::Hierarchical) {
         CT_CHECK(bool(probes.hierarchy)) << "the probe hierarchy was not built";
         // Bytes per ray count kProbeTexelBytes per fetch, hierarchy fetches included; its

@@ -13,6 +13,7 @@
 #include "methods/bvh.h"
 #include "methods/exact.h"
 #include "methods/method.h"
+#include "methods/self_test_bound.h"
 
 namespace cubetrace {
 
@@ -25,6 +26,7 @@ struct CubetraceOptions {
     bool computePath = false;     ///< --path compute
     int steps = 256;              ///< cubetrace-linear
     int bounces = 3;
+    bool selfTestBound = true;    ///< skip the self-test where it provably misses (self_test_bound.h)
 };
 
 /// Parses the RenderOptions strings (validated by validateRenderOptions) into options.
@@ -52,6 +54,7 @@ private:
     gl::VertexArray emptyVao_;
     gl::Sampler radianceSampler_;
     GpuBvh bvh_;  ///< part 0: the whole scene (exact fallback), part 1: the mirrors (self exact)
+    SelfTestBound selfBound_;
     SurfaceTextures textures_;
     gl::Buffer probeInfo_, rayList_;
 };
