@@ -207,8 +207,10 @@ TEST_F(CubetraceGlTest, SelfTestAndExactFallbackAddTheirBvhBytes) {
     // with --unresolved flag stops those rays where the fallback starts and leaves the others
     // as they were, so the fallback's own bytes are the difference.
     const Scene scene = loadScene("occluders");
-    const RenderOptions exact{.width = 32, .height = 32, .probeSize = 32, .method = "cubetrace",
-                              .probes = {builtin::kEllipsoidCenter}, .layers = 1};
+    RenderOptions exact{.width = 32, .height = 32, .probeSize = 32, .method = "cubetrace",
+                        .probes = {builtin::kEllipsoidCenter}, .layers = 1};
+    // Every segment tests the mirrors' BVH (the convex ellipsoid would let the first skip it).
+    exact.selfTestBound = false;
     RenderOptions flag = exact;
     flag.unresolved = "flag";
     const FrameCapture e = capture(scene, exact), f = capture(scene, flag);
