@@ -13,7 +13,7 @@ namespace cubetrace {
 struct GBuffer {
     int width = 0, height = 0;
     gl::Texture position;  ///< RGBA32F: world position, w = 1 where covered
-    gl::Texture normal;    ///< RGBA32F: unit normal facing the camera, w = 1 on mirrors
+    gl::Texture normal;    ///< RGBA32F: unit normal facing the camera, w = 1 on mirrors (2 where it was turned toward it)
     gl::Texture albedo;    ///< RGBA16F: linear albedo
     gl::Texture ids;       ///< RG32UI: mesh index + 1 (0 = background), material index
     gl::Texture depth;     ///< DEPTH_COMPONENT32F
