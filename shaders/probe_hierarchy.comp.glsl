@@ -94,7 +94,7 @@ void main() {
     ivec2 lid = ivec2(gl_LocalInvocationID.xy);
     ivec2 group = ivec2(gl_WorkGroupID.xy);
 
-    mat3 face = mat3(kFaceM[f], kFaceS[f], kFaceT[f]);
+    mat3 face = mat3(faceM(f), faceS(f), faceT(f));
     if (top == 1) {
         // A 2² probe: one level-1 cell, nothing to reduce.
         if (lid == ivec2(0)) {

@@ -78,9 +78,16 @@ struct ProbeResult {
     ivec2 texel;
 };
 
-const vec3 kFaceM[6] = vec3[6](vec3(1, 0, 0), vec3(-1, 0, 0), vec3(0, 1, 0), vec3(0, -1, 0), vec3(0, 0, 1), vec3(0, 0, -1));
-const vec3 kFaceS[6] = vec3[6](vec3(0, 0, -1), vec3(0, 0, 1), vec3(1, 0, 0), vec3(1, 0, 0), vec3(1, 0, 0), vec3(-1, 0, 0));
-const vec3 kFaceT[6] = vec3[6](vec3(0, -1, 0), vec3(0, -1, 0), vec3(0, 0, 1), vec3(0, 0, -1), vec3(0, -1, 0), vec3(0, -1, 0));
+// Face f's basis, by selects instead of a dynamically indexed constant array (which a SIMD
+// software rasterizer gathers lane by lane on every use): M = +-the axis f / 2; S and T as
+// OpenGL's table.
+vec3 faceM(int f) {
+    float s = (f & 1) != 0 ? -1.0 : 1.0;
+    int a = f >> 1;
+    return vec3(a == 0 ? s : 0.0, a == 1 ? s : 0.0, a == 2 ? s : 0.0);
+}
+vec3 faceS(int f) { return f < 2 ? vec3(0.0, 0.0, f == 0 ? -1.0 : 1.0) : vec3(f == 5 ? -1.0 : 1.0, 0.0, 0.0); }
+vec3 faceT(int f) { return f == 2 ? vec3(0.0, 0.0, 1.0) : f == 3 ? vec3(0.0, 0.0, -1.0) : vec3(0.0, -1.0, 0.0); }
 
 int faceOfAxis(vec3 m) {  // m = +-unit axis
     if (m.x != 0.0) return m.x > 0.0 ? 0 : 1;
@@ -95,14 +102,14 @@ int faceOf(vec3 p) {
     return p.z >= 0.0 ? 4 : 5;
 }
 
-vec2 faceCoords(int f, vec3 p) { return vec2(dot(p, kFaceS[f]), dot(p, kFaceT[f])) / dot(p, kFaceM[f]); }
+vec2 faceCoords(int f, vec3 p) { return vec2(dot(p, faceS(f)), dot(p, faceT(f))) / dot(p, faceM(f)); }
 
 ivec2 texelOf(vec2 sc) { return clamp(ivec2(floor((sc * 0.5 + 0.5) * float(uProbeSize))), ivec2(0), ivec2(uProbeSize - 1)); }
 
 // Unnormalized direction through the centre of texel (i, j) of face f.
 vec3 texelDirection(int f, ivec2 ij) {
     vec2 sc = (vec2(ij) + 0.5) / float(uProbeSize) * 2.0 - 1.0;
-    return kFaceM[f] + sc.x * kFaceS[f] + sc.y * kFaceT[f];
+    return faceM(f) + sc.x * faceS(f) + sc.y * faceT(f);
 }
 
 // One layer of one texel: the plane through S with normal n (probe space, facing C).
@@ -335,7 +342,7 @@ float rayDistance(vec3 o, vec3 d, float t) { return t >= T_INF ? T_INF : length(
 // Exit t of the ray from the square of texels [lo, lo + size) of face f, seen from t0, and
 // which axis it leaves through (0: S, 1: T).
 float cellExit(vec3 o, vec3 d, int f, ivec2 lo, int size, float t0, out int axis, out float signS, out float signT) {
-    vec3 M = kFaceM[f], S = kFaceS[f], T = kFaceT[f];
+    vec3 M = faceM(f), S = faceS(f), T = faceT(f);
     float oM = dot(o, M), dM = dot(d, M);
     float oS = dot(o, S), dS = dot(d, S), oT = dot(o, T), dT = dot(d, T);
     signS = dS * oM - oS * dM;
@@ -366,7 +373,7 @@ bool stepTexel(vec3 o, vec3 d, float t, int axis, float signS, float signT, inou
     if (axis == 0) ij.x += signS > 0.0 ? 1 : -1;
     else ij.y += signT > 0.0 ? 1 : -1;
     if (ij.x >= 0 && ij.x < N && ij.y >= 0 && ij.y < N) return false;
-    vec3 edge = axis == 0 ? (signS > 0.0 ? kFaceS[f] : -kFaceS[f]) : (signT > 0.0 ? kFaceT[f] : -kFaceT[f]);
+    vec3 edge = axis == 0 ? (signS > 0.0 ? faceS(f) : -faceS(f)) : (signT > 0.0 ? faceT(f) : -faceT(f));
     f = faceOfAxis(edge);
     ij = texelOf(faceCoords(f, o + t * d));
     return true;
@@ -633,7 +640,7 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
                 else next.y = signT > 0.0 ? lo2.y + size : lo2.y - 1;
                 next = axis == 0 ? ivec2(next.x, clamp(next.y, lo2.y, lo2.y + size - 1)) : ivec2(clamp(next.x, lo2.x, lo2.x + size - 1), next.y);
                 if (next.x < 0 || next.x >= N || next.y < 0 || next.y >= N) {
-                    vec3 edge = axis == 0 ? (signS > 0.0 ? kFaceS[f] : -kFaceS[f]) : (signT > 0.0 ? kFaceT[f] : -kFaceT[f]);
+                    vec3 edge = axis == 0 ? (signS > 0.0 ? faceS(f) : -faceS(f)) : (signT > 0.0 ? faceT(f) : -faceT(f));
                     f = faceOfAxis(edge);
                     ij = texelOf(faceCoords(f, o + t0 * dir));
                     lvl = top;  // a new face: start again at its coarsest level
