@@ -46,7 +46,7 @@ vec2 combine(vec2 a, vec2 b) {
 // The depth does not change with the length of m: the decoded normal is used unnormalized.
 // `face` = (M, S, T) of the slice's face, looked up once per invocation.
 vec2 texelBounds(int slice, mat3 face, ivec2 ij) {
-    uvec2 v = texelFetch(uProbeSurface, ivec3(ij, slice), 0).xy;
+    uvec2 v = imageLoad(uProbeSurface, ivec3(ij, slice)).xy;
     float d = probeDistance(v.x);
     if (isinf(d)) return vec2(T_INF, T_INF);
     vec2 q = vec2(float((v.y >> 17) & 0x7FFFu), float((v.y >> 2) & 0x7FFFu)) / 32767.0 * 2.0 - 1.0;

@@ -44,7 +44,10 @@
 #include "common/probe_texel.glsl"
 
 layout(binding = 3) uniform samplerCubeArray uProbeRadiance;       // linear filter, seamless: cube k P + p
-layout(binding = 4) uniform usampler2DArray uProbeSurface;         // slice 6 (k P + p) + f
+// The texels the walk reads one by one are loaded as images: the same bytes as a texelFetch,
+// without the sampler path a software rasterizer runs for every fetch (a third less time
+// building the hierarchy on llvmpipe).
+layout(binding = 4, rg32ui) uniform readonly uimage2DArray uProbeSurface;  // slice 6 (k P + p) + f
 layout(binding = 5) uniform sampler2DArray uProbeRadianceLayers;   // the radiance, nearest texels
 
 struct ProbeInfo {
@@ -132,7 +135,7 @@ TexelPlane noSurface() {
 }
 
 TexelPlane fetchLayer(int probe, int layer, int f, ivec2 ij, inout uint fetches) {
-    uvec2 v = texelFetch(uProbeSurface, ivec3(ij, probeSlice(probe, layer, f)), 0).xy;
+    uvec2 v = imageLoad(uProbeSurface, ivec3(ij, probeSlice(probe, layer, f))).xy;
     ++fetches;
     TexelPlane s = noSurface();
     float d = probeDistance(v.x);
@@ -583,7 +586,7 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
 
 #elif defined(CUBETRACE_HIER)
 
-layout(binding = 6) uniform sampler2DArray uProbeHierarchy;  // RG32F min/max per layer, atlas of levels >= 1 (hierarchyCell)
+layout(binding = 5, rg32f) uniform readonly image2DArray uProbeHierarchy;  // RG32F min/max per layer, atlas of levels >= 1 (hierarchyCell)
 uniform int uHierarchyLevels;                               // log2(N) + 1
 
 // cubetrace: the texel walk over the min/max hierarchy, Hi-Z style. In interval j a cell can
@@ -615,11 +618,11 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
             int size = 1 << lvl;
             ivec2 cell = ij >> lvl;
             ivec2 lo2 = cell * size;
-            vec2 mmHi = texelFetch(uProbeHierarchy, ivec3(hierarchyCell(cell, lvl), probeSlice(probe, j, f)), 0).rg;
+            vec2 mmHi = imageLoad(uProbeHierarchy, ivec3(hierarchyCell(cell, lvl), probeSlice(probe, j, f))).rg;
             ++fetches;
             float maxLo = -1.0;
             if (j > 0) {
-                maxLo = abs(texelFetch(uProbeHierarchy, ivec3(hierarchyCell(cell, lvl), probeSlice(probe, j - 1, f)), 0).g);
+                maxLo = abs(imageLoad(uProbeHierarchy, ivec3(hierarchyCell(cell, lvl), probeSlice(probe, j - 1, f))).g);
                 ++fetches;
             }
             bool solid = mmHi.y < 0.0;

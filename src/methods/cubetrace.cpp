@@ -110,7 +110,7 @@ void CubetraceMethod::bindInputs(const FrameInputs& in) {
     glBindTextureUnit(2, in.gbuffer.normal.id());
     glBindTextureUnit(3, probes.radiance.id());
     glBindSampler(3, radianceSampler_.id());
-    glBindTextureUnit(4, probes.surface.id());
+    glBindImageTexture(4, probes.surface.id(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_RG32UI);
     glBindTextureUnit(5, probes.radianceLayers.id());
     glBindTextureUnit(7, in.gbuffer.ids.id());
     const GLuint program = options_.computePath ? compute_.id() : fragment_.id();
@@ -130,7 +130,7 @@ void CubetraceMethod::bindInputs(const FrameInputs& in) {
         CT_CHECK(gl::texelBytes(probes.hierarchy.desc().format) == kProbeTexelBytes)
             << "probe hierarchy texels are " << gl::texelBytes(probes.hierarchy.desc().format) << " bytes, but fetches are counted as "
             << kProbeTexelBytes;
-        glBindTextureUnit(6, probes.hierarchy.id());
+        glBindImageTexture(5, probes.hierarchy.id(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_RG32F);
         glProgramUniform1i(program, glGetUniformLocation(program, "uHierarchyLevels"), std::bit_width(unsigned(probes.size)));
     }
 }
