@@ -729,13 +729,27 @@ TEST(ObjLoaderTest, IndexOutOfRangeIsInputError) {
     ::testing::internal::GetCapturedStderr();
 }
 
-TEST(ObjLoaderTest, NonFinitePositionIsInputErrorNamingTheMesh) {
+TEST(ObjLoaderTest, NonFiniteOrMalformedCoordinateIsInputErrorNamingTheLine) {
+    // tinyobjloader reads these as 0: the vertex would move to the origin without a word.
     TempDir dir;
-    const fs::path path = dir / "inf.obj";
-    writeFile(path, std::string("v 1e400 0 0\nv 1 0 0\nv 0 1 0\no spike\nf 1 2 3\n"));
-    const std::string message = expectObjError(path);
-    EXPECT_CONTAINS(message, "'spike'");
-    EXPECT_CONTAINS(message, "non-finite");
+    const fs::path path = dir / "bad.obj";
+    const std::pair<std::string, std::string> cases[] = {
+        {"v 0 0 0\nv 1 0 nan\nv 0 1 0\nf 1 2 3\n", "line 2: v 'nan' is not a finite"},
+        {"v 0 0 0\n# a comment\nv 1 0 0\nv 0 1 -inf\nf 1 2 3\n", "line 4: v '-inf' is not a finite"},
+        {"v 1e400 0 0\nv 1 0 0\nv 0 1 0\no spike\nf 1 2 3\n", "line 1: v '1e400' is not a finite"},
+        {"v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1e39\nf 1//1 2//1 3//1\n", "line 4: vn '1e39' is not a finite 32-bit"},
+        {"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0.5 abc\nf 1/1 2/1 3/1\n", "line 4: vt 'abc' is not a number"},
+        {"v 0 0 0\nv 1 0x10 0\nv 0 1 0\nf 1 2 3\n", "line 2: v '0x10' is not a number"},
+    };
+    for (const auto& [text, expected] : cases) {
+        writeFile(path, text);
+        const std::string message = expectObjError(path);
+        EXPECT_CONTAINS(message, expected);
+        EXPECT_CONTAINS(message, path.string());
+    }
+    // What OBJ writers emit stays accepted: signs, exponents, a w, vertex colours, a trailing comment.
+    writeFile(path, std::string("v +0 -0.0 .5e-3 1\nv 1 0 0 0.2 0.3 0.4\nv 0 1 0 # apex\n\tvn 0 0 1\nf 1//1 2//1 3//1\n"));
+    EXPECT_NO_THROW(cubetrace::loadScene(path.string()));
 }
 
 TEST(ObjLoaderTest, FileWithoutFacesIsInputError) {

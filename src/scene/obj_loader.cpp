@@ -1,8 +1,10 @@
 // Wavefront OBJ + MTL loader on tinyobjloader. OBJ indexes positions, normals and texture
 // coordinates separately per face corner; the GPU wants one index per vertex, so each distinct
 // (v, vn, vt) triple becomes one vertex. tinyobjloader does not range-check indices: done here.
+#include <charconv>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -65,6 +67,54 @@ public:
 private:
     const loader::MtlSource& source_;
 };
+
+/// Why token `s` of a v, vn or vt line is no coordinate ("" when it is one): tinyobjloader reads
+/// "nan", "inf" and anything it cannot parse as 0 without a word, which would silently move a
+/// vertex to the origin.
+std::string badCoordinate(std::string_view s) {
+    std::string_view digits = s;
+    if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);  // from_chars takes no '+'
+    double value = 0.0;
+    const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
+    const bool whole = ec == std::errc() && end == digits.data() + digits.size();
+    const char* problem = nullptr;
+    if (ec == std::errc::result_out_of_range || (whole && !(std::isfinite(value) && std::abs(value) <= std::numeric_limits<float>::max())))
+        problem = "' is not a finite 32-bit number";
+    else if (!whole)
+        problem = "' is not a number";
+    if (!problem) return "";
+    // Appended piece by piece (GCC 12's -Wrestrict misreads a chain of + on a temporary).
+    std::string why = "'";
+    why.append(s);
+    why.append(problem);
+    return why;
+}
+
+/// Checks every coordinate of the v, vn and vt lines, naming the first bad one by its line, and
+/// rewinds the stream for tinyobjloader.
+void checkCoordinates(std::istream& obj, const std::filesystem::path& path) {
+    std::string line;
+    for (std::size_t number = 1; std::getline(obj, line); ++number) {
+        std::size_t i = line.find_first_not_of(" \t");
+        if (i == std::string::npos || line[i] != 'v') continue;
+        const std::size_t keyEnd = line.find_first_of(" \t\r", i);
+        const std::string_view key = std::string_view(line).substr(i, keyEnd == std::string::npos ? std::string::npos : keyEnd - i);
+        if (key != "v" && key != "vn" && key != "vt") continue;
+        for (i = keyEnd; i != std::string::npos && i < line.size();) {
+            i = line.find_first_not_of(" \t\r", i);
+            if (i == std::string::npos || line[i] == '#') break;  // a trailing comment
+            const std::size_t end = std::min(line.find_first_of(" \t\r", i), line.size());
+            if (const std::string why = badCoordinate(std::string_view(line).substr(i, end - i)); !why.empty()) {
+                std::string message = path.string();
+                message.append(": line ").append(std::to_string(number)).append(": ").append(key).append(" ").append(why);
+                throw Error(ErrorKind::Input, message);
+            }
+            i = end;
+        }
+    }
+    obj.clear();
+    obj.seekg(0);
+}
 
 class ObjSceneReader {
 public:
@@ -217,6 +267,7 @@ Scene ObjSceneReader::read(std::istream& obj, const loader::MtlSource& mtl) {
     std::vector<tinyobj::material_t> materials;
     std::string warnings, errors;
     MtlReader mtlReader(mtl);
+    checkCoordinates(obj, path_);
     // Triangulated by tinyobj; no vertex colours (cubetrace has no use for them).
     const bool ok = tinyobj::LoadObj(&attrib, &shapes, &materials, &warnings, &errors, &obj, &mtlReader,
                                      /*triangulate=*/true, /*default_vcols_fallback=*/false);
