@@ -2,7 +2,8 @@
 // and compute paths of the cubetrace methods (methods/cubetrace.cpp).
 //
 // Per segment: the reflector is tested exactly first (SELF_EXACT: the mirrors' own BVH, root
-// uMirrorRoot; the probes then store no mirror), and the probes answer for the rest of the
+// uMirrorRoot; the probes then store no mirror; skipped on the first segment where the
+// self-test bound proves it misses), and the probes answer for the rest of the
 // scene, nearest probe to the segment's origin first; the first hit or sky wins, a nearer
 // mirror hit wins over any probe answer and bounces. With SELF_PROBE, mirrors are in the
 // probes (but for probes inside them) and a hit on a mirror texel bounces with the stored
