@@ -13,13 +13,13 @@ void reflectionRay(vec3 p, vec3 n, vec3 eye, out vec3 origin, out vec3 dir) {
     dir = normalize(reflect(normalize(p - eye), n));
 }
 
-// Per-pixel status codes in ReflectionTarget::hit.w (src/methods/method.h).
+// Per-pixel status codes in ReflectionTarget::hit.w (src/passes/reflection_target.h).
 #define STATUS_NONE 0.0
 #define STATUS_HIT 1.0
 #define STATUS_SKY 2.0
 #define STATUS_UNRESOLVED 3.0
 
-// ReflectionTarget::info.y (src/methods/method.h, unpackRayInfo): status in bits 0-3, the
+// ReflectionTarget::info.y (src/passes/reflection_target.h, unpackRayInfo): status in bits 0-3, the
 // answering probe + 1 in bits 4-11 (0: none), extra mirror bounces in bits 12-15, bit 16 set
 // when the exact fallback resolved part of the path, the probe layer of the last segment's
 // hit + 1 in bits 17-20 (0: none).

@@ -202,7 +202,7 @@ PathResult tracePath(vec3 origin, vec3 dir, bool skipSelfTest) {
     return res;
 }
 
-// ReflectionTarget::info of a traced path (src/methods/method.h): fetches, the packed outcome,
+// ReflectionTarget::info of a traced path (src/passes/reflection_target.h): fetches, the packed outcome,
 // and the bytes it read: kProbeTexelBytes per probe fetch and the BVH's bytes.
 uvec4 pathInfo(PathResult r) {
     return uvec4(r.fetches, packRayInfo(r.status, r.probe, r.bounces, r.layer) | (r.fallback ? RAY_INFO_FALLBACK : 0u),

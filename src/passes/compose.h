@@ -6,7 +6,7 @@
 
 #include "gl/objects.h"
 #include "gl/shader.h"
-#include "methods/method.h"
+#include "passes/reflection_target.h"
 #include "passes/gbuffer.h"
 #include "passes/gpu_scene.h"
 

@@ -10,7 +10,7 @@
 
 #include "gl/objects.h"
 #include "gl/shader.h"
-#include "methods/method.h"
+#include "passes/reflection_target.h"
 #include "passes/gbuffer.h"
 
 namespace cubetrace {
