@@ -38,6 +38,11 @@
 #define PROBE_HIT 1
 #define PROBE_SKY 2
 #define PROBE_BEYOND 3  // reached tLimit (a nearer exact hit, e.g. the reflector itself) first
+// Inside the walks only: a hit still to be checked against the silhouette rule (onSilhouette),
+// which the walk does once after its loop. Either way the walk ends there; on a SIMD machine
+// the check then runs once for all rays together instead of once per step in which some ray
+// of the batch hits (a quarter of sphere-room's reflection pass on llvmpipe).
+#define PROBE_HIT_TO_CHECK 4
 
 #define T_INF 3.0e38
 
@@ -436,8 +441,8 @@ bool crossedOnBoundary(int probe, int f, ivec2 ij, int pf, ivec2 pij, int prevMo
 // are: 0 its bounding ones in lo / hi (the texel walk), 1 none yet (after a skip: fetched only
 // when the interval changed), 2 none at all (entered mid-texel, at a cell's minimum: the
 // texel itself was before).
-// Returns PROBE_HIT or PROBE_UNKNOWN when the walk ends here, -1 to go on; j, lo and hi become
-// this texel's.
+// Returns PROBE_HIT_TO_CHECK (at o + tHit d) or PROBE_UNKNOWN when the walk ends here, -1 to
+// go on; j, lo and hi become this texel's.
 int walkTexel(int probe, int f, ivec2 ij, vec3 o, vec3 d, float t0, float t1, bool first, int prevMode, int prevFace,
               ivec2 prevTexel, inout int j, inout TexelPlane lo, inout TexelPlane hi, out float tHit, out int hitLayer,
               out TexelPlane hitPlane, inout uint fetches) {
@@ -460,7 +465,7 @@ int walkTexel(int probe, int f, ivec2 ij, vec3 o, vec3 d, float t0, float t1, bo
         }
         if (crossedOnBoundary(probe, f, ij, prevFace, prevTexel, prevMode, j, jPrev, prevLo, prevHi, crossed, crossedLayer, o, d,
                               t0, hitPlane, hitLayer, fetches))
-            return onSilhouette(probe, hitLayer, f, ij, hitPlane, o + t0 * d, fetches) ? PROBE_UNKNOWN : PROBE_HIT;
+            return PROBE_HIT_TO_CHECK;  // at t0 = tHit
     }
     if (!intervalUsable(j, lo, hi)) return PROBE_UNKNOWN;
     int layer;
@@ -486,7 +491,16 @@ int walkTexel(int probe, int f, ivec2 ij, vec3 o, vec3 d, float t0, float t1, bo
     tHit = t;
     hitLayer = layer;
     hitPlane = layer == j ? hi : lo;
-    return onSilhouette(probe, layer, f, ij, hitPlane, o + t * d, fetches) ? PROBE_UNKNOWN : PROBE_HIT;
+    return PROBE_HIT_TO_CHECK;
+}
+
+// How a walk that ended with walkTexel's answer r at texel (f, ij) ends: the silhouette rule
+// for a hit, and a hit past tLimit is the nearer exact hit's.
+ProbeResult walkEndsAt(int probe, int r, float tHit, TexelPlane hitPlane, int hitLayer, int f, ivec2 ij, vec3 o, vec3 d, float tLimit,
+                       inout uint fetches) {
+    if (r == PROBE_HIT_TO_CHECK) r = onSilhouette(probe, hitLayer, f, ij, hitPlane, o + tHit * d, fetches) ? PROBE_UNKNOWN : PROBE_HIT;
+    if (r == PROBE_HIT && tHit > tLimit) return probeResult(PROBE_BEYOND, tLimit, hitPlane, hitLayer, f, ij);
+    return probeResult(r, tHit, hitPlane, hitLayer, f, ij);
 }
 
 // After the last texel: the ray's direction from C no longer changes. It leaves the scene
@@ -612,6 +626,10 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
     float t0 = 0.0;
     int lvl = top;  // start at the coarsest level of the face
     int maxSteps = 16 * N + 64;
+    int end = -1;  // walkTexel's answer where the loop ended on one (f, ij: that texel)
+    float endT = 0.0;
+    TexelPlane endPlane = noSurface();
+    int endLayer = -1;
     for (int step = 0; step < maxSteps; ++step) {
         if (t0 > tLimit) return probeResult(PROBE_BEYOND, tLimit, noSurface(), -1, f, ij);
         if (lvl > 0) {
@@ -682,8 +700,11 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
         int r = walkTexel(probe, f, ij, o, dir, t0, t1, first, prevMode, prevFace, prevTexel, j, lo, hi, tHit, hitLayer, hitPlane,
                           fetches);
         if (r >= 0) {
-            if (r == PROBE_HIT && tHit > tLimit) return probeResult(PROBE_BEYOND, tLimit, hitPlane, hitLayer, f, ij);
-            return probeResult(r, tHit, hitPlane, hitLayer, f, ij);
+            end = r;
+            endT = tHit;
+            endPlane = hitPlane;
+            endLayer = hitLayer;
+            break;
         }
         if (t1 >= T_INF) return walkEnds(tLimit, j, hi, lo, f, ij);
         prevMode = 0;
@@ -695,7 +716,8 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
         if (stepTexel(o, dir, t0, axis, signS, signT, f, ij)) lvl = top;  // a new face: from its coarsest level
         else if (top > 0 && (ij >> 1) != (old >> 1)) lvl = 1;          // a new level-1 cell: try skipping again
     }
-    return probeResult(PROBE_UNKNOWN, t0, lo, j - 1, f, ij);
+    if (end < 0) return probeResult(PROBE_UNKNOWN, t0, lo, j - 1, f, ij);
+    return walkEndsAt(probe, end, endT, endPlane, endLayer, f, ij, o, dir, tLimit, fetches);
 }
 
 #else  // the exact texel walk (cubetrace-dda)
@@ -717,6 +739,10 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
     // A ray crosses each face's N + N boundaries at most once per face it visits, and visits
     // at most 4 faces (a line sees at most half the sphere of directions plus the start).
     int maxSteps = 8 * N + 8;
+    int end = -1;  // walkTexel's answer where the loop ended on one (f, ij: that texel)
+    float endT = 0.0;
+    TexelPlane endPlane = noSurface();
+    int endLayer = -1;
     for (int step = 0; step < maxSteps; ++step) {
         int axis;
         float signS, signT;
@@ -727,8 +753,11 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
         TexelPlane hitPlane;
         int r = walkTexel(probe, f, ij, o, dir, t0, t1, first, 0, prevFace, prevTexel, j, lo, hi, tHit, hitLayer, hitPlane, fetches);
         if (r >= 0) {
-            if (r == PROBE_HIT && tHit > tLimit) return probeResult(PROBE_BEYOND, tLimit, hitPlane, hitLayer, f, ij);
-            return probeResult(r, tHit, hitPlane, hitLayer, f, ij);
+            end = r;
+            endT = tHit;
+            endPlane = hitPlane;
+            endLayer = hitLayer;
+            break;
         }
         if (t1 >= T_INF) return walkEnds(tLimit, j, hi, lo, f, ij);
         first = false;
@@ -737,7 +766,8 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
         prevTexel = ij;
         stepTexel(o, dir, t0, axis, signS, signT, f, ij);
     }
-    return probeResult(PROBE_UNKNOWN, t0, lo, j - 1, f, ij);
+    if (end < 0) return probeResult(PROBE_UNKNOWN, t0, lo, j - 1, f, ij);
+    return walkEndsAt(probe, end, endT, endPlane, endLayer, f, ij, o, dir, tLimit, fetches);
 }
 #endif
 
