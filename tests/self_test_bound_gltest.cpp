@@ -43,6 +43,11 @@ TEST(SelfTestBound, CoversConvexAndFlatMirrorsOnly) {
     EXPECT_EQ(again.kind, SelfTestBound::Kind::Convex);
     EXPECT_EQ(again.margin, selfTestBound(moved, {0}).margin);
     EXPECT_NE(again.margin, sphere.margin);
+    // A concave mirror moved stays without a bound, from the last one's kind as well.
+    Scene torus = oneMesh(makeTorus(1.2f, 0.45f, 24, 12));
+    const SelfTestBound concave = selfTestBound(torus, {0});
+    torus.meshes[0].worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(0, 1, 0));
+    EXPECT_EQ(selfTestBound(torus, {0}, &concave).kind, SelfTestBound::Kind::None);
     // Two mirrors: one may reflect in the other.
     Scene two = oneMesh(makeUvSphere(1.0f, 32, 16));
     two.meshes.push_back(makeQuad(2.0f, 1.0f));

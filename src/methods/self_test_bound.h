@@ -26,8 +26,9 @@ struct SelfTestBound {
     Kind kind = Kind::None;
     std::size_t mesh = 0;  ///< the scene's one mirror mesh (kind != None)
     float margin = 2.0f;   ///< skip where dot(dir, n) > margin (n the G-buffer normal)
-    /// The object-space geometry the kind was found for: convexity and flatness survive any
-    /// affine move, so a moved mesh reuses the kind and only gets a new margin.
+    /// The object-space geometry the kind was found for, None included: convexity and
+    /// flatness survive any affine move, so a moved mesh reuses the kind and only gets a new
+    /// margin (a viewer dragging a concave mirror does not redo the exhaustive test).
     std::vector<glm::vec3> positions, normals;
     std::vector<std::uint32_t> indices;
 };
