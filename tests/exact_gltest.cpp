@@ -489,9 +489,8 @@ TEST_F(ExactGlTest, BytesPerRayAreTheBvhRecordsTheWalkReadsOnEveryBuiltinScene) 
     }
 }
 
-TEST_F(ExactGlTest, OneTriangleSceneReadsTheRootNodeOnly) {
-    // The lone mirror is the whole BVH: one leaf, flat in z = 0. Every reflected ray starts
-    // just in front of it and leaves, so it misses the root's box: one node read, nothing else.
+// One mirror triangle in z = 0 under the sky, seen from the front: the BVH is a single leaf.
+Scene loneMirrorScene() {
     Scene scene;
     scene.name = "lone-mirror";
     scene.materials.push_back({.name = "mirror", .mirror = true});
@@ -504,6 +503,13 @@ TEST_F(ExactGlTest, OneTriangleSceneReadsTheRootNodeOnly) {
     scene.meshes.push_back(std::move(m));
     scene.camera = {.position = {0, 0, 3}, .target = {0, 0, 0}};
     validateScene(scene);
+    return scene;
+}
+
+TEST_F(ExactGlTest, OneTriangleSceneReadsTheRootNodeOnly) {
+    // The lone mirror is the whole BVH: one leaf, flat in z = 0. Every reflected ray starts
+    // just in front of it and leaves, so it misses the root's box: one node read, nothing else.
+    const Scene scene = loneMirrorScene();
     ExactMethod method{gl::ShaderSources()};
     const ExactFrame f = renderExact(scene, 16, 16, method);
     ASSERT_FALSE(f.rays.empty());
@@ -547,18 +553,7 @@ TEST_F(ExactGlTest, BounceBudgetEndsPathsOnAMirrorInBlack) {
 
 TEST_F(ExactGlTest, SceneWithoutTrianglesBesideTheMirrorSeesTheSky) {
     // A single mirror quad under the sky: no other triangle, a one-leaf BVH, every ray leaves.
-    Scene scene;
-    scene.name = "lone-mirror";
-    scene.materials.push_back({.name = "mirror", .mirror = true});
-    Mesh m;
-    m.name = "mirror";
-    m.positions = {{-1, -1, 0}, {1, -1, 0}, {0, 1, 0}};
-    m.normals.assign(3, {0, 0, 1});
-    m.uvs.assign(3, {0, 0});
-    m.indices = {0, 1, 2};
-    scene.meshes.push_back(std::move(m));
-    scene.camera = {.position = {0, 0, 3}, .target = {0, 0, 0}};
-    validateScene(scene);
+    const Scene scene = loneMirrorScene();
     ExactMethod method{gl::ShaderSources()};
     const ExactFrame f = renderExact(scene, 16, 16, method);
     ASSERT_FALSE(f.rays.empty());
