@@ -49,10 +49,7 @@ vec2 texelBounds(int slice, mat3 face, ivec2 ij) {
     uvec2 v = imageLoad(uProbeSurface, ivec3(ij, slice)).xy;
     float d = probeDistance(v.x);
     if (isinf(d)) return vec2(T_INF, T_INF);
-    vec2 q = vec2(float((v.y >> 17) & 0x7FFFu), float((v.y >> 2) & 0x7FFFu)) / 32767.0 * 2.0 - 1.0;
-    vec3 m = vec3(q, 1.0 - abs(q.x) - abs(q.y));
-    if (m.z < 0.0) m.xy = (1.0 - abs(m.yx)) * octSign(m.xy);
-    m = -m;
+    vec3 m = -octDecodeUnnormalized(probeNormalOct(v.y));
     float texel = 2.0 / float(uProbeSize);
     vec2 lo = vec2(ij) * texel - 1.0, hi = lo + texel, c = lo + 0.5 * texel;
     vec3 abt = m * face;  // (M . m, S . m, T . m)

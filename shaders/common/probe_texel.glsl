@@ -24,18 +24,22 @@ vec2 octEncode(vec3 n) {
     return n.z >= 0.0 ? n.xy : (1.0 - abs(n.yx)) * octSign(n.xy);
 }
 
-vec3 octDecode(vec2 e) {
+// The direction of e, not unit length (between 1/sqrt(3) and 1): for uses that only need it
+// up to scale.
+vec3 octDecodeUnnormalized(vec2 e) {
     vec3 n = vec3(e, 1.0 - abs(e.x) - abs(e.y));
     if (n.z < 0.0) n.xy = (1.0 - abs(n.yx)) * octSign(n.xy);
-    return normalize(n);
+    return n;
 }
+
+vec3 octDecode(vec2 e) { return normalize(octDecodeUnnormalized(e)); }
 
 uint packProbeNormal(vec3 n, bool backFacing, bool mirror) {
     uvec2 q = uvec2(round(clamp(octEncode(n) * 0.5 + 0.5, 0.0, 1.0) * 32767.0));
     return (q.x << 17) | (q.y << 2) | (mirror ? PROBE_TEXEL_MIRROR : 0u) | (backFacing ? PROBE_TEXEL_BACK : 0u);
 }
 
-vec3 unpackProbeNormal(uint y) {
-    vec2 q = vec2(float((y >> 17) & 0x7FFFu), float((y >> 2) & 0x7FFFu)) / 32767.0 * 2.0 - 1.0;
-    return octDecode(q);
-}
+// The octahedral coordinates of a packed normal, in [-1, 1]^2.
+vec2 probeNormalOct(uint y) { return vec2(float((y >> 17) & 0x7FFFu), float((y >> 2) & 0x7FFFu)) / 32767.0 * 2.0 - 1.0; }
+
+vec3 unpackProbeNormal(uint y) { return octDecode(probeNormalOct(y)); }

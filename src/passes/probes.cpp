@@ -9,6 +9,8 @@
 #include <cubetrace/error.h>
 #include <cubetrace/headless_context.h>
 
+#include "passes/probe_hierarchy.h"
+
 namespace cubetrace {
 
 std::vector<Probe> makeProbes(const Scene& scene, const std::vector<glm::vec3>& centers, bool excludeAllMirrors) {
@@ -72,7 +74,8 @@ ProbeSet ProbeBakePass::makeTarget(const Scene& scene, std::vector<Probe> probes
     // Mesa's software rasterizers address a texture with 32-bit byte offsets: past 2 GiB one
     // (the min/max hierarchy of many large layered probes) silently reads back wrong texels.
     // Refused there, with the figures; GPUs take what the probe memory budget allows.
-    const double hierarchyBytes = double(size) * double(size) * double(faces) * double(layers) * 8.0 * 3.0 / 8.0;
+    const glm::ivec2 atlas = hierarchyAtlasSize(size);
+    const double hierarchyBytes = double(atlas.x) * double(atlas.y) * double(faces) * double(layers) * 8.0;
     CT_CHECK_AS(ErrorKind::Usage, hierarchyBytes < 2147483648.0 || !isSoftwareRenderer())
         << s.probes.size() << " probes of " << size << "² with " << layers << " layers need a "
         << hierarchyBytes / (1024.0 * 1024.0 * 1024.0) << " GiB texture, more than the 2 GiB " << glRenderer()
@@ -119,21 +122,20 @@ void ProbeBakePass::run(const GpuScene& scene, ProbeSet& s, const std::vector<st
         for (std::size_t i = 0; i < s.probes.size(); ++i) stale[i] = (*faces)[i] & kAllFaces;
     std::vector<bool> active(s.probes.size());
     for (std::size_t i = 0; i < s.probes.size(); ++i) active[i] = stale[i] != 0;
-    // Runs of consecutive faces to bake of probe i, as (first face, count).
-    auto faceRuns = [&](std::size_t i) {
-        std::vector<std::pair<int, int>> runs;
+    // Per probe, the runs of consecutive faces to bake, as (first face, count): one clear each.
+    std::vector<std::vector<std::pair<int, int>>> faceRuns(s.probes.size());
+    for (std::size_t i = 0; i < s.probes.size(); ++i)
         for (int f = 0; f < 6; ++f) {
             if (!(stale[i] >> f & 1u)) continue;
+            auto& runs = faceRuns[i];
             if (!runs.empty() && runs.back().first + runs.back().second == f)
                 ++runs.back().second;
             else
                 runs.emplace_back(f, 1);
         }
-        return runs;
-    };
     // Every layer of a face to bake starts empty: a layer that peels nothing stays so.
     for (std::size_t i = 0; i < s.probes.size(); ++i)
-        for (const auto& [f, n] : faceRuns(i)) {
+        for (const auto& [f, n] : faceRuns[i]) {
             for (int k = 0; k < s.layers; ++k) {
                 const GLint z = GLint(s.probeSlice(k, int(i)) + f);
                 glClearTexSubImage(s.radiance.id(), 0, 0, 0, z, s.size, s.size, n, GL_RGBA, GL_FLOAT, zero);
@@ -173,7 +175,7 @@ void ProbeBakePass::run(const GpuScene& scene, ProbeSet& s, const std::vector<st
         for (std::size_t i = 0; i < s.probes.size(); ++i) {
             if (!active[i]) continue;
             any = true;
-            for (const auto& [f, n] : faceRuns(i))
+            for (const auto& [f, n] : faceRuns[i])
                 glClearTexSubImage(s.depth.id(), 0, 0, 0, GLint(6 * i) + f, s.size, s.size, n, GL_DEPTH_COMPONENT, GL_FLOAT, &one);
             const Probe& p = s.probes[i];
             glProgramUniform3fv(prog, centerLoc, 1, &p.center.x);
