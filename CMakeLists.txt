@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(cubetrace VERSION 0.1.0 LANGUAGES CXX)
+project(cubetrace VERSION 0.2.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -20,6 +20,8 @@ if(CUBETRACE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
+
+include(GNUInstallDirs)
 
 # ---- dependencies: Debian 12 packages only (scripts/install-deps.sh) ----------------------
 find_package(PkgConfig REQUIRED)
@@ -55,12 +57,14 @@ file(GLOB_RECURSE CUBETRACE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR
 add_library(cubetrace STATIC ${CUBETRACE_SOURCES} ${CUBETRACE_EMBEDDED_SHADERS})
 add_library(cubetrace::cubetrace ALIAS cubetrace)
 target_include_directories(cubetrace
-  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(cubetrace PUBLIC CUBETRACE_VERSION="${PROJECT_VERSION}")
+# A static library: its private dependencies reach the installed package as link-only
+# dependencies, which cmake/cubetraceConfig.cmake.in finds again (find_dependency).
 target_link_libraries(cubetrace
   PUBLIC glm::glm
-  PRIVATE cubetrace_warnings PkgConfig::EPOXY PkgConfig::STB OpenGL::EGL
+  PRIVATE $<BUILD_INTERFACE:cubetrace_warnings> PkgConfig::EPOXY PkgConfig::STB OpenGL::EGL
           TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader embree Threads::Threads)
 
 # ---- programs -------------------------------------------------------------------------------
@@ -98,6 +102,49 @@ if(CUBETRACE_BUILD_VIEWER)
   target_link_libraries(cubetrace_view PRIVATE cubetrace_viewer_core cubetrace_window PkgConfig::IMGUI glfw
     PkgConfig::EPOXY ${CMAKE_DL_LIBS} cubetrace_warnings)
 endif()
+
+# ---- install: the library, its public headers, the tools, a CMake package and a pkg-config
+# file (docs/install.md) ------------------------------------------------------------------------
+install(TARGETS cubetrace EXPORT cubetraceTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/cubetrace DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS cubetrace_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(CUBETRACE_BUILD_VIEWER)
+  install(TARGETS cubetrace_view RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+
+set(CUBETRACE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/cubetrace)
+install(EXPORT cubetraceTargets NAMESPACE cubetrace:: DESTINATION ${CUBETRACE_CMAKE_DIR})
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/cubetraceConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/cubetraceConfig.cmake
+  INSTALL_DESTINATION ${CUBETRACE_CMAKE_DIR})
+# 0.x: a minor version may change the API, so only the same minor version is compatible.
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/cubetraceConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cubetraceConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/cubetraceConfigVersion.cmake
+  DESTINATION ${CUBETRACE_CMAKE_DIR})
+
+# The prefix relative to the .pc file, so the package works wherever `cmake --install --prefix` puts it.
+file(RELATIVE_PATH CUBETRACE_PC_TO_PREFIX /prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig /prefix)
+configure_file(cmake/cubetrace.pc.in ${CMAKE_CURRENT_BINARY_DIR}/cubetrace.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cubetrace.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+# `cpack -G DEB` in the build directory: a Debian package of all of the above.
+set(CPACK_PACKAGE_NAME cubetrace)
+set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
+set(CPACK_PACKAGE_VENDOR "cubetrace")
+set(CPACK_PACKAGE_CONTACT "cubetrace maintainers <cubetrace@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Accurate curved-mirror reflections by cubemap tracing (OpenGL 4.5): library, headers and tools")
+set(CPACK_DEBIAN_PACKAGE_SECTION graphics)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+# The tools' shared libraries come from dpkg-shlibdeps; the development packages are what the
+# CMake package's find_dependency calls and the static library's link line need.
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+# Where there is no GPU driver: Mesa's EGL and its software rasterizer (llvmpipe).
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "libegl-mesa0, libgl1-mesa-dri")
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "libglm-dev, libepoxy-dev, libegl-dev, libstb-dev, libtinygltf-dev, libtinyobjloader-dev, libembree-dev, libtbb-dev, pkg-config")
+include(CPack)
 
 # ---- tests ----------------------------------------------------------------------------------
 if(CUBETRACE_BUILD_TESTS)
