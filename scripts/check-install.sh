@@ -48,7 +48,7 @@ export PKG_CONFIG_PATH="$prefix/lib/pkgconfig"
 [[ "$(pkg-config --modversion cubetrace)" == "0.2.0" ]] || fail "pkg-config version: $(pkg-config --modversion cubetrace)"
 # shellcheck disable=SC2046
 c++ -O1 "$root/tests/install/consumer/main.cpp" -o "$work/consumer-pc" $(pkg-config --cflags --libs cubetrace) \
-  -DCUBETRACE_VERSION='"0.2.0"' || fail "the consumer does not build from pkg-config"
+  || fail "the consumer does not build from pkg-config"
 "$work/consumer-pc" "$work/pc.png" || fail "the pkg-config-built consumer failed"
 
 # The Debian package.

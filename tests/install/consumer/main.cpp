@@ -22,8 +22,7 @@ int main(int argc, char** argv) {
         cubetrace::FrameStats stats;
         const cubetrace::Image image = renderer.render(&stats);
         cubetrace::writePng(argv[1], image);
-        std::printf("cubetrace %s on %s: %dx%d, %llu mirror rays, %llu hit, %llu sky\n", CUBETRACE_VERSION,
-                    cubetrace::glRenderer().c_str(), image.width, image.height,
+        std::printf("cubetrace on %s: %dx%d, %llu mirror rays, %llu hit, %llu sky\n", cubetrace::glRenderer().c_str(), image.width, image.height,
                     static_cast<unsigned long long>(stats.rays.mirror), static_cast<unsigned long long>(stats.rays.hit),
                     static_cast<unsigned long long>(stats.rays.sky));
         return stats.rays.mirror > 0 && stats.rays.hit > 0 ? 0 : 1;
