@@ -10,4 +10,4 @@ cmake --preset asan >/dev/null
 # The preset's environment (ASAN_OPTIONS, LSAN_OPTIONS, UBSAN_OPTIONS) also reaches the build,
 # where gtest_discover_tests runs the instrumented test programs.
 cmake --build --preset asan -j"$(nproc)"
-ctest --preset asan -j"$(nproc)" "$@"
+ctest --preset asan -j"$(nproc)" --repeat after-timeout:2 "$@"  # as scripts/test.sh

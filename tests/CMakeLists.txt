@@ -18,7 +18,12 @@ target_link_libraries(cubetrace_tests PRIVATE cubetrace_testsupport cubetrace_cl
   nlohmann_json::nlohmann_json)
 # Inputs that once crashed a fuzzer or a tool, each run by robustness_test.cpp.
 target_compile_definitions(cubetrace_tests PRIVATE CUBETRACE_REGRESS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data/regress")
-gtest_discover_tests(cubetrace_tests PROPERTIES LABELS cpu DISCOVERY_TIMEOUT 60)
+# Timeouts: a hung test fails in minutes instead of holding CI to its 90-minute limit (the
+# slowest test, the GL soak, takes about 2 minutes on CI's 2 cores). scripts/test.sh reruns a
+# test once when it timed out, and only then: Mesa 22.3's llvmpipe on Debian 12 has been seen
+# to deadlock in its own threads (every thread in a futex wait inside swrast_dri.so, no CPU
+# used), once in many runs of the suite. A test that fails is not rerun.
+gtest_discover_tests(cubetrace_tests PROPERTIES LABELS cpu TIMEOUT 300 DISCOVERY_TIMEOUT 60)
 
 add_executable(cubetrace_gltests ${GL_TESTS})
 target_link_libraries(cubetrace_gltests PRIVATE cubetrace_testsupport cubetrace_viewer_core GTest::gtest_main
@@ -26,7 +31,7 @@ target_link_libraries(cubetrace_gltests PRIVATE cubetrace_testsupport cubetrace_
 target_compile_definitions(cubetrace_gltests PRIVATE
   CUBETRACE_CLI_PATH="$<TARGET_FILE:cubetrace_cli>")
 add_dependencies(cubetrace_gltests cubetrace_cli)
-gtest_discover_tests(cubetrace_gltests PROPERTIES LABELS gl DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(cubetrace_gltests PROPERTIES LABELS gl TIMEOUT 600 DISCOVERY_TIMEOUT 60)
 
 # `cubetrace bench --quick` and friends, through the tool (CI runs them with everything else;
 # `ctest -L bench` runs just these).
@@ -52,7 +57,7 @@ if(CUBETRACE_BUILD_VIEWER)
   else()
     add_test(NAME window.GlfwContextMatchesHeadless COMMAND $<TARGET_FILE:cubetrace_windowtest>)
   endif()
-  set_tests_properties(window.GlfwContextMatchesHeadless PROPERTIES LABELS "gl;window")
+  set_tests_properties(window.GlfwContextMatchesHeadless PROPERTIES LABELS "gl;window" TIMEOUT 300)
 
   # cubetrace-view in scripted mode against `cubetrace render` of the same views.
   add_executable(cubetrace_viewertests viewer_windowtest.cpp)
