@@ -3,9 +3,11 @@
 //
 // Per cell of 2^l x 2^l texels (l >= 1) and layer: the range of distances from C that the
 // finest test's surface reconstruction (each texel's plane) takes anywhere inside the cell's
-// pyramid. Conservative by construction (the test checks it against brute force). Cells
-// without a surface on the layer hold (+inf, +inf): they never stop a ray in front of the
-// layer. The max is negated where the interval in front of the layer is solid in some texel
+// pyramid. Conservative by construction (the test checks it against brute force). An empty
+// texel beside a surface (in the face, same layer) counts with the least depth its
+// neighbours' planes reach inside it, the planes the walk's besideSurface rule tests there,
+// and gets PROBE_TEXEL_BESIDE_SURFACE; cells with neither hold (+inf, +inf): they never stop
+// a ray in front of the layer. The max is negated where the interval in front of the layer is solid in some texel
 // (a back face right behind a front face): the walk may not skip through such a cell.
 //
 // Level 0 (one texel) is never stored: the walk's finest step reads the texel itself. Each
@@ -19,6 +21,10 @@
 
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(binding = 0, rg32f) coherent uniform image2DArray uHierarchy;
+// The same texels as uProbeSurface: where an empty texel gets its PROBE_TEXEL_BESIDE_SURFACE
+// flag. Only empty texels are written, and of them only y, which no invocation reads (an empty
+// texel's bounds and its neighbours' read its distance alone).
+layout(binding = 1, rg32ui) uniform writeonly uimage2DArray uSurfaceFlags;
 layout(std430, binding = 6) readonly buffer Slices {
     uint slices[];  // per workgroup layer z: the probe slice 6 (k P + p) + f it builds
 };
@@ -37,47 +43,93 @@ vec2 combine(vec2 a, vec2 b) {
     return vec2(min(a.x, b.x), (a.y < 0.0 || b.y < 0.0) ? -mx : mx);
 }
 
-// Bounds of texel ij's plane over the texel. Along W(u, v) = M + u S + v T (unnormalized,
-// |W| = sqrt(1 + u^2 + v^2)) the plane through P with normal n = -m lies at depth
-// h |W| / (W . m), h = P . m. W . m is linear in (u, v), so its extremes over the texel's
-// rectangle are at corners, and |W| has closed-form extremes: min |W| / max (W . m) and
-// max |W| / min (W . m) bound the depth from both sides without a normalize (+inf where a
-// direction of the texel sees the plane edge-on).
+// Bounds of the plane of texel p (its surface texel v) over the pyramid of texel c: c = p for
+// a texel's own surface, a neighbour for the plane that may reach into an empty texel. Along
+// W(u, v) = M + u S + v T (unnormalized, |W| = sqrt(1 + u^2 + v^2)) the plane through P with
+// normal n = -m lies at depth h |W| / (W . m), h = P . m. W . m is linear in (u, v), so its
+// extremes over the texel's rectangle are at corners, and |W| has closed-form extremes:
+// min |W| / max (W . m) and max |W| / min (W . m) bound the depth from both sides without a
+// normalize (+inf where a direction of the texel sees the plane edge-on).
 // The depth does not change with the length of m: the decoded normal is used unnormalized.
 // `face` = (M, S, T) of the slice's face, looked up once per invocation.
-vec2 texelBounds(int slice, mat3 face, ivec2 ij) {
-    uvec2 v = imageLoad(uProbeSurface, ivec3(ij, slice)).xy;
+// For a neighbour's plane (p = c + q) only the half of texel c toward it counts: where the
+// walk's besideSurface rule looks.
+vec2 planeBounds(uvec2 v, ivec2 p, ivec2 c, mat3 face) {
     float d = probeDistance(v.x);
-    if (isinf(d)) return vec2(T_INF, T_INF);
     vec3 m = -octDecodeUnnormalized(probeNormalOct(v.y));
     float texel = 2.0 / float(uProbeSize);
-    vec2 lo = vec2(ij) * texel - 1.0, hi = lo + texel, c = lo + 0.5 * texel;
+    vec2 pc = (vec2(p) + 0.5) * texel - 1.0;
+    vec2 lo = vec2(c) * texel - 1.0, hi = lo + texel;
+    ivec2 q = p - c;
+    vec2 mid = lo + 0.5 * texel;
+    lo = mix(lo, mid, greaterThan(q, ivec2(0)));
+    hi = mix(hi, mid, lessThan(q, ivec2(0)));
     vec3 abt = m * face;  // (M . m, S . m, T . m)
     float a = abt.x, bs = abt.y, bt = abt.z;
-    float h = d * (a + bs * c.x + bt * c.y) * inversesqrt(1.0 + dot(c, c));
+    float h = d * (a + bs * pc.x + bt * pc.y) * inversesqrt(1.0 + dot(pc, pc));
     float dotMax = a + max(bs * lo.x, bs * hi.x) + max(bt * lo.y, bt * hi.y);
     float dotMin = a + min(bs * lo.x, bs * hi.x) + min(bt * lo.y, bt * hi.y);
     vec2 far2 = max(lo * lo, hi * hi);
     vec2 near2 = mix(min(lo * lo, hi * hi), vec2(0.0), lessThanEqual(lo * hi, vec2(0.0)));
     float mn = 0.0, mx = T_INF;  // a plane quantized edge-on through C: never skipped
     if (h > 0.0 && dotMax > 0.0) {
-        mn = min(h * sqrt(1.0 + near2.x + near2.y) / dotMax, d);
+        mn = h * sqrt(1.0 + near2.x + near2.y) / dotMax;
+        if (p == c) mn = min(mn, d);
         if (dotMin > 0.0) mx = h * sqrt(1.0 + far2.x + far2.y) / dotMin;
+    } else if (h > 0.0 && p != c) {
+        mn = T_INF;  // no direction of texel c meets the neighbour's plane in front of C
     }
     // Round outward by a few ulps: the walk compares against these in float.
     mn *= 1.0 - 1e-5;
     mx = mx >= T_INF ? T_INF : mx * (1.0 + 1e-5);
-    return vec2(mn, (v.x & PROBE_TEXEL_SOLID_IN_FRONT) != 0u ? -mx : mx);
+    return vec2(mn, mx);
+}
+
+bool noSurfaceIn(uvec2 v) { return isinf(probeDistance(v.x)); }
+
+// The 6 x 6 surface texels around the 4 x 4 from `base` (one texel of apron; outside the face
+// counts as no surface: besideSurface looks within the face only).
+uvec2 sTexel[6][6];
+
+// Bounds of texel t = base + (x, y) over its pyramid: its own plane's, flagged solid where the
+// bake says so; for an empty texel (+inf, +inf), unless a neighbour in the face holds a surface
+// on the layer: then the minimum is the least depth of those neighbours' planes over this
+// texel (what besideSurface may answer), and the texel is flagged for the walk.
+vec2 texelBounds(int slice, mat3 face, ivec2 base, int x, int y) {
+    ivec2 t = base + ivec2(x, y);
+    uvec2 v = sTexel[y + 1][x + 1];
+    if (!noSurfaceIn(v)) {
+        vec2 b = planeBounds(v, t, t, face);
+        return vec2(b.x, (v.x & PROBE_TEXEL_SOLID_IN_FRONT) != 0u ? -b.y : b.y);
+    }
+    float mn = T_INF;
+    uint beside = 0u;
+    for (int k = 0; k < 4; ++k) {
+        ivec2 q = besideStep(k);
+        uvec2 n = sTexel[y + 1 + q.y][x + 1 + q.x];
+        if (noSurfaceIn(n)) continue;
+        beside |= 1u << (PROBE_TEXEL_BESIDE_SHIFT + uint(k));
+        mn = min(mn, planeBounds(n, t + q, t, face).x);
+    }
+    if (beside != 0u) imageStore(uSurfaceFlags, ivec3(t, slice), uvec4(v.x, v.y | beside, 0u, 0u));
+    return vec2(mn, T_INF);
 }
 
 // Levels 1 and 2 of the 4 x 4 texels from `base`: level 1 stored, level 2 returned.
 vec2 block(int slice, mat3 face, ivec2 base) {
+    int N = uProbeSize;
+    for (int y = 0; y < 6; ++y)
+        for (int x = 0; x < 6; ++x) {
+            ivec2 t = base + ivec2(x - 1, y - 1);
+            bool inside = all(greaterThanEqual(t, ivec2(0))) && all(lessThan(t, ivec2(N)));
+            sTexel[y][x] = inside ? imageLoad(uProbeSurface, ivec3(t, slice)).xy : uvec2(0x7F800000u, 0u);
+        }
     vec2 b2 = kNone;
     for (int c = 0; c < 4; ++c) {
-        ivec2 t = base + 2 * ivec2(c & 1, c >> 1);
-        vec2 b1 = combine(combine(texelBounds(slice, face, t), texelBounds(slice, face, t + ivec2(1, 0))),
-                          combine(texelBounds(slice, face, t + ivec2(0, 1)), texelBounds(slice, face, t + ivec2(1, 1))));
-        imageStore(uHierarchy, ivec3(hierarchyCell(t >> 1, 1), slice), vec4(b1, 0.0, 0.0));
+        int x = 2 * (c & 1), y = 2 * (c >> 1);
+        vec2 b1 = combine(combine(texelBounds(slice, face, base, x, y), texelBounds(slice, face, base, x + 1, y)),
+                          combine(texelBounds(slice, face, base, x, y + 1), texelBounds(slice, face, base, x + 1, y + 1)));
+        imageStore(uHierarchy, ivec3(hierarchyCell((base >> 1) + ivec2(c & 1, c >> 1), 1), slice), vec4(b1, 0.0, 0.0));
         b2 = combine(b2, b1);
     }
     return b2;
@@ -93,10 +145,18 @@ void main() {
 
     mat3 face = mat3(faceM(f), faceS(f), faceT(f));
     if (top == 1) {
-        // A 2² probe: one level-1 cell, nothing to reduce.
+        // A 2² probe: one level-1 cell, nothing to reduce (block's 4 x 4 reach past the face
+        // counts as no surface; only its first cell is stored).
         if (lid == ivec2(0)) {
-            vec2 b1 = combine(combine(texelBounds(slice, face, ivec2(0)), texelBounds(slice, face, ivec2(1, 0))),
-                              combine(texelBounds(slice, face, ivec2(0, 1)), texelBounds(slice, face, ivec2(1))));
+            int n = uProbeSize;
+            for (int y = 0; y < 6; ++y)
+                for (int x = 0; x < 6; ++x) {
+                    ivec2 t = ivec2(x - 1, y - 1);
+                    bool inside = all(greaterThanEqual(t, ivec2(0))) && all(lessThan(t, ivec2(n)));
+                    sTexel[y][x] = inside ? imageLoad(uProbeSurface, ivec3(t, slice)).xy : uvec2(0x7F800000u, 0u);
+                }
+            vec2 b1 = combine(combine(texelBounds(slice, face, ivec2(0), 0, 0), texelBounds(slice, face, ivec2(0), 1, 0)),
+                              combine(texelBounds(slice, face, ivec2(0), 0, 1), texelBounds(slice, face, ivec2(0), 1, 1)));
             imageStore(uHierarchy, ivec3(hierarchyCell(ivec2(0), 1), slice), vec4(b1, 0.0, 0.0));
         }
         return;

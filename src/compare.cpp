@@ -189,6 +189,7 @@ CompareResult compareFrame(const Scene& scene, Image image, const FrameStats& st
     out.hitAccuracyStrict = hits.hitAccuracyStrict;
     out.falseHits = hits.falseHitShare;
     out.unresolved = hits.unresolvedShare;
+    out.missedHits = hits.missedHitShare;
 
     out.reference = referenceImage(scene, out.image, frameRays, reference);
     const std::vector<std::uint8_t> mask = rayMask(g.width, g.height, frameRays);

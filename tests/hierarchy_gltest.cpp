@@ -33,7 +33,7 @@ TEST_F(HierarchyGlTest, PyramidBoundsTheReconstructedSurfaceOnEveryLayer) {
     bake.run(gpu, probes);
     ProbeHierarchyPass hierarchy(shaders);
     hierarchy.run(probes);
-    int deeper = 0, solid = 0, loose = 0;
+    int deeper = 0, solid = 0, beside = 0, loose = 0;
     for (int layer = 0; layer < layers; ++layer)
         for (int face = 0; face < 6; ++face) {
             const std::vector<ProbeTexel> texels = ProbeBakePass::readSurface(probes, 0, face, layer);
@@ -41,15 +41,45 @@ TEST_F(HierarchyGlTest, PyramidBoundsTheReconstructedSurfaceOnEveryLayer) {
                 layer > 0 ? ProbeBakePass::readSurface(probes, 0, face, layer - 1) : std::vector<ProbeTexel>{};
             // Level 0 by brute force, as the walk's finest test reconstructs each texel: the
             // plane's depth (+inf where a direction misses it) over a 9 x 9 grid of directions
-            // covering the texel, edges included; (+inf, +inf) for an empty texel.
+            // covering the texel, edges included. An empty texel: (+inf, +inf), but where a
+            // neighbour in the face holds a surface, the least depth of those neighbours'
+            // planes over the half of the texel toward each (where the walk's besideSurface
+            // rule tests them), and the hierarchy build's flag.
+            const auto planeDepths = [&](int pi, int pj, int ci, int cj) {
+                const ProbeTexel& t = texels[std::size_t(pj * size + pi)];
+                const glm::vec3 s = glm::normalize(cubeFaceDirection(face, (pi + 0.5f) / size, (pj + 0.5f) / size)) * t.distance;
+                const float num = glm::dot(s, t.normal);
+                // The part of texel c the plane counts over: all of it for its own, else the half toward p.
+                const glm::vec2 from(pi > ci ? 0.5f : 0.0f, pj > cj ? 0.5f : 0.0f), to(pi < ci ? 0.5f : 1.0f, pj < cj ? 0.5f : 1.0f);
+                float mn = INFINITY, mx = 0.0f;
+                for (int b = 0; b <= 8; ++b)
+                    for (int a = 0; a <= 8; ++a) {
+                        const glm::vec2 uv = from + (to - from) * glm::vec2(a / 8.0f, b / 8.0f);
+                        const glm::vec3 w = glm::normalize(cubeFaceDirection(face, (ci + uv.x) / size, (cj + uv.y) / size));
+                        const float den = glm::dot(w, t.normal);
+                        const float depth = den < 0.0f && num < 0.0f ? num / den : INFINITY;
+                        mn = std::min(mn, depth);
+                        mx = std::max(mx, depth);
+                    }
+                return glm::vec2(mn, mx);
+            };
             std::vector<glm::vec2> finer(std::size_t(size * size));
-            std::vector<bool> solidTexel(finer.size());
+            std::vector<bool> solidTexel(finer.size()), besideTexel(finer.size());
             for (int j = 0; j < size; ++j)
                 for (int i = 0; i < size; ++i) {
                     const std::size_t k = std::size_t(j * size + i);
                     const ProbeTexel& t = texels[k];
                     if (std::isinf(t.distance)) {
                         finer[k] = glm::vec2(INFINITY);
+                        for (const glm::ivec2 q : {glm::ivec2(1, 0), glm::ivec2(-1, 0), glm::ivec2(0, 1), glm::ivec2(0, -1)}) {
+                            const glm::ivec2 n(i + q.x, j + q.y);
+                            if (n.x < 0 || n.y < 0 || n.x >= size || n.y >= size) continue;
+                            if (std::isinf(texels[std::size_t(n.y * size + n.x)].distance)) continue;
+                            besideTexel[k] = true;
+                            finer[k].x = std::min(finer[k].x, planeDepths(n.x, n.y, i, j).x);
+                        }
+                        beside += besideTexel[k];
+                        EXPECT_EQ(t.besideSurface, besideTexel[k]) << "the hierarchy's flag, " << layer << " " << face << " " << i << "," << j;
                         continue;
                     }
                     deeper += layer > 0;
@@ -57,18 +87,7 @@ TEST_F(HierarchyGlTest, PyramidBoundsTheReconstructedSurfaceOnEveryLayer) {
                     solidTexel[k] = layer > 0 && t.backFacing && !std::isinf(nearer[k].distance) && !nearer[k].backFacing;
                     solid += solidTexel[k];
                     EXPECT_EQ(t.solidInFront, solidTexel[k]) << "the bake's flag, " << layer << " " << face << " " << i << "," << j;
-                    const glm::vec3 s = glm::normalize(cubeFaceDirection(face, (i + 0.5f) / size, (j + 0.5f) / size)) * t.distance;
-                    const float num = glm::dot(s, t.normal);
-                    float mn = INFINITY, mx = 0.0f;
-                    for (int b = 0; b <= 8; ++b)
-                        for (int a = 0; a <= 8; ++a) {
-                            const glm::vec3 w = glm::normalize(cubeFaceDirection(face, (i + a / 8.0f) / size, (j + b / 8.0f) / size));
-                            const float den = glm::dot(w, t.normal);
-                            const float depth = den < 0.0f && num < 0.0f ? num / den : INFINITY;
-                            mn = std::min(mn, depth);
-                            mx = std::max(mx, depth);
-                        }
-                    finer[k] = glm::vec2(mn, mx);
+                    finer[k] = planeDepths(i, j, i, j);
                 }
             // Level 1 holds, per 2 x 2 texels, a range around all four (conservative) that is
             // still useful: the closed-form bound loses a little against the exact minimum.
@@ -83,7 +102,7 @@ TEST_F(HierarchyGlTest, PyramidBoundsTheReconstructedSurfaceOnEveryLayer) {
                         mn = std::min(mn, finer[k].x);
                         mx = std::max(mx, finer[k].y);
                         anySolid = anySolid || solidTexel[k];
-                        anySurface = anySurface || !std::isinf(texels[k].distance);
+                        anySurface = anySurface || !std::isinf(texels[k].distance) || besideTexel[k];
                     }
                     const glm::vec2 got = level1[std::size_t(j * s1 + i)];
                     EXPECT_EQ(got.y < 0.0f, anySolid) << layer << " " << face << " " << i << "," << j;
@@ -120,6 +139,7 @@ TEST_F(HierarchyGlTest, PyramidBoundsTheReconstructedSurfaceOnEveryLayer) {
     // The scene exercises the deeper layers and the solid flag at all.
     EXPECT_GT(deeper, 1000);
     EXPECT_GT(solid, 100);
+    EXPECT_GT(beside, 1000) << "empty texels beside a surface (the deeper layers' edges)";
     // At 128² the closed-form bound is within 2 % of the exact minimum nearly everywhere.
     EXPECT_LE(loose, 20) << "level-1 minima more than 2 % below the exact one";
 }

@@ -1,6 +1,7 @@
 // Layered probes (--layers): the bake against brute-force ray casts per layer and texel, a ray
 // that passes behind a box as seen from the probe (unknown with one layer, the wall behind with
-// more), and no false hit from a probe inside a closed solid.
+// more), rays that hit a wall just inside its edge against the sky (not sky), and no false hit
+// from a probe inside a closed solid.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -209,6 +210,22 @@ TEST_F(LayersGlTest, RayBehindAnOpenPanelNeedsTwoLayers) {
     const Behind two = raysBehindTheBox(scene, 2);
     EXPECT_GE(double(two.correct), 0.85 * double(two.rays)) << two.correct << " of " << two.rays;
     EXPECT_EQ(two.correct + two.unresolved, two.rays) << "a wrong hit";
+}
+
+TEST_F(LayersGlTest, RaysBesideAWallsEdgeAreNotCalledSky) {
+    // panel: the textured wall behind the camera ends against the sky at its top and sides.
+    // Reflected rays that hit it just inside its edge, where the probe's texel centre sees
+    // sky, ran on through empty texels and came out as sky: 8 of the 6.3k rays at CI size
+    // (39 at 256², 47 at 256² with 512² probes) before the besideSurface rule, 1 after it
+    // (with 512² probes, 1 of 24.7k). Both walks, with the default fallback, so every ray the
+    // rule hands over is answered exactly.
+    const Scene scene = loadScene("panel");
+    for (const char* method : {"cubetrace", "cubetrace-dda"}) {
+        const RenderOptions o{.width = 128, .height = 128, .probeSize = 128, .method = method};
+        const CompareResult r = compareWithReference(scene, o);
+        ASSERT_GT(r.mirrorPixels, 5000u);
+        EXPECT_LE(r.missedHits, 0.0005) << method << ": " << r.missedHits * double(r.mirrorPixels) << " rays";
+    }
 }
 
 TEST_F(LayersGlTest, ProbeInsideAClosedSolidGivesNoFalseHit) {

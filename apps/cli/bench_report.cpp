@@ -295,9 +295,10 @@ std::string resultsCsv(const std::vector<Row>& rows) {
     static const char* kScalar[] = {"scene", "method", "width", "height", "probe_size", "layers", "probe_budget",
                                     "probe_count", "probe_source", "probes", "probes_baked", "faces_baked", "probe_bytes",
                                     "mirror_pixels", "triangles", "timing", "gl_renderer", "version", "bounces",
-                                    "hit_accuracy", "hit_accuracy_strict", "false_hits", "unresolved", "mae", "psnr_db",
-                                    "ssim", "reference_ms", "reference_rays_per_second", "fetches_mean", "fetches_median",
-                                    "fetches_p99", "bytes_per_ray", "coverage", "repeats", "setup_ms", "reference_reused"};
+                                    "hit_accuracy", "hit_accuracy_strict", "false_hits", "missed_hits", "unresolved", "mae",
+                                    "psnr_db", "ssim", "reference_ms", "reference_rays_per_second", "fetches_mean",
+                                    "fetches_median", "fetches_p99", "bytes_per_ray", "coverage", "repeats", "setup_ms",
+                                    "reference_reused"};
     std::string out;
     for (const char* k : kScalar) out += std::string(out.empty() ? "" : ",") + k;
     for (const std::string& p : passes) out += ",time_ms_" + p + ",time_ms_" + p + "_min,time_ms_" + p + "_max";

@@ -135,6 +135,7 @@ int runCompare(const SceneArgs& sceneArgs, const FrameArgs& frameArgs, const std
     std::printf("  %-22s %10.4f\n", "hit accuracy (1 %)", r.hitAccuracy);
     std::printf("  %-22s %10.4f\n", "hit accuracy (0.1 %)", r.hitAccuracyStrict);
     std::printf("  %-22s %10.4f\n", "false hits", r.falseHits);
+    std::printf("  %-22s %10.4f\n", "missed hits", r.missedHits);
     std::printf("  %-22s %10.4f\n", "unresolved", r.unresolved);
     std::printf("  %-22s %10.3f\n", "MAE (0..255)", r.mae);
     if (std::isfinite(r.psnrDb))

@@ -155,6 +155,7 @@ nlohmann::json metricsJson(const Scene& scene, const CompareResult& r, int bounc
     j["hit_accuracy"] = r.hitAccuracy;
     j["hit_accuracy_strict"] = r.hitAccuracyStrict;
     j["false_hits"] = r.falseHits;
+    j["missed_hits"] = r.missedHits;
     j["unresolved"] = r.unresolved;
     j["mae"] = r.mae;
     j["psnr_db"] = numberOrNull(r.psnrDb);  // null: identical mirror pixels (infinite PSNR)

@@ -62,6 +62,7 @@ struct CompareResult {
     FrameStats stats;
     std::size_t mirrorPixels = 0;
     double hitAccuracy = 0.0, hitAccuracyStrict = 0.0, falseHits = 0.0, unresolved = 0.0;
+    double missedHits = 0.0;  ///< share of rays the method calls sky where the reference hits a surface
     double mae = 0.0;
     double psnrDb = 0.0;  ///< +inf for identical mirror pixels
     double ssim = 1.0;

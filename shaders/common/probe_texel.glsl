@@ -10,10 +10,20 @@
 //       bit 1 = mirror material, bit 0 = back-facing (the mesh's own normal points away from C).
 // The facing bit is what tells a closed solid (a front face, then its back face: solid in
 // between) from an open surface (a panel: free space behind it).
+// A texel with no surface on its layer has no normal: there y is 0 but for bits 2-5, set by
+// the hierarchy build (probe_hierarchy.comp.glsl), one per neighbour in the same face (+S,
+// -S, +T, -T: bit 2 + k, besideStep(k)) that holds a surface on the same layer, whose true
+// edge may reach into this texel (the walk then looks at those neighbours' planes,
+// common/probe_trace.glsl, besideSurface).
 
 #define PROBE_TEXEL_BACK 1u
 #define PROBE_TEXEL_MIRROR 2u
+#define PROBE_TEXEL_BESIDE_SHIFT 2u
+#define PROBE_TEXEL_BESIDE_SURFACE 0x3Cu  // any of the four
 #define PROBE_TEXEL_SOLID_IN_FRONT 0x80000000u
+
+// The neighbour of bit PROBE_TEXEL_BESIDE_SHIFT + k.
+ivec2 besideStep(int k) { return k == 0 ? ivec2(1, 0) : k == 1 ? ivec2(-1, 0) : k == 2 ? ivec2(0, 1) : ivec2(0, -1); }
 
 float probeDistance(uint x) { return uintBitsToFloat(x & 0x7FFFFFFFu); }
 

@@ -24,7 +24,8 @@
 //    which a ray reaches only through a surface the probe sees edge-on). Entering an unusable
 //    interval, or starting in one, is unknown: another probe or the fallback must answer;
 //  - a hit on a silhouette texel (a neighbour does not continue its surface) is not trusted:
-//    unknown;
+//    unknown; nor is a ray that, in a texel with no surface on layer j, goes through the plane
+//    of a neighbour's layer j there (besideSurface: that surface's edge may reach into it);
 //  - the walk ends when the ray's direction from C stops changing (t -> inf): sky when the ray
 //    is behind every surface of a texel with fewer than K, unknown otherwise.
 // With one layer this is the plain distance cube map: any interval past layer 0 is unknown.
@@ -127,6 +128,7 @@ struct TexelPlane {
     vec3 normal;
     bool back;    // back-facing: the mesh's own normal points away from C
     bool mirror;
+    uint beside;  // sky, but neighbours in the face hold a surface on this layer: bit k for besideStep(k)
 };
 
 TexelPlane noSurface() {
@@ -136,6 +138,7 @@ TexelPlane noSurface() {
     s.normal = vec3(0.0);
     s.back = false;
     s.mirror = false;
+    s.beside = 0u;
     return s;
 }
 
@@ -144,7 +147,10 @@ TexelPlane fetchLayer(int probe, int layer, int f, ivec2 ij, inout uint fetches)
     ++fetches;
     TexelPlane s = noSurface();
     float d = probeDistance(v.x);
-    if (isinf(d)) return s;
+    if (isinf(d)) {
+        s.beside = (v.y & PROBE_TEXEL_BESIDE_SURFACE) >> PROBE_TEXEL_BESIDE_SHIFT;
+        return s;
+    }
     s.sky = false;
     s.point = normalize(texelDirection(f, ij)) * d;
     s.normal = unpackProbeNormal(v.y);
@@ -436,6 +442,36 @@ bool crossedOnBoundary(int probe, int f, ivec2 ij, int pf, ivec2 pij, int prevMo
     return hitLayer >= 0;
 }
 
+// The silhouette rule on the side of the empty texels. Texel (f, ij) holds no surface on layer j
+// (the ray's interval is in front of nothing here) but a neighbour in the face does: that
+// surface's true edge runs somewhere between the two centres, so it may reach into this texel.
+// A ray that goes through the plane of such a neighbour's layer j, away from C, within this
+// texel (t in [t0, tEnd]) may have hit it: unknown. This is what catches a ray that runs
+// along the sky side of a wall's top edge and dips into a texel whose centre sees sky but
+// whose corner holds the wall. The hierarchy lowers such a texel's minimum to those planes'
+// depth over it, so the walk never skips a texel where this rule would answer.
+// `which`: the neighbours to look at, bit k for besideStep(k) (the texel's flags; all four
+// where there are none). As onSilhouette, only the half of the texel toward a neighbour is
+// where its surface may reach.
+bool besideSurface(int probe, int j, int f, ivec2 ij, uint which, vec3 o, vec3 d, float t0, float tEnd, inout uint fetches) {
+    int N = uProbeSize;
+    for (int k = 0; k < 4; ++k) {
+        if ((which & (1u << uint(k))) == 0u) continue;
+        ivec2 q = besideStep(k);
+        ivec2 n = ij + q;
+        if (n.x < 0 || n.y < 0 || n.x >= N || n.y >= N) continue;  // the flags look within the face only
+        TexelPlane nb = fetchLayer(probe, j, f, n, fetches);
+        if (nb.sky) continue;
+        float gd = dot(d, nb.normal);
+        if (gd >= 0.0) continue;  // never goes behind it
+        float tg = t0 - planeG(nb, o, d, t0) / gd;
+        if (tg < t0 || tg > tEnd) continue;
+        vec2 offset = (faceCoords(f, o + tg * d) * 0.5 + 0.5) * float(N) - (vec2(ij) + 0.5);
+        if (dot(offset, vec2(q)) >= 0.0) return true;
+    }
+    return false;
+}
+
 // Texel (f, ij) of the walk at the finest level, entered at t0 and left at t1, the ray coming
 // from interval j out of texel (prevFace, prevTexel). prevMode says where that texel's layers
 // are: 0 its bounding ones in lo / hi (the texel walk), 1 none yet (after a skip: fetched only
@@ -487,6 +523,12 @@ int walkTexel(int probe, int f, ivec2 ij, vec3 o, vec3 d, float t0, float t1, bo
             if (tg >= t0 && tg <= tEnd) return PROBE_UNKNOWN;
         }
     }
+#ifdef CUBETRACE_HIER
+    uint beside = hi.beside;  // the hierarchy build flagged the empty texels beside a surface
+#else
+    uint beside = hi.sky && j < uProbeLayers ? 0xFu : 0u;  // no hierarchy, no flags: every empty texel looks (same answers)
+#endif
+    if (beside != 0u && besideSurface(probe, j, f, ij, beside, o, d, t0, layer >= 0 ? t : t1, fetches)) return PROBE_UNKNOWN;
     if (layer < 0) return -1;
     tHit = t;
     hitLayer = layer;

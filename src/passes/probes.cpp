@@ -237,6 +237,8 @@ std::vector<ProbeTexel> ProbeBakePass::readSurface(const ProbeSet& s, int probe,
         t.mirror = (y & 2u) != 0;
         if (!std::isinf(t.distance))
             t.normal = octDecode(glm::vec2(float((y >> 17) & 0x7FFFu), float((y >> 2) & 0x7FFFu)) / 32767.0f * 2.0f - 1.0f);
+        else
+            t.besideSurface = (y & 0x3Cu) != 0;  // PROBE_TEXEL_BESIDE_SURFACE
     }
     return out;
 }

@@ -78,6 +78,7 @@ HitMetrics computeHitMetrics(std::span<const MethodRayResult> method, std::span<
         m.hitAccuracyStrict = double(m.accurateStrict) / n;
         m.falseHitShare = double(m.falseHits) / n;
         m.unresolvedShare = double(m.unresolved) / n;
+        m.missedHitShare = double(m.missedHits) / n;
     }
     if (bothHit > 0) m.meanRelativeError = errorSum / double(bothHit);
     return m;

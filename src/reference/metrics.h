@@ -54,7 +54,7 @@ struct HitMetrics {
     std::size_t unresolved = 0;  ///< the method says Unresolved
     /// The method says Sky where the reference hit something (a missed surface).
     std::size_t missedHits = 0;
-    double hitAccuracy = 0.0, hitAccuracyStrict = 0.0, falseHitShare = 0.0, unresolvedShare = 0.0;
+    double hitAccuracy = 0.0, hitAccuracyStrict = 0.0, falseHitShare = 0.0, unresolvedShare = 0.0, missedHitShare = 0.0;
     /// Relative hit error |p - p_ref| / ray length over rays both call Hit: mean and maximum.
     double meanRelativeError = 0.0, maxRelativeError = 0.0;
 };
