@@ -87,29 +87,34 @@ vec2 planeBounds(uvec2 v, ivec2 p, ivec2 c, mat3 face) {
 
 bool noSurfaceIn(uvec2 v) { return isinf(probeDistance(v.x)); }
 
-// The 6 x 6 surface texels around the 4 x 4 from `base` (one texel of apron; outside the face
-// counts as no surface: besideSurface looks within the face only).
-uvec2 sTexel[6][6];
+// A texel's own plane's bounds, flagged solid where the bake says so; (+inf, +inf) when empty.
+vec2 ownBounds(uvec2 v, ivec2 t, mat3 face) {
+    if (noSurfaceIn(v)) return vec2(T_INF, T_INF);
+    vec2 b = planeBounds(v, t, t, face);
+    return vec2(b.x, (v.x & PROBE_TEXEL_SOLID_IN_FRONT) != 0u ? -b.y : b.y);
+}
 
-// Bounds of texel t = base + (x, y) over its pyramid: its own plane's, flagged solid where the
-// bake says so; for an empty texel (+inf, +inf), unless a neighbour in the face holds a surface
-// on the layer: then the minimum is the least depth of those neighbours' planes over this
-// texel (what besideSurface may answer), and the texel is flagged for the walk.
-vec2 texelBounds(int slice, mat3 face, ivec2 base, int x, int y) {
-    ivec2 t = base + ivec2(x, y);
-    uvec2 v = sTexel[y + 1][x + 1];
-    if (!noSurfaceIn(v)) {
-        vec2 b = planeBounds(v, t, t, face);
-        return vec2(b.x, (v.x & PROBE_TEXEL_SOLID_IN_FRONT) != 0u ? -b.y : b.y);
-    }
+// Bounds of texel t over its pyramid: its own plane's; for an empty texel on layer 0 beside a
+// surface (a neighbour in the face holds one; outside the face counts as none, as in the
+// walk's besideSurface), the least depth of those neighbours' planes over the half of it
+// toward each, and the texel is flagged for the walk. Layer 0 only (slice 6 (k P + p) + f with
+// k = 0): where the rule matters (rays in front of everything the probe stored, grazing a
+// silhouette against the sky); deeper layers are mostly empty, and looking at every empty
+// texel's neighbours there would add to the build's cost for little.
+vec2 texelBounds(int slice, mat3 face, ivec2 t) {
+    uvec2 v = imageLoad(uProbeSurface, ivec3(t, slice)).xy;
+    if (!noSurfaceIn(v)) return ownBounds(v, t, face);
+    if (slice >= 6 * uProbeCount) return vec2(T_INF, T_INF);
+    int N = uProbeSize;
     float mn = T_INF;
     uint beside = 0u;
     for (int k = 0; k < 4; ++k) {
-        ivec2 q = besideStep(k);
-        uvec2 n = sTexel[y + 1 + q.y][x + 1 + q.x];
-        if (noSurfaceIn(n)) continue;
+        ivec2 n = t + besideStep(k);
+        if (n.x < 0 || n.y < 0 || n.x >= N || n.y >= N) continue;
+        uvec2 nv = imageLoad(uProbeSurface, ivec3(n, slice)).xy;
+        if (noSurfaceIn(nv)) continue;
         beside |= 1u << (PROBE_TEXEL_BESIDE_SHIFT + uint(k));
-        mn = min(mn, planeBounds(n, t + q, t, face).x);
+        mn = min(mn, planeBounds(nv, n, t, face).x);
     }
     if (beside != 0u) imageStore(uSurfaceFlags, ivec3(t, slice), uvec4(v.x, v.y | beside, 0u, 0u));
     return vec2(mn, T_INF);
@@ -117,19 +122,12 @@ vec2 texelBounds(int slice, mat3 face, ivec2 base, int x, int y) {
 
 // Levels 1 and 2 of the 4 x 4 texels from `base`: level 1 stored, level 2 returned.
 vec2 block(int slice, mat3 face, ivec2 base) {
-    int N = uProbeSize;
-    for (int y = 0; y < 6; ++y)
-        for (int x = 0; x < 6; ++x) {
-            ivec2 t = base + ivec2(x - 1, y - 1);
-            bool inside = all(greaterThanEqual(t, ivec2(0))) && all(lessThan(t, ivec2(N)));
-            sTexel[y][x] = inside ? imageLoad(uProbeSurface, ivec3(t, slice)).xy : uvec2(0x7F800000u, 0u);
-        }
     vec2 b2 = kNone;
     for (int c = 0; c < 4; ++c) {
-        int x = 2 * (c & 1), y = 2 * (c >> 1);
-        vec2 b1 = combine(combine(texelBounds(slice, face, base, x, y), texelBounds(slice, face, base, x + 1, y)),
-                          combine(texelBounds(slice, face, base, x, y + 1), texelBounds(slice, face, base, x + 1, y + 1)));
-        imageStore(uHierarchy, ivec3(hierarchyCell((base >> 1) + ivec2(c & 1, c >> 1), 1), slice), vec4(b1, 0.0, 0.0));
+        ivec2 t = base + 2 * ivec2(c & 1, c >> 1);
+        vec2 b1 = combine(combine(texelBounds(slice, face, t), texelBounds(slice, face, t + ivec2(1, 0))),
+                          combine(texelBounds(slice, face, t + ivec2(0, 1)), texelBounds(slice, face, t + ivec2(1, 1))));
+        imageStore(uHierarchy, ivec3(hierarchyCell(t >> 1, 1), slice), vec4(b1, 0.0, 0.0));
         b2 = combine(b2, b1);
     }
     return b2;
@@ -145,18 +143,10 @@ void main() {
 
     mat3 face = mat3(faceM(f), faceS(f), faceT(f));
     if (top == 1) {
-        // A 2² probe: one level-1 cell, nothing to reduce (block's 4 x 4 reach past the face
-        // counts as no surface; only its first cell is stored).
+        // A 2² probe: one level-1 cell, nothing to reduce.
         if (lid == ivec2(0)) {
-            int n = uProbeSize;
-            for (int y = 0; y < 6; ++y)
-                for (int x = 0; x < 6; ++x) {
-                    ivec2 t = ivec2(x - 1, y - 1);
-                    bool inside = all(greaterThanEqual(t, ivec2(0))) && all(lessThan(t, ivec2(n)));
-                    sTexel[y][x] = inside ? imageLoad(uProbeSurface, ivec3(t, slice)).xy : uvec2(0x7F800000u, 0u);
-                }
-            vec2 b1 = combine(combine(texelBounds(slice, face, ivec2(0), 0, 0), texelBounds(slice, face, ivec2(0), 1, 0)),
-                              combine(texelBounds(slice, face, ivec2(0), 0, 1), texelBounds(slice, face, ivec2(0), 1, 1)));
+            vec2 b1 = combine(combine(texelBounds(slice, face, ivec2(0)), texelBounds(slice, face, ivec2(1, 0))),
+                              combine(texelBounds(slice, face, ivec2(0, 1)), texelBounds(slice, face, ivec2(1))));
             imageStore(uHierarchy, ivec3(hierarchyCell(ivec2(0), 1), slice), vec4(b1, 0.0, 0.0));
         }
         return;

@@ -19,21 +19,24 @@ namespace {
 
 class HierarchyGlTest : public test::GlTest {};
 
-TEST_F(HierarchyGlTest, PyramidBoundsTheReconstructedSurfaceOnEveryLayer) {
-    // occluders: boxes in a room, so layers 1 and 2 hold back faces and walls behind them. At
-    // 128² a slice takes 4 x 4 workgroups, so levels 6 and 7 come from the last of them to
-    // finish (shaders/probe_hierarchy.comp.glsl).
-    const Scene scene = loadScene("occluders");
+struct PyramidCounts {
+    int deeper = 0, solid = 0, beside = 0, loose = 0;
+};
+
+/// Builds one 128² probe at `center` with 3 layers and checks its pyramid against brute force.
+void checkPyramid(const Scene& scene, glm::vec3 center, PyramidCounts& counts) {
     const int size = 128, layers = 3, levels = 8;
     GpuScene gpu(scene);
     const gl::ShaderSources shaders;
     ProbeBakePass bake(shaders);
-    // The single probe at the ellipsoid mirror's centre: every pillar, face on and from behind.
-    ProbeSet probes = bake.makeTarget(scene, makeProbes(scene, {builtin::kEllipsoidCenter}, true), size, layers);
+    ProbeSet probes = bake.makeTarget(scene, makeProbes(scene, {center}, true), size, layers);
     bake.run(gpu, probes);
     ProbeHierarchyPass hierarchy(shaders);
     hierarchy.run(probes);
-    int deeper = 0, solid = 0, beside = 0, loose = 0;
+    int& deeper = counts.deeper;
+    int& solid = counts.solid;
+    int& beside = counts.beside;
+    int& loose = counts.loose;
     for (int layer = 0; layer < layers; ++layer)
         for (int face = 0; face < 6; ++face) {
             const std::vector<ProbeTexel> texels = ProbeBakePass::readSurface(probes, 0, face, layer);
@@ -41,10 +44,10 @@ TEST_F(HierarchyGlTest, PyramidBoundsTheReconstructedSurfaceOnEveryLayer) {
                 layer > 0 ? ProbeBakePass::readSurface(probes, 0, face, layer - 1) : std::vector<ProbeTexel>{};
             // Level 0 by brute force, as the walk's finest test reconstructs each texel: the
             // plane's depth (+inf where a direction misses it) over a 9 x 9 grid of directions
-            // covering the texel, edges included. An empty texel: (+inf, +inf), but where a
-            // neighbour in the face holds a surface, the least depth of those neighbours'
-            // planes over the half of the texel toward each (where the walk's besideSurface
-            // rule tests them), and the hierarchy build's flag.
+            // covering the texel, edges included. An empty texel: (+inf, +inf), but on layer 0
+            // where a neighbour in the face holds a surface, the least depth of those
+            // neighbours' planes over the half of the texel toward each (where the walk's
+            // besideSurface rule tests them), and the hierarchy build's flag.
             const auto planeDepths = [&](int pi, int pj, int ci, int cj) {
                 const ProbeTexel& t = texels[std::size_t(pj * size + pi)];
                 const glm::vec3 s = glm::normalize(cubeFaceDirection(face, (pi + 0.5f) / size, (pj + 0.5f) / size)) * t.distance;
@@ -73,7 +76,7 @@ TEST_F(HierarchyGlTest, PyramidBoundsTheReconstructedSurfaceOnEveryLayer) {
                         finer[k] = glm::vec2(INFINITY);
                         for (const glm::ivec2 q : {glm::ivec2(1, 0), glm::ivec2(-1, 0), glm::ivec2(0, 1), glm::ivec2(0, -1)}) {
                             const glm::ivec2 n(i + q.x, j + q.y);
-                            if (n.x < 0 || n.y < 0 || n.x >= size || n.y >= size) continue;
+                            if (layer > 0 || n.x < 0 || n.y < 0 || n.x >= size || n.y >= size) continue;
                             if (std::isinf(texels[std::size_t(n.y * size + n.x)].distance)) continue;
                             besideTexel[k] = true;
                             finer[k].x = std::min(finer[k].x, planeDepths(n.x, n.y, i, j).x);
@@ -136,12 +139,23 @@ TEST_F(HierarchyGlTest, PyramidBoundsTheReconstructedSurfaceOnEveryLayer) {
             }
             EXPECT_EQ(child.size(), 1u) << "the atlas ends at one cell per face";
         }
-    // The scene exercises the deeper layers and the solid flag at all.
-    EXPECT_GT(deeper, 1000);
-    EXPECT_GT(solid, 100);
-    EXPECT_GT(beside, 1000) << "empty texels beside a surface (the deeper layers' edges)";
+}
+
+TEST_F(HierarchyGlTest, PyramidBoundsTheReconstructedSurfaceOnEveryLayer) {
+    // occluders: boxes in a room, so layers 1 and 2 hold back faces and walls behind them; the
+    // probe at the ellipsoid mirror's centre sees every pillar, face on and from behind. torus:
+    // open to the sky, so layer 0 has empty texels beside the floor's and the objects' edges;
+    // the probe in the ring's hole. At 128² a slice takes 4 x 4 workgroups, so levels 6 and 7
+    // come from the last of them to finish (shaders/probe_hierarchy.comp.glsl).
+    PyramidCounts occluders, torus;
+    checkPyramid(loadScene("occluders"), builtin::kEllipsoidCenter, occluders);
+    checkPyramid(loadScene("torus"), builtin::kTorusCenter, torus);
+    // The scenes exercise the deeper layers, the solid flag and the empty texels beside a surface at all.
+    EXPECT_GT(occluders.deeper, 1000);
+    EXPECT_GT(occluders.solid, 100);
+    EXPECT_GT(torus.beside, 200) << "empty texels beside a surface on layer 0";
     // At 128² the closed-form bound is within 2 % of the exact minimum nearly everywhere.
-    EXPECT_LE(loose, 20) << "level-1 minima more than 2 % below the exact one";
+    EXPECT_LE(occluders.loose + torus.loose, 20) << "level-1 minima more than 2 % below the exact one";
 }
 
 FrameCapture capture(const Scene& scene, RenderOptions o) {

@@ -10,9 +10,9 @@
 //       bit 1 = mirror material, bit 0 = back-facing (the mesh's own normal points away from C).
 // The facing bit is what tells a closed solid (a front face, then its back face: solid in
 // between) from an open surface (a panel: free space behind it).
-// A texel with no surface on its layer has no normal: there y is 0 but for bits 2-5, set by
-// the hierarchy build (probe_hierarchy.comp.glsl), one per neighbour in the same face (+S,
-// -S, +T, -T: bit 2 + k, besideStep(k)) that holds a surface on the same layer, whose true
+// A texel with no surface on its layer has no normal: there y is 0 but for bits 2-5, set on
+// layer 0 by the hierarchy build (probe_hierarchy.comp.glsl), one per neighbour in the same
+// face (+S, -S, +T, -T: bit 2 + k, besideStep(k)) that holds a surface on layer 0, whose true
 // edge may reach into this texel (the walk then looks at those neighbours' planes,
 // common/probe_trace.glsl, besideSurface).
 

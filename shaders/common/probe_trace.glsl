@@ -24,8 +24,8 @@
 //    which a ray reaches only through a surface the probe sees edge-on). Entering an unusable
 //    interval, or starting in one, is unknown: another probe or the fallback must answer;
 //  - a hit on a silhouette texel (a neighbour does not continue its surface) is not trusted:
-//    unknown; nor is a ray that, in a texel with no surface on layer j, goes through the plane
-//    of a neighbour's layer j there (besideSurface: that surface's edge may reach into it);
+//    unknown; nor is a ray that, in a texel with no surface at all, goes through the plane of
+//    a neighbour's layer 0 there (besideSurface: that surface's edge may reach into it);
 //  - the walk ends when the ray's direction from C stops changing (t -> inf): sky when the ray
 //    is behind every surface of a texel with fewer than K, unknown otherwise.
 // With one layer this is the plain distance cube map: any interval past layer 0 is unknown.
@@ -442,8 +442,9 @@ bool crossedOnBoundary(int probe, int f, ivec2 ij, int pf, ivec2 pij, int prevMo
     return hitLayer >= 0;
 }
 
-// The silhouette rule on the side of the empty texels. Texel (f, ij) holds no surface on layer j
-// (the ray's interval is in front of nothing here) but a neighbour in the face does: that
+// The silhouette rule on the side of the empty texels, on layer 0 (the ray in front of
+// everything the probe stored). Texel (f, ij) holds no surface on layer j = 0 but a neighbour
+// in the face does: that
 // surface's true edge runs somewhere between the two centres, so it may reach into this texel.
 // A ray that goes through the plane of such a neighbour's layer j, away from C, within this
 // texel (t in [t0, tEnd]) may have hit it: unknown. This is what catches a ray that runs
@@ -526,7 +527,7 @@ int walkTexel(int probe, int f, ivec2 ij, vec3 o, vec3 d, float t0, float t1, bo
 #ifdef CUBETRACE_HIER
     uint beside = hi.beside;  // the hierarchy build flagged the empty texels beside a surface
 #else
-    uint beside = hi.sky && j < uProbeLayers ? 0xFu : 0u;  // no hierarchy, no flags: every empty texel looks (same answers)
+    uint beside = hi.sky && j == 0 ? 0xFu : 0u;  // no hierarchy, no flags: every empty texel of layer 0 looks (same answers)
 #endif
     if (beside != 0u && besideSurface(probe, j, f, ij, beside, o, d, t0, layer >= 0 ? t : t1, fetches)) return PROBE_UNKNOWN;
     if (layer < 0) return -1;
