@@ -128,7 +128,7 @@ struct TexelPlane {
     vec3 normal;
     bool back;    // back-facing: the mesh's own normal points away from C
     bool mirror;
-    uint beside;  // sky, but neighbours in the face hold a surface on this layer: bit k for besideStep(k)
+    uint beside;  // sky on layer 0, but neighbours in the face hold a surface there: bit k for besideStep(k)
 };
 
 TexelPlane noSurface() {
@@ -444,10 +444,9 @@ bool crossedOnBoundary(int probe, int f, ivec2 ij, int pf, ivec2 pij, int prevMo
 
 // The silhouette rule on the side of the empty texels, on layer 0 (the ray in front of
 // everything the probe stored). Texel (f, ij) holds no surface on layer j = 0 but a neighbour
-// in the face does: that
-// surface's true edge runs somewhere between the two centres, so it may reach into this texel.
-// A ray that goes through the plane of such a neighbour's layer j, away from C, within this
-// texel (t in [t0, tEnd]) may have hit it: unknown. This is what catches a ray that runs
+// in the face does: that surface's true edge runs somewhere between the two centres, so it may
+// reach into this texel. A ray that goes through the plane of such a neighbour's layer 0, away
+// from C, within this texel (t in [t0, tEnd]) may have hit it: unknown. This is what catches a ray that runs
 // along the sky side of a wall's top edge and dips into a texel whose centre sees sky but
 // whose corner holds the wall. The hierarchy lowers such a texel's minimum to those planes'
 // depth over it, so the walk never skips a texel where this rule would answer.
