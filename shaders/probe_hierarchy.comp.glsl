@@ -4,11 +4,12 @@
 // Per cell of 2^l x 2^l texels (l >= 1) and layer: the range of distances from C that the
 // finest test's surface reconstruction (each texel's plane) takes anywhere inside the cell's
 // pyramid. Conservative by construction (the test checks it against brute force). An empty
-// texel beside a surface (in the face, same layer) counts with the least depth its
-// neighbours' planes reach inside it, the planes the walk's besideSurface rule tests there,
-// and gets PROBE_TEXEL_BESIDE_SURFACE; cells with neither hold (+inf, +inf): they never stop
-// a ray in front of the layer. The max is negated where the interval in front of the layer is solid in some texel
-// (a back face right behind a front face): the walk may not skip through such a cell.
+// texel of layer 0 beside a surface (a neighbour in the face holds one) counts with the least
+// depth its neighbours' planes reach inside it, the planes the walk's besideSurface rule
+// tests there, and gets PROBE_TEXEL_BESIDE_SURFACE; cells with neither hold (+inf, +inf): they
+// never stop a ray in front of the layer. The max is negated where the interval in front of
+// the layer is solid in some texel (a back face right behind a front face): the walk may not
+// skip through such a cell.
 //
 // Level 0 (one texel) is never stored: the walk's finest step reads the texel itself. Each
 // invocation bounds its 4 x 4 texels straight from the bake's output and reduces them to

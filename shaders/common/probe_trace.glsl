@@ -443,24 +443,24 @@ bool crossedOnBoundary(int probe, int f, ivec2 ij, int pf, ivec2 pij, int prevMo
 }
 
 // The silhouette rule on the side of the empty texels, on layer 0 (the ray in front of
-// everything the probe stored). Texel (f, ij) holds no surface on layer j = 0 but a neighbour
-// in the face does: that surface's true edge runs somewhere between the two centres, so it may
+// everything the probe stored). Texel (f, ij) holds no surface on layer 0 but a neighbour in
+// the face does: that surface's true edge runs somewhere between the two centres, so it may
 // reach into this texel. A ray that goes through the plane of such a neighbour's layer 0, away
-// from C, within this texel (t in [t0, tEnd]) may have hit it: unknown. This is what catches a ray that runs
-// along the sky side of a wall's top edge and dips into a texel whose centre sees sky but
-// whose corner holds the wall. The hierarchy lowers such a texel's minimum to those planes'
+// from C, within this texel (t in [t0, tEnd]) may have hit it: unknown. This is what catches a
+// ray that runs along the sky side of a wall's top edge and dips into a texel whose centre
+// sees sky but whose corner holds the wall. The hierarchy lowers such a texel's minimum to those planes'
 // depth over it, so the walk never skips a texel where this rule would answer.
 // `which`: the neighbours to look at, bit k for besideStep(k) (the texel's flags; all four
 // where there are none). As onSilhouette, only the half of the texel toward a neighbour is
 // where its surface may reach.
-bool besideSurface(int probe, int j, int f, ivec2 ij, uint which, vec3 o, vec3 d, float t0, float tEnd, inout uint fetches) {
+bool besideSurface(int probe, int f, ivec2 ij, uint which, vec3 o, vec3 d, float t0, float tEnd, inout uint fetches) {
     int N = uProbeSize;
     for (int k = 0; k < 4; ++k) {
         if ((which & (1u << uint(k))) == 0u) continue;
         ivec2 q = besideStep(k);
         ivec2 n = ij + q;
         if (n.x < 0 || n.y < 0 || n.x >= N || n.y >= N) continue;  // the flags look within the face only
-        TexelPlane nb = fetchLayer(probe, j, f, n, fetches);
+        TexelPlane nb = fetchLayer(probe, 0, f, n, fetches);
         if (nb.sky) continue;
         float gd = dot(d, nb.normal);
         if (gd >= 0.0) continue;  // never goes behind it
@@ -528,7 +528,7 @@ int walkTexel(int probe, int f, ivec2 ij, vec3 o, vec3 d, float t0, float t1, bo
 #else
     uint beside = hi.sky && j == 0 ? 0xFu : 0u;  // no hierarchy, no flags: every empty texel of layer 0 looks (same answers)
 #endif
-    if (beside != 0u && besideSurface(probe, j, f, ij, beside, o, d, t0, layer >= 0 ? t : t1, fetches)) return PROBE_UNKNOWN;
+    if (beside != 0u && besideSurface(probe, f, ij, beside, o, d, t0, layer >= 0 ? t : t1, fetches)) return PROBE_UNKNOWN;
     if (layer < 0) return -1;
     tHit = t;
     hitLayer = layer;

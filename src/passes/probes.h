@@ -92,7 +92,7 @@ struct ProbeTexel {
     bool backFacing = false;  ///< the mesh's own normal points away from C
     bool solidInFront = false;  ///< a back face right behind a front face on the layer before
     bool mirror = false;
-    /// No surface here, but a neighbour in the face holds one on the same layer (set by the
+    /// Layer 0 only: no surface here, but a neighbour in the face holds one (set by the
     /// hierarchy build: shaders/common/probe_texel.glsl, PROBE_TEXEL_BESIDE_SURFACE).
     bool besideSurface = false;
 };
