@@ -4,10 +4,10 @@
 // Per cell of 2^l x 2^l texels (l >= 1) and layer: the range of distances from C that the
 // finest test's surface reconstruction (each texel's plane) takes anywhere inside the cell's
 // pyramid. Conservative by construction (the test checks it against brute force). An empty
-// texel of layer 0 beside a surface (a neighbour in the face holds one) counts with the least
-// depth its neighbours' planes reach inside it, the planes the walk's besideSurface rule
-// tests there, and gets PROBE_TEXEL_BESIDE_SURFACE; cells with neither hold (+inf, +inf): they
-// never stop a ray in front of the layer. The max is negated where the interval in front of
+// texel of layer 0 beside a surface (flagged PROBE_TEXEL_BESIDE_SURFACE by the silhouette
+// pass, probe_silhouettes.comp.glsl, which runs first) counts with the least depth its
+// flagged neighbours' planes reach inside it, the planes the walk's besideSurface rule tests
+// there; cells with neither hold (+inf, +inf): they never stop a ray in front of the layer. The max is negated where the interval in front of
 // the layer is solid in some texel (a back face right behind a front face): the walk may not
 // skip through such a cell.
 //
@@ -22,10 +22,6 @@
 
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(binding = 0, rg32f) coherent uniform image2DArray uHierarchy;
-// The same texels as uProbeSurface: where an empty texel gets its PROBE_TEXEL_BESIDE_SURFACE
-// flag. Only empty texels are written, and of them only y, which no invocation reads (an empty
-// texel's bounds and its neighbours' read its distance alone).
-layout(binding = 1, rg32ui) uniform writeonly uimage2DArray uSurfaceFlags;
 layout(std430, binding = 6) readonly buffer Slices {
     uint slices[];  // per workgroup layer z: the probe slice 6 (k P + p) + f it builds
 };
@@ -95,29 +91,20 @@ vec2 ownBounds(uvec2 v, ivec2 t, mat3 face) {
     return vec2(b.x, (v.x & PROBE_TEXEL_SOLID_IN_FRONT) != 0u ? -b.y : b.y);
 }
 
-// Bounds of texel t over its pyramid: its own plane's; for an empty texel on layer 0 beside a
-// surface (a neighbour in the face holds one; outside the face counts as none, as in the
-// walk's besideSurface), the least depth of those neighbours' planes over the half of it
-// toward each, and the texel is flagged for the walk. Layer 0 only (slice 6 (k P + p) + f with
-// k = 0): where the rule matters (rays in front of everything the probe stored, grazing a
-// silhouette against the sky); deeper layers are mostly empty, and looking at every empty
-// texel's neighbours there would add to the build's cost for little.
+// Bounds of texel t over its pyramid: its own plane's; for an empty texel flagged beside a
+// surface (layer 0 only: the silhouette pass flags no other), the least depth of the flagged
+// neighbours' planes over the half of it toward each. An empty texel without flags costs no
+// load beyond its own.
 vec2 texelBounds(int slice, mat3 face, ivec2 t) {
     uvec2 v = imageLoad(uProbeSurface, ivec3(t, slice)).xy;
     if (!noSurfaceIn(v)) return ownBounds(v, t, face);
-    if (slice >= 6 * uProbeCount) return vec2(T_INF, T_INF);
-    int N = uProbeSize;
     float mn = T_INF;
-    uint beside = 0u;
+    if ((v.y & PROBE_TEXEL_BESIDE_SURFACE) == 0u) return vec2(T_INF, T_INF);
     for (int k = 0; k < 4; ++k) {
+        if ((v.y & (1u << (PROBE_TEXEL_BESIDE_SHIFT + uint(k)))) == 0u) continue;
         ivec2 n = t + besideStep(k);
-        if (n.x < 0 || n.y < 0 || n.x >= N || n.y >= N) continue;
-        uvec2 nv = imageLoad(uProbeSurface, ivec3(n, slice)).xy;
-        if (noSurfaceIn(nv)) continue;
-        beside |= 1u << (PROBE_TEXEL_BESIDE_SHIFT + uint(k));
-        mn = min(mn, planeBounds(nv, n, t, face).x);
+        mn = min(mn, planeBounds(imageLoad(uProbeSurface, ivec3(n, slice)).xy, n, t, face).x);
     }
-    if (beside != 0u) imageStore(uSurfaceFlags, ivec3(t, slice), uvec4(v.x, v.y | beside, 0u, 0u));
     return vec2(mn, T_INF);
 }
 

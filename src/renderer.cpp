@@ -216,6 +216,11 @@ struct Renderer::Impl {
         timer.begin("bake");
         bakePass.run(*gpuScene, *probes, all ? nullptr : &stale);
         timer.end();
+        if (method->refinesProbes()) {
+            timer.begin("silhouettes");
+            method->probesBaked(*gpuScene, *probes, all ? nullptr : &stale);
+            timer.end();
+        }
         if (method->usesHierarchy()) {
             timer.begin("hierarchy");
             hierarchyPass.run(*probes, all ? nullptr : &stale);

@@ -3,14 +3,18 @@
 // `cubetrace` method gives cubetrace-dda's answers with far fewer fetches.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
 
 #include <cubetrace/compare.h>
 
 #include "methods/method.h"
 #include "passes/cube_math.h"
+#include "methods/bvh.h"
 #include "passes/probe_hierarchy.h"
+#include "passes/probe_silhouettes.h"
 #include "passes/probes.h"
+#include "reference/embree_tracer.h"
 #include "scene/builtin_scenes.h"
 #include "testsupport/gl_fixture.h"
 
@@ -21,7 +25,66 @@ class HierarchyGlTest : public test::GlTest {};
 
 struct PyramidCounts {
     int deeper = 0, solid = 0, beside = 0, loose = 0;
+    int covered = 0, coverWrong = 0;  // the silhouette pass's sub-samples
 };
+
+constexpr glm::ivec2 kBesideSteps[4] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};  // besideStep(k)
+
+/// Sub-sample (row, col) from the edge toward neighbour q, as (a, b) (coverBit in probe_texel.glsl).
+glm::ivec2 coverSample(glm::ivec2 q, int row, int col) {
+    return {q.x > 0 ? 3 - row : q.x < 0 ? row : col, q.y > 0 ? 3 - row : q.y < 0 ? row : col};
+}
+
+/// The silhouette pass's sub-samples of layer 0 against Embree: per empty texel beside a
+/// surface, each sub-sample of the half toward each flagged neighbour is covered where an exact
+/// ray from C, mirrors passed over (the probe leaves them out), meets a surface within 2 %
+/// (PROBE_CONTINUITY) of a flagged neighbour's plane depth along it.
+void checkSilhouettes(const Scene& scene, const ProbeSet& probes, glm::vec3 center, PyramidCounts& counts) {
+    const ReferenceTracer tracer(scene);
+    const int size = probes.size;
+    const float tolerance = 0.02f;
+    for (int face = 0; face < 6; ++face) {
+        const std::vector<ProbeTexel> texels = ProbeBakePass::readSurface(probes, 0, face, 0);
+        const auto texelDir = [&](float u, float v) { return glm::normalize(cubeFaceDirection(face, u / size, v / size)); };
+        // A surface other than a mirror along w from C between distances `from` and `to`.
+        const auto surfaceBetween = [&](glm::vec3 w, float from, float to) {
+            glm::vec3 origin = center + from * w;
+            SurfaceHit hit;
+            while (tracer.intersect(origin, w, hit)) {
+                if (glm::length(hit.position - center) > to) return false;
+                if (!scene.isMirror(scene.meshes[hit.mesh])) return true;
+                origin = hit.position + 1e-4f * w;
+            }
+            return false;
+        };
+        for (int j = 0; j < size; ++j)
+            for (int i = 0; i < size; ++i) {
+                const ProbeTexel& t = texels[std::size_t(j * size + i)];
+                if (!std::isinf(t.distance) || t.beside == 0) continue;
+                std::uint32_t cover = 0;
+                for (int k = 0; k < 4; ++k) {
+                    if (!(t.beside >> k & 1u)) continue;
+                    const glm::ivec2 n = glm::ivec2(i, j) + kBesideSteps[k];
+                    const ProbeTexel& nb = texels[std::size_t(n.y * size + n.x)];
+                    const glm::vec3 p = texelDir(n.x + 0.5f, n.y + 0.5f) * nb.distance;
+                    // Every flagged neighbour's plane over every wanted sub-sample: the rows 0 and
+                    // 1 toward one neighbour are wanted for another's plane too.
+                    for (int q = 0; q < 4; ++q)
+                        for (int r = 0; r < 8 && (t.beside >> q & 1u); ++r) {
+                            const glm::ivec2 ab = coverSample(kBesideSteps[q], r / 4, r % 4);
+                            const glm::vec3 w = texelDir(i + (ab.x + 0.5f) / 4.0f, j + (ab.y + 0.5f) / 4.0f);
+                            const float den = glm::dot(w, nb.normal), num = glm::dot(p, nb.normal);
+                            if (!(den < 0.0f && num < 0.0f)) continue;
+                            const float depth = num / den;
+                            if (surfaceBetween(w, depth * (1.0f - tolerance), depth * (1.0f + tolerance)))
+                                cover |= 1u << (ab.x + 4 * ab.y);
+                        }
+                }
+                counts.coverWrong += t.cover != cover;
+                counts.covered += std::popcount(t.cover);
+            }
+    }
+}
 
 /// Builds one 128² probe at `center` with 3 layers and checks its pyramid against brute force.
 void checkPyramid(const Scene& scene, glm::vec3 center, PyramidCounts& counts) {
@@ -31,8 +94,11 @@ void checkPyramid(const Scene& scene, glm::vec3 center, PyramidCounts& counts) {
     ProbeBakePass bake(shaders);
     ProbeSet probes = bake.makeTarget(scene, makeProbes(scene, {center}, true), size, layers);
     bake.run(gpu, probes);
+    const GpuBvh bvh(scene, gatherTriangles(scene), "test bvh");
+    ProbeSilhouettePass(shaders).run(gpu, bvh, true, probes);
     ProbeHierarchyPass hierarchy(shaders);
     hierarchy.run(probes);
+    checkSilhouettes(scene, probes, center, counts);
     int& deeper = counts.deeper;
     int& solid = counts.solid;
     int& beside = counts.beside;
@@ -47,7 +113,7 @@ void checkPyramid(const Scene& scene, glm::vec3 center, PyramidCounts& counts) {
             // covering the texel, edges included. An empty texel: (+inf, +inf), but on layer 0
             // where a neighbour in the face holds a surface, the least depth of those
             // neighbours' planes over the half of the texel toward each (where the walk's
-            // besideSurface rule tests them), and the hierarchy build's flag.
+            // besideSurface rule tests them), and the silhouette pass's flags.
             const auto planeDepths = [&](int pi, int pj, int ci, int cj) {
                 const ProbeTexel& t = texels[std::size_t(pj * size + pi)];
                 const glm::vec3 s = glm::normalize(cubeFaceDirection(face, (pi + 0.5f) / size, (pj + 0.5f) / size)) * t.distance;
@@ -74,15 +140,17 @@ void checkPyramid(const Scene& scene, glm::vec3 center, PyramidCounts& counts) {
                     const ProbeTexel& t = texels[k];
                     if (std::isinf(t.distance)) {
                         finer[k] = glm::vec2(INFINITY);
-                        for (const glm::ivec2 q : {glm::ivec2(1, 0), glm::ivec2(-1, 0), glm::ivec2(0, 1), glm::ivec2(0, -1)}) {
-                            const glm::ivec2 n(i + q.x, j + q.y);
+                        std::uint32_t flags = 0;
+                        for (int q = 0; q < 4; ++q) {
+                            const glm::ivec2 n = glm::ivec2(i, j) + kBesideSteps[q];
                             if (layer > 0 || n.x < 0 || n.y < 0 || n.x >= size || n.y >= size) continue;
                             if (std::isinf(texels[std::size_t(n.y * size + n.x)].distance)) continue;
-                            besideTexel[k] = true;
+                            flags |= 1u << q;
                             finer[k].x = std::min(finer[k].x, planeDepths(n.x, n.y, i, j).x);
                         }
+                        besideTexel[k] = flags != 0;
                         beside += besideTexel[k];
-                        EXPECT_EQ(t.besideSurface, besideTexel[k]) << "the hierarchy's flag, " << layer << " " << face << " " << i << "," << j;
+                        EXPECT_EQ(t.beside, flags) << "the silhouette pass's flags, " << layer << " " << face << " " << i << "," << j;
                         continue;
                     }
                     deeper += layer > 0;
@@ -154,6 +222,13 @@ TEST_F(HierarchyGlTest, PyramidBoundsTheReconstructedSurfaceOnEveryLayer) {
     EXPECT_GT(occluders.deeper, 1000);
     EXPECT_GT(occluders.solid, 100);
     EXPECT_GT(torus.beside, 200) << "empty texels beside a surface on layer 0";
+    // Their sub-samples as Embree sees them (measured: none differ, of 1544 texels; GPU and CPU
+    // traversals may split a ray that grazes an edge differently), with covered sub-samples
+    // where an edge reaches past the rasterized texel (occluders: 1132; the torus floor's far
+    // edge happens to lie on the surface side of its texels' boundary all along: all free).
+    EXPECT_LE(occluders.coverWrong + torus.coverWrong, (occluders.beside + torus.beside) / 100)
+        << "texels whose sub-samples differ from Embree's";
+    EXPECT_GT(occluders.covered, occluders.beside / 2) << "covered sub-samples";
     // At 128² the closed-form bound is within 2 % of the exact minimum nearly everywhere.
     EXPECT_LE(occluders.loose + torus.loose, 20) << "level-1 minima more than 2 % below the exact one";
 }

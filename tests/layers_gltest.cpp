@@ -228,6 +228,24 @@ TEST_F(LayersGlTest, RaysBesideAWallsEdgeAreNotCalledSky) {
     }
 }
 
+TEST_F(LayersGlTest, TheProbesAnswerRaysAtAWallsEdgeToAQuarterTexel) {
+    // The rays of the test above, and those that pass just over the wall's edge, are neither
+    // hits nor sky to the texel-wide rules: they lie between a texel centre that sees the wall
+    // and one that sees sky. The silhouette pass's sub-samples (a quarter texel) answer most of
+    // them. Probes alone at CI size: 54 of 6170 rays unresolved (0.88 %) with the texel-wide
+    // rules, 33 (0.53 %) with the sub-samples, false hits the same (0.83 %: elsewhere, the
+    // props' reflections in the panel's curve at 128² probes). At 256x256 with 512² probes
+    // (docs/tracing.md): 0.26 % -> 0.11 % unresolved.
+    const Scene scene = loadScene("panel");
+    for (const char* method : {"cubetrace", "cubetrace-dda"}) {
+        const RenderOptions o{.width = 128, .height = 128, .probeSize = 128, .method = method, .unresolved = "flag"};
+        const CompareResult r = compareWithReference(scene, o);
+        ASSERT_GT(r.mirrorPixels, 5000u);
+        EXPECT_LE(r.unresolved, 0.007) << method << ": " << r.unresolved * double(r.mirrorPixels) << " rays";
+        EXPECT_LE(r.falseHits, 0.009) << method << ": " << r.falseHits * double(r.mirrorPixels) << " rays";
+    }
+}
+
 TEST_F(LayersGlTest, ProbeInsideAClosedSolidGivesNoFalseHit) {
     // The probe sits inside a closed box (not a mirror, so it is not left out): every direction
     // starts with the box's back faces. Rays from the mirror start outside the box.

@@ -41,10 +41,11 @@ TEST_F(RenderGlTest, StatsCountMirrorPixelsAndPasses) {
     const Image img = r.render(&stats);
     EXPECT_GT(stats.mirrorPixels, 64u * 64u / 20u);
     EXPECT_LT(stats.mirrorPixels, 64u * 64u);
-    // The default method walks the probes' hierarchy, built right after the bake.
+    // The default method refines the probes' silhouettes and walks their hierarchy, both built
+    // right after the bake.
     std::vector<std::string> passes;
     for (const auto& [name, ms] : stats.timeMs) passes.push_back(name);
-    EXPECT_EQ(passes, (std::vector<std::string>{"gbuffer", "bake", "hierarchy", "reflection", "compose"}));
+    EXPECT_EQ(passes, (std::vector<std::string>{"gbuffer", "bake", "silhouettes", "hierarchy", "reflection", "compose"}));
     EXPECT_GE(stats.probes.size(), 1u);
     EXPECT_LE(stats.probes.size(), std::size_t(kDefaultProbeBudget));
     EXPECT_FALSE(stats.glRenderer.empty());

@@ -59,7 +59,7 @@ void costSection(const Viewer& viewer) {
             ImGui::TableNextColumn();
             ImGui::TextUnformatted(pass.c_str());
             ImGui::TableNextColumn();
-            const bool stale = (pass == "bake" || pass == "hierarchy") && c.framesSinceBake > 0;
+            const bool stale = (pass == "bake" || pass == "silhouettes" || pass == "hierarchy") && c.framesSinceBake > 0;
             if (stale)
                 ImGui::TextDisabled("%.2f ms (%d frames ago)", ms, c.framesSinceBake);
             else

@@ -113,7 +113,8 @@ struct FrameStats {
     RayCounts rays;
     std::size_t probesBaked = 0;  ///< probes baked this frame (0 when all were up to date)
     std::size_t facesBaked = 0;   ///< probe faces baked this frame, every layer of each (6 per whole probe)
-    /// Per pass, in the order they ran; "bake" and "hierarchy" only on frames that baked.
+    /// Per pass, in the order they ran; "bake", "silhouettes" and "hierarchy" only on frames that
+    /// baked.
     std::vector<std::pair<std::string, double>> timeMs;
     std::string timing;      ///< "glFinish+steady_clock" (software GL) or "timer_query"
     std::string glRenderer;

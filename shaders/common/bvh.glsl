@@ -113,9 +113,15 @@ bool bvhBoxTest(BvhRay r, vec3 lo, vec3 hi, float tMax, out float tEntry) {
     return tEntry <= min(tExit, tMax);
 }
 
+// The includer may define BVH_SKIP_TRIANGLE(tri) (a BvhTriangle): triangles it holds true for
+// are not there for the traversal (the probes' silhouette pass skips the meshes the bake left
+// out); and BVH_ANY_HIT: the traversal returns the first hit it finds, not the closest.
 // Watertight test of triangle `index`; on a hit closer than hit.t, updates hit.
 void bvhTriangleTest(BvhRay r, int index, inout BvhHit hit) {
     BvhTriangle tri = bvhTriangles[index];
+#ifdef BVH_SKIP_TRIANGLE
+    if (BVH_SKIP_TRIANGLE(tri)) return;
+#endif
     vec3 a = tri.v0 - r.origin, b = tri.v1 - r.origin, c = tri.v2 - r.origin;
     int kx = r.k.x, ky = r.k.y, kz = r.k.z;
     float ax = a[kx] - r.shear.x * a[kz], ay = a[ky] - r.shear.y * a[kz];
@@ -163,6 +169,9 @@ BvhHit bvhClosestHitFrom(int root, vec3 origin, vec3 dir, float tMax, inout uint
         if (n.count > 0) {
             bytes += uint(n.count) * uint(BVH_TRIANGLE_BYTES);
             for (int i = n.first; i < n.first + n.count; ++i) bvhTriangleTest(r, i, hit);
+#ifdef BVH_ANY_HIT
+            if (hit.triangle >= 0) return hit;  // any hit will do: the first found ends the walk
+#endif
         } else {
             // Test both children here and walk the nearer first, so the farther one is often
             // culled by the hit found meanwhile.

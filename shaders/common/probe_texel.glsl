@@ -10,20 +10,35 @@
 //       bit 1 = mirror material, bit 0 = back-facing (the mesh's own normal points away from C).
 // The facing bit is what tells a closed solid (a front face, then its back face: solid in
 // between) from an open surface (a panel: free space behind it).
-// A texel with no surface on its layer has no normal: there y is 0 but for bits 2-5, set on
-// layer 0 by the hierarchy build (probe_hierarchy.comp.glsl), one per neighbour in the same
-// face (+S, -S, +T, -T: bit 2 + k, besideStep(k)) that holds a surface on layer 0, whose true
-// edge may reach into this texel (the walk then looks at those neighbours' planes,
-// common/probe_trace.glsl, besideSurface).
+// A texel with no surface on its layer has no normal: there y is 0 but, on layer 0, for what
+// the silhouette pass (probe_silhouettes.comp.glsl) finds where a neighbour in the same face
+// holds a surface whose true edge may reach into this texel:
+//   bits 2-5  one per such neighbour (+S, -S, +T, -T: bit 2 + k, besideStep(k)); the walk then
+//             looks at those neighbours' planes (common/probe_trace.glsl, besideSurface);
+//   bits 16-31 4 x 4 sub-samples of the texel, bit 16 + a + 4 b for the direction through
+//             ((a + 0.5) / 4, (b + 0.5) / 4) of the texel: set where an exact ray from C meets a
+//             surface on a flagged neighbour's plane there (that surface goes on into this
+//             texel). Only the half toward each flagged neighbour is sampled (coverAt reads no
+//             other).
 
 #define PROBE_TEXEL_BACK 1u
 #define PROBE_TEXEL_MIRROR 2u
 #define PROBE_TEXEL_BESIDE_SHIFT 2u
 #define PROBE_TEXEL_BESIDE_SURFACE 0x3Cu  // any of the four
+#define PROBE_TEXEL_COVER_SHIFT 16u
 #define PROBE_TEXEL_SOLID_IN_FRONT 0x80000000u
 
 // The neighbour of bit PROBE_TEXEL_BESIDE_SHIFT + k.
 ivec2 besideStep(int k) { return k == 0 ? ivec2(1, 0) : k == 1 ? ivec2(-1, 0) : k == 2 ? ivec2(0, 1) : ivec2(0, -1); }
+
+// Sub-sample (row, col) of an empty texel as seen from its edge toward neighbour q =
+// besideStep(k): row 0 and 1 the two nearest that edge (row 2 would be past the centre), col
+// along it in increasing S or T. Its bit in y.
+uint coverBit(ivec2 q, int row, int col) {
+    int a = q.x > 0 ? 3 - row : q.x < 0 ? row : col;
+    int b = q.y > 0 ? 3 - row : q.y < 0 ? row : col;
+    return 1u << (PROBE_TEXEL_COVER_SHIFT + uint(a + 4 * b));
+}
 
 float probeDistance(uint x) { return uintBitsToFloat(x & 0x7FFFFFFFu); }
 

@@ -25,7 +25,9 @@
 //    interval, or starting in one, is unknown: another probe or the fallback must answer;
 //  - a hit on a silhouette texel (a neighbour does not continue its surface) is not trusted:
 //    unknown; nor is a ray that, in a texel with no surface at all, goes through the plane of
-//    a neighbour's layer 0 there (besideSurface: that surface's edge may reach into it);
+//    a neighbour's layer 0 there (besideSurface: that surface's edge may reach into it). On
+//    layer 0 against the sky the silhouette pass's sub-samples of the empty texel settle both
+//    to a quarter texel (coverAt);
 //  - the walk ends when the ray's direction from C stops changing (t -> inf): sky when the ray
 //    is behind every surface of a texel with fewer than K, unknown otherwise.
 // With one layer this is the plain distance cube map: any interval past layer 0 is unknown.
@@ -84,7 +86,9 @@ struct ProbeResult {
     bool mirror;   // the hit surface is a mirror (--self probe)
     int layer;     // the layer hit
     int face;
-    ivec2 texel;
+    ivec2 texel;   // the texel whose surface was hit
+    bool nearest;  // a layer-0 hit that the sub-samples of an empty texel beside it decided:
+                   // its texel's radiance alone, not filtered with the empty texel's (probeRadiance)
 };
 
 // Face f's basis, by selects instead of a dynamically indexed constant array (which a SIMD
@@ -129,6 +133,7 @@ struct TexelPlane {
     bool back;    // back-facing: the mesh's own normal points away from C
     bool mirror;
     uint beside;  // sky on layer 0, but neighbours in the face hold a surface there: bit k for besideStep(k)
+    uint cover;   // then the texel's y, with its sub-samples (coverAt)
 };
 
 TexelPlane noSurface() {
@@ -139,6 +144,7 @@ TexelPlane noSurface() {
     s.back = false;
     s.mirror = false;
     s.beside = 0u;
+    s.cover = 0u;
     return s;
 }
 
@@ -149,6 +155,7 @@ TexelPlane fetchLayer(int probe, int layer, int f, ivec2 ij, inout uint fetches)
     float d = probeDistance(v.x);
     if (isinf(d)) {
         s.beside = (v.y & PROBE_TEXEL_BESIDE_SURFACE) >> PROBE_TEXEL_BESIDE_SHIFT;
+        s.cover = v.y;
         return s;
     }
     s.sky = false;
@@ -184,6 +191,32 @@ bool intervalUsable(int j, TexelPlane lo, TexelPlane hi) {
     return j == 0 || lo.back || hi.sky || !hi.back;
 }
 
+// What the sub-samples of an empty layer-0 texel (its y: `cover`, probe_silhouettes.comp.glsl)
+// say of the surface of its neighbour q = besideStep(k) at the point `pos` (texel units from
+// the texel's corner, the face's S and T): whether it goes on there. The sub-samples around the
+// point decide: rows 0 and 1 from the edge toward q at 1/8 and 3/8 of a texel, with the
+// neighbour's side of the edge (row -1, where its surface is) and the texel's centre (row 2,
+// where it is not) past them. All covered: the surface is there; none: it is not; between a
+// covered and a free one: not known.
+#define COVER_FREE 0
+#define COVER_HIT 1
+#define COVER_UNKNOWN 2
+int coverAt(uint cover, ivec2 q, vec2 pos) {
+    bool alongS = q.x != 0;
+    float fromEdge = alongS ? (q.x > 0 ? 1.0 - pos.x : pos.x) : (q.y > 0 ? 1.0 - pos.y : pos.y);
+    float row = clamp(fromEdge * 4.0 - 0.5, -1.0, 1.5);
+    float col = clamp((alongS ? pos.y : pos.x) * 4.0 - 0.5, 0.0, 3.0);
+    int r0 = int(floor(row)), c0 = int(floor(col));
+    bool any = false, all = true;
+    for (int i = 0; i < 4; ++i) {
+        int r = r0 + (i & 1), c = min(c0 + (i >> 1), 3);
+        bool covered = r < 0 || (r < 2 && (cover & coverBit(q, r, c)) != 0u);
+        any = any || covered;
+        all = all && covered;
+    }
+    return all ? COVER_HIT : any ? COVER_UNKNOWN : COVER_FREE;
+}
+
 // Whether a hit at probe-space point p on texel (f, ij)'s layer `layer` lies where the layer's
 // surface may end: the rasterizer found the surface at the texel's centre; toward a neighbour
 // that holds no layer continuing it the surface's true edge runs somewhere between the two
@@ -192,8 +225,11 @@ bool intervalUsable(int j, TexelPlane lo, TexelPlane hi) {
 // so only the neighbours toward which p is offset from the centre are looked at (two of four,
 // across face edges too). A neighbour's continuation is looked for on the same layer first,
 // then one up and one down (a surface keeps its layer index but where a nearer one starts or
-// ends).
-bool onSilhouette(int probe, int layer, int f, ivec2 ij, TexelPlane s, vec3 p, inout uint fetches) {
+// ends). On layer 0, a neighbour in the face that sees sky may say with its sub-samples
+// (coverAt) that the surface goes on past the edge where p is: trusted, and `nearest` says the
+// hit's radiance is its texel's alone (a filter would blend in the empty texel's).
+bool onSilhouette(int probe, int layer, int f, ivec2 ij, TexelPlane s, vec3 p, out bool nearest, inout uint fetches) {
+    nearest = false;
     vec2 offset = (faceCoords(f, p) * 0.5 + 0.5) * float(uProbeSize) - (vec2(ij) + 0.5);
     vec3 w0 = normalize(texelDirection(f, ij));
     for (int k = 0; k < 2; ++k) {
@@ -204,12 +240,18 @@ bool onSilhouette(int probe, int layer, int f, ivec2 ij, TexelPlane s, vec3 p, i
         ivec2 nij = texelOf(faceCoords(fn, w));
         vec3 wb = normalize(w0 + normalize(w));
         bool found = false, deeper = true;
+        TexelPlane same = noSurface();  // the neighbour's layer `layer`
         for (int m = 0; m < 3 && !found; ++m) {
             int l = layer + (m == 0 ? 0 : m == 1 ? -1 : 1);
             if (l < 0 || l >= uProbeLayers || (m == 2 && !deeper)) continue;
             TexelPlane nb = fetchLayer(probe, l, fn, nij, fetches);
+            if (m == 0) same = nb;
             found = continuousAcross(s, nb, wb);
             deeper = deeper && !nb.sky;  // nothing on this layer: nothing deeper either
+        }
+        if (!found && layer == 0 && fn == f && same.sky) {
+            found = coverAt(same.cover, -step, (faceCoords(f, p) * 0.5 + 0.5) * float(uProbeSize) - vec2(nij)) == COVER_HIT;
+            nearest = nearest || found;
         }
         if (!found) return true;
     }
@@ -225,6 +267,7 @@ ProbeResult probeResult(int status, float t, TexelPlane s, int layer, int f, ive
     r.layer = layer;
     r.face = f;
     r.texel = ij;
+    r.nearest = false;
     return r;
 }
 
@@ -443,20 +486,27 @@ bool crossedOnBoundary(int probe, int f, ivec2 ij, int pf, ivec2 pij, int prevMo
 }
 
 // The silhouette rule on the side of the empty texels, on layer 0 (the ray in front of
-// everything the probe stored). Texel (f, ij) holds no surface on layer 0 but a neighbour in
-// the face does: that surface's true edge runs somewhere between the two centres, so it may
-// reach into this texel. A ray that goes through the plane of such a neighbour's layer 0, away
-// from C, within this texel (t in [t0, tEnd]) may have hit it: unknown. This is what catches a
-// ray that runs along the sky side of a wall's top edge and dips into a texel whose centre
-// sees sky but whose corner holds the wall. The hierarchy lowers such a texel's minimum to those planes'
-// depth over it, so the walk never skips a texel where this rule would answer.
-// `which`: the neighbours to look at, bit k for besideStep(k) (the texel's flags; all four
-// where there are none). As onSilhouette, only the half of the texel toward a neighbour is
-// where its surface may reach.
-bool besideSurface(int probe, int f, ivec2 ij, uint which, vec3 o, vec3 d, float t0, float tEnd, inout uint fetches) {
+// everything the probe stored). Texel (f, ij), e its layer 0, holds no surface but a neighbour
+// in the face does: that surface's true edge runs somewhere between the two centres, so it may
+// reach into this texel. What a ray that goes through the plane of such a neighbour's layer 0,
+// away from C, within this texel (t in [t0, tEnd]) met there, the texel's sub-samples say
+// (coverAt): the surface (a hit on that plane, returned with the neighbour's texel, whose
+// radiance it has), free space (nothing: the ray goes on), or not known (PROBE_UNKNOWN). This
+// is what catches a ray that runs along the sky side of a wall's top edge and dips into a
+// texel whose centre sees sky but whose corner holds the wall. The hierarchy lowers such a
+// texel's minimum to those planes' depth over it, so the walk never skips a texel where this
+// rule would answer. As onSilhouette, only the half of the texel toward a neighbour is where
+// its surface may reach; the nearest crossing that is not free space decides. Returns -1
+// where there is none.
+int besideSurface(int probe, int f, ivec2 ij, TexelPlane e, vec3 o, vec3 d, float t0, float tEnd, out float tHit,
+                  out TexelPlane hitPlane, out ivec2 hitTexel, inout uint fetches) {
     int N = uProbeSize;
+    int r = -1;
+    tHit = T_INF;
+    hitPlane = noSurface();
+    hitTexel = ij;
     for (int k = 0; k < 4; ++k) {
-        if ((which & (1u << uint(k))) == 0u) continue;
+        if ((e.beside & (1u << uint(k))) == 0u) continue;
         ivec2 q = besideStep(k);
         ivec2 n = ij + q;
         if (n.x < 0 || n.y < 0 || n.x >= N || n.y >= N) continue;  // the flags look within the face only
@@ -465,11 +515,17 @@ bool besideSurface(int probe, int f, ivec2 ij, uint which, vec3 o, vec3 d, float
         float gd = dot(d, nb.normal);
         if (gd >= 0.0) continue;  // never goes behind it
         float tg = t0 - planeG(nb, o, d, t0) / gd;
-        if (tg < t0 || tg > tEnd) continue;
-        vec2 offset = (faceCoords(f, o + tg * d) * 0.5 + 0.5) * float(N) - (vec2(ij) + 0.5);
-        if (dot(offset, vec2(q)) >= 0.0) return true;
+        if (tg < t0 || tg > tEnd || tg >= tHit) continue;
+        vec2 pos = (faceCoords(f, o + tg * d) * 0.5 + 0.5) * float(N) - vec2(ij);
+        if (dot(pos - 0.5, vec2(q)) < 0.0) continue;
+        int c = coverAt(e.cover, q, pos);
+        if (c == COVER_FREE) continue;
+        r = c == COVER_HIT ? PROBE_HIT : PROBE_UNKNOWN;
+        tHit = tg;
+        hitPlane = nb;
+        hitTexel = n;
     }
-    return false;
+    return r;
 }
 
 // Texel (f, ij) of the walk at the finest level, entered at t0 and left at t1, the ray coming
@@ -477,11 +533,12 @@ bool besideSurface(int probe, int f, ivec2 ij, uint which, vec3 o, vec3 d, float
 // are: 0 its bounding ones in lo / hi (the texel walk), 1 none yet (after a skip: fetched only
 // when the interval changed), 2 none at all (entered mid-texel, at a cell's minimum: the
 // texel itself was before).
-// Returns PROBE_HIT_TO_CHECK (at o + tHit d) or PROBE_UNKNOWN when the walk ends here, -1 to
-// go on; j, lo and hi become this texel's.
+// Returns PROBE_HIT_TO_CHECK (at o + tHit d), PROBE_HIT (a neighbour's surface found by
+// besideSurface, in texel hitTexel, checked already) or PROBE_UNKNOWN when the walk ends here,
+// -1 to go on; j, lo and hi become this texel's.
 int walkTexel(int probe, int f, ivec2 ij, vec3 o, vec3 d, float t0, float t1, bool first, int prevMode, int prevFace,
               ivec2 prevTexel, inout int j, inout TexelPlane lo, inout TexelPlane hi, out float tHit, out int hitLayer,
-              out TexelPlane hitPlane, inout uint fetches) {
+              out TexelPlane hitPlane, out ivec2 hitTexel, inout uint fetches) {
     int jPrev = j;
     TexelPlane prevLo = lo, prevHi = hi;
     TexelPlane crossed;
@@ -491,6 +548,7 @@ int walkTexel(int probe, int f, ivec2 ij, vec3 o, vec3 d, float t0, float t1, bo
     tHit = t0;
     hitLayer = -1;
     hitPlane = noSurface();
+    hitTexel = ij;
     if (!first && j != jPrev) {
         // The interval changed: the previous texel's bounding layers are needed (after a skip
         // they were not fetched: two fetches, only here).
@@ -523,12 +581,20 @@ int walkTexel(int probe, int f, ivec2 ij, vec3 o, vec3 d, float t0, float t1, bo
             if (tg >= t0 && tg <= tEnd) return PROBE_UNKNOWN;
         }
     }
-#ifdef CUBETRACE_HIER
-    uint beside = hi.beside;  // the hierarchy build flagged the empty texels beside a surface
-#else
-    uint beside = hi.sky && j == 0 ? 0xFu : 0u;  // no hierarchy, no flags: every empty texel of layer 0 looks (same answers)
-#endif
-    if (beside != 0u && besideSurface(probe, f, ij, beside, o, d, t0, layer >= 0 ? t : t1, fetches)) return PROBE_UNKNOWN;
+    if (hi.beside != 0u) {  // only on layer 0: j = 0 and the texel empty
+        float tb;
+        TexelPlane pb;
+        ivec2 nb;
+        int rb = besideSurface(probe, f, ij, hi, o, d, t0, layer >= 0 ? t : t1, tb, pb, nb, fetches);
+        if (rb == PROBE_UNKNOWN) return PROBE_UNKNOWN;
+        if (rb == PROBE_HIT) {
+            tHit = tb;
+            hitLayer = 0;
+            hitPlane = pb;
+            hitTexel = nb;
+            return PROBE_HIT;
+        }
+    }
     if (layer < 0) return -1;
     tHit = t;
     hitLayer = layer;
@@ -538,11 +604,15 @@ int walkTexel(int probe, int f, ivec2 ij, vec3 o, vec3 d, float t0, float t1, bo
 
 // How a walk that ended with walkTexel's answer r at texel (f, ij) ends: the silhouette rule
 // for a hit, and a hit past tLimit is the nearer exact hit's.
-ProbeResult walkEndsAt(int probe, int r, float tHit, TexelPlane hitPlane, int hitLayer, int f, ivec2 ij, vec3 o, vec3 d, float tLimit,
-                       inout uint fetches) {
-    if (r == PROBE_HIT_TO_CHECK) r = onSilhouette(probe, hitLayer, f, ij, hitPlane, o + tHit * d, fetches) ? PROBE_UNKNOWN : PROBE_HIT;
+ProbeResult walkEndsAt(int probe, int r, float tHit, TexelPlane hitPlane, int hitLayer, int f, ivec2 ij, ivec2 hitTexel, vec3 o,
+                       vec3 d, float tLimit, inout uint fetches) {
+    bool nearest = r == PROBE_HIT;  // besideSurface's: a neighbour's surface reaching into an empty texel
+    if (r == PROBE_HIT_TO_CHECK)
+        r = onSilhouette(probe, hitLayer, f, ij, hitPlane, o + tHit * d, nearest, fetches) ? PROBE_UNKNOWN : PROBE_HIT;
     if (r == PROBE_HIT && tHit > tLimit) return probeResult(PROBE_BEYOND, tLimit, hitPlane, hitLayer, f, ij);
-    return probeResult(r, tHit, hitPlane, hitLayer, f, ij);
+    ProbeResult res = probeResult(r, tHit, hitPlane, hitLayer, f, hitTexel);
+    res.nearest = nearest && r == PROBE_HIT;
+    return res;
 }
 
 // After the last texel: the ray's direction from C no longer changes. It leaves the scene
@@ -626,9 +696,13 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
         float ga = planeG(sa, o, dir, ta), gb = planeG(sb, o, dir, tb);
         float tHit = ga == gb ? tb : clamp(ta + (tb - ta) * ga / (ga - gb), ta, tb);
         if (continuousAcross(sa, sb, normalize(o + tHit * dir))) {
-            if (onSilhouette(probe, lb, fb, ijb, sb, o + tHit * dir, fetches)) return probeResult(PROBE_UNKNOWN, tHit, sb, lb, fb, ijb);
+            bool nearest;
+            if (onSilhouette(probe, lb, fb, ijb, sb, o + tHit * dir, nearest, fetches))
+                return probeResult(PROBE_UNKNOWN, tHit, sb, lb, fb, ijb);
             if (tHit > tLimit) return probeResult(PROBE_BEYOND, tLimit, noSurface(), -1, fb, ijb);
-            return probeResult(PROBE_HIT, tHit, sb, lb, fb, ijb);
+            ProbeResult res = probeResult(PROBE_HIT, tHit, sb, lb, fb, ijb);
+            res.nearest = nearest;
+            return res;
         }
         // A silhouette between the samples: the ray goes on in its new interval.
         if (!intervalUsable(jn, nLo, nHi)) return probeResult(PROBE_UNKNOWN, t, nLo, jn - 1, f, ij);
@@ -672,6 +746,7 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
     float endT = 0.0;
     TexelPlane endPlane = noSurface();
     int endLayer = -1;
+    ivec2 endTexel = ivec2(0);
     for (int step = 0; step < maxSteps; ++step) {
         if (t0 > tLimit) return probeResult(PROBE_BEYOND, tLimit, noSurface(), -1, f, ij);
         if (lvl > 0) {
@@ -739,13 +814,15 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
         float tHit;
         int hitLayer;
         TexelPlane hitPlane;
+        ivec2 hitTexel;
         int r = walkTexel(probe, f, ij, o, dir, t0, t1, first, prevMode, prevFace, prevTexel, j, lo, hi, tHit, hitLayer, hitPlane,
-                          fetches);
+                          hitTexel, fetches);
         if (r >= 0) {
             end = r;
             endT = tHit;
             endPlane = hitPlane;
             endLayer = hitLayer;
+            endTexel = hitTexel;
             break;
         }
         if (t1 >= T_INF) return walkEnds(tLimit, j, hi, lo, f, ij);
@@ -759,7 +836,7 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
         else if (top > 0 && (ij >> 1) != (old >> 1)) lvl = 1;          // a new level-1 cell: try skipping again
     }
     if (end < 0) return probeResult(PROBE_UNKNOWN, t0, lo, j - 1, f, ij);
-    return walkEndsAt(probe, end, endT, endPlane, endLayer, f, ij, o, dir, tLimit, fetches);
+    return walkEndsAt(probe, end, endT, endPlane, endLayer, f, ij, endTexel, o, dir, tLimit, fetches);
 }
 
 #else  // the exact texel walk (cubetrace-dda)
@@ -785,6 +862,7 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
     float endT = 0.0;
     TexelPlane endPlane = noSurface();
     int endLayer = -1;
+    ivec2 endTexel = ivec2(0);
     for (int step = 0; step < maxSteps; ++step) {
         int axis;
         float signS, signT;
@@ -793,12 +871,15 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
         float tHit;
         int hitLayer;
         TexelPlane hitPlane;
-        int r = walkTexel(probe, f, ij, o, dir, t0, t1, first, 0, prevFace, prevTexel, j, lo, hi, tHit, hitLayer, hitPlane, fetches);
+        ivec2 hitTexel;
+        int r = walkTexel(probe, f, ij, o, dir, t0, t1, first, 0, prevFace, prevTexel, j, lo, hi, tHit, hitLayer, hitPlane, hitTexel,
+                          fetches);
         if (r >= 0) {
             end = r;
             endT = tHit;
             endPlane = hitPlane;
             endLayer = hitLayer;
+            endTexel = hitTexel;
             break;
         }
         if (t1 >= T_INF) return walkEnds(tLimit, j, hi, lo, f, ij);
@@ -809,17 +890,18 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
         stepTexel(o, dir, t0, axis, signS, signT, f, ij);
     }
     if (end < 0) return probeResult(PROBE_UNKNOWN, t0, lo, j - 1, f, ij);
-    return walkEndsAt(probe, end, endT, endPlane, endLayer, f, ij, o, dir, tLimit, fetches);
+    return walkEndsAt(probe, end, endT, endPlane, endLayer, f, ij, endTexel, o, dir, tLimit, fetches);
 }
 #endif
 
 // Linear radiance the probe stored at a hit on `layer` of texel (f, ij): layer 0 bilinear
 // toward the hit point (across faces), deeper layers the hit texel's own (its neighbours' same
-// layer may hold another surface where a nearer one starts or ends).
-vec3 probeRadiance(int probe, int layer, vec3 worldPoint, int f, ivec2 ij, inout uint fetches) {
+// layer may hold another surface where a nearer one starts or ends), and so the hits the
+// sub-samples of an empty texel decided (`nearest`, ProbeResult).
+vec3 probeRadiance(int probe, int layer, bool nearest, vec3 worldPoint, int f, ivec2 ij, inout uint fetches) {
     ++fetches;
-    if (layer <= 0) return textureLod(uProbeRadiance, vec4(worldPoint - probes[probe].center.xyz, float(probe)), 0.0).rgb;
-    return texelFetch(uProbeRadianceLayers, ivec3(ij, probeSlice(probe, layer, f)), 0).rgb;
+    if (layer <= 0 && !nearest) return textureLod(uProbeRadiance, vec4(worldPoint - probes[probe].center.xyz, float(probe)), 0.0).rgb;
+    return texelFetch(uProbeRadianceLayers, ivec3(ij, probeSlice(probe, max(layer, 0), f)), 0).rgb;
 }
 
 // The material index stored with a hit (its a channel): what a mirror hit bounces with.

@@ -158,7 +158,7 @@ PathResult tracePath(vec3 origin, vec3 dir, bool skipSelfTest) {
             res.hit = p;
             res.status = STATUS_HIT;
             if (!bounce) {
-                res.color = throughput * probeRadiance(answered, pr.layer, p, pr.face, pr.texel, res.fetches);
+                res.color = throughput * probeRadiance(answered, pr.layer, pr.nearest, p, pr.face, pr.texel, res.fetches);
                 return res;
             }
             material = probeMaterial(answered, pr.layer, pr.face, pr.texel, res.fetches);
@@ -181,7 +181,7 @@ PathResult tracePath(vec3 origin, vec3 dir, bool skipSelfTest) {
             int f = faceOf(dir);
             ivec2 ij = texelOf(faceCoords(f, dir));
             TexelPlane s = fetchLayer(pe, 0, f, ij, res.fetches);
-            res.color = throughput * (s.sky ? skyRadiance(dir) : probeRadiance(pe, 0, probes[pe].center.xyz + dir, f, ij, res.fetches));
+            res.color = throughput * (s.sky ? skyRadiance(dir) : probeRadiance(pe, 0, false, probes[pe].center.xyz + dir, f, ij, res.fetches));
             res.status = STATUS_UNRESOLVED;
 #endif
             return res;

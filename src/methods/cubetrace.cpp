@@ -59,6 +59,7 @@ CubetraceMethod::CubetraceMethod(const gl::ShaderSources& shaders, const Scene& 
         fragment_ = gl::buildProgram(shaders, {.label = label, .stages = {"fullscreen.vert.glsl", "cubetrace.frag.glsl"},
                                                .defines = defines});
     }
+    if (refinesProbes()) silhouettes_.emplace(shaders);
     glSamplerParameteri(radianceSampler_.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
     glSamplerParameteri(radianceSampler_.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
     prepare(scene);
@@ -132,6 +133,13 @@ void CubetraceMethod::bindInputs(const FrameInputs& in) {
         glBindImageTexture(5, probes.hierarchy.id(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_RG32F);
         glProgramUniform1i(program, glGetUniformLocation(program, "uHierarchyLevels"), std::bit_width(unsigned(probes.size)));
     }
+}
+
+void CubetraceMethod::probesBaked(const GpuScene& scene, ProbeSet& probes, const std::vector<std::uint32_t>* faces) {
+    // The probes hold what bvh_'s part 0 holds but for the meshes they leave out: with --self
+    // exact every mirror (skipped); otherwise mirrors that contain a probe's centre, met from
+    // within, a surface at another depth, which leaves a texel unrefined.
+    if (silhouettes_) silhouettes_->run(scene, bvh_, options_.selfExact, probes, faces);
 }
 
 void CubetraceMethod::trace(const FrameInputs& in, ReflectionTarget& target) {

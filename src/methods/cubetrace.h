@@ -14,6 +14,7 @@
 #include "methods/exact.h"
 #include "methods/method.h"
 #include "methods/self_test_bound.h"
+#include "passes/probe_silhouettes.h"
 
 namespace cubetrace {
 
@@ -43,6 +44,10 @@ public:
     bool countsBytes() const override { return true; }
     bool usesHierarchy() const override { return options_.walk == ProbeWalk::Hierarchical; }
     void trace(const FrameInputs& inputs, ReflectionTarget& target) override;
+    /// The silhouette pass (passes/probe_silhouettes.h) for the walks that read it: cubetrace
+    /// and cubetrace-dda (cubetrace-linear, the thesis' baseline, keeps the texel-wide rule).
+    void probesBaked(const GpuScene& scene, ProbeSet& probes, const std::vector<std::uint32_t>* faces) override;
+    bool refinesProbes() const override { return options_.walk != ProbeWalk::Linear; }
     void prepare(const Scene& scene) override;
     void meshesChanged(const Scene& scene, const std::vector<std::size_t>& meshes) override;
 
@@ -53,6 +58,7 @@ private:
     gl::Program fragment_, compact_, dispatch_, compute_;
     gl::VertexArray emptyVao_;
     gl::Sampler radianceSampler_;
+    std::optional<ProbeSilhouettePass> silhouettes_;  ///< for the walks that refinesProbes()
     GpuBvh bvh_;  ///< part 0: the whole scene (exact fallback), part 1: the mirrors (self exact)
     SelfTestBound selfBound_;
     SurfaceTextures textures_;

@@ -46,6 +46,15 @@ public:
     /// others leave 0 there, which means "not counted", not "read nothing").
     virtual bool countsBytes() const { return false; }
     virtual void trace(const FrameInputs& inputs, ReflectionTarget& target) = 0;
+    /// The faces set in faces[p] (all of them for null) of the probes were just baked: adds what
+    /// the method derives from them before the hierarchy is built (the renderer times it as the
+    /// pass "silhouettes"). Whether it does anything: refinesProbes().
+    virtual void probesBaked(const GpuScene& scene, ProbeSet& probes, const std::vector<std::uint32_t>* faces) {
+        (void)scene;
+        (void)probes;
+        (void)faces;
+    }
+    virtual bool refinesProbes() const { return false; }
     /// (Re)builds what the method derives from the scene's content (BVHs, texture arrays),
     /// keeping its compiled programs. Called once by the registry and on Renderer::sceneChanged.
     virtual void prepare(const Scene& scene) { (void)scene; }

@@ -49,8 +49,6 @@ void ProbeHierarchyPass::run(ProbeSet& probes, const std::vector<std::uint32_t>*
     glProgramUniform1i(prog, glGetUniformLocation(prog, "uProbeLayers"), probes.layers);
     glProgramUniform1i(prog, glGetUniformLocation(prog, "uLevels"), std::bit_width(unsigned(probes.size)));
     glBindImageTexture(4, probes.surface.id(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_RG32UI);
-    // The same texels again, for the flag of empty texels beside a surface (the shader's uSurfaceFlags).
-    glBindImageTexture(1, probes.surface.id(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RG32UI);
     glBindImageTexture(0, probes.hierarchy.id(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_RG32F);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, slices_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, done_.id());

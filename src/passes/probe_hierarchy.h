@@ -25,7 +25,8 @@ public:
     explicit ProbeHierarchyPass(const gl::ShaderSources& shaders);
     /// Allocates probes.hierarchy on first use (probe sizes must be powers of two) and builds it
     /// for every face of every probe, or with `faces`, for the faces set in faces[p] (bit f,
-    /// every layer: the ones just baked).
+    /// every layer: the ones just baked). Run ProbeSilhouettePass on them first: its flags say
+    /// which empty texels count with their neighbours' planes.
     void run(ProbeSet& probes, const std::vector<std::uint32_t>* faces = nullptr);
     /// Level `level` >= 1 of one face of one layer, (min, max) per cell (max negated where the
     /// interval in front of the layer is solid), row 0 = t = 0 (for tests).

@@ -237,8 +237,11 @@ std::vector<ProbeTexel> ProbeBakePass::readSurface(const ProbeSet& s, int probe,
         t.mirror = (y & 2u) != 0;
         if (!std::isinf(t.distance))
             t.normal = octDecode(glm::vec2(float((y >> 17) & 0x7FFFu), float((y >> 2) & 0x7FFFu)) / 32767.0f * 2.0f - 1.0f);
-        else
-            t.besideSurface = (y & 0x3Cu) != 0;  // PROBE_TEXEL_BESIDE_SURFACE
+        else {  // PROBE_TEXEL_BESIDE_SURFACE, PROBE_TEXEL_REFINED, PROBE_TEXEL_COVER_SHIFT
+            t.beside = (y >> 2) & 0xFu;
+            t.refined = (y & 0x40u) != 0;
+            t.cover = y >> 16;
+        }
     }
     return out;
 }

@@ -92,9 +92,13 @@ struct ProbeTexel {
     bool backFacing = false;  ///< the mesh's own normal points away from C
     bool solidInFront = false;  ///< a back face right behind a front face on the layer before
     bool mirror = false;
-    /// Layer 0 only: no surface here, but a neighbour in the face holds one (set by the
-    /// hierarchy build: shaders/common/probe_texel.glsl, PROBE_TEXEL_BESIDE_SURFACE).
-    bool besideSurface = false;
+    /// Layer 0 only, set by ProbeSilhouettePass (shaders/common/probe_texel.glsl): no surface
+    /// here, but a neighbour in the face holds one (bit k for the neighbour besideStep(k):
+    /// +S, -S, +T, -T); whether its sub-samples are valid, and which of the 4 x 4 are covered
+    /// (bit a + 4 b: the direction through ((a + 0.5) / 4, (b + 0.5) / 4) of the texel).
+    std::uint32_t beside = 0;
+    bool refined = false;
+    std::uint32_t cover = 0;
 };
 
 class ProbeBakePass {

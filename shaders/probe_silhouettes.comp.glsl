@@ -1,0 +1,170 @@
+#version 450 core
+// The silhouettes of layer 0 on their empty side, to a quarter texel (common/probe_texel.glsl,
+// bits 2-31 of an empty texel's y). Run after the bake, on layer 0 of the faces just baked.
+//
+// The rasterizer sampled each texel at its centre: where a texel sees sky but a neighbour in
+// the face holds a surface, that surface's true edge runs somewhere between the two centres.
+// A ray that crosses the neighbour's plane in the half of the empty texel toward it may or may
+// not have met the surface there (the walk's besideSurface rule), and a hit on the
+// neighbour's own half toward the empty texel may lie past the edge (onSilhouette). Left at
+// that, the walk calls all those rays unknown: a band a texel wide along every silhouette
+// against the sky, a line of unresolved pixels wherever such an edge is reflected.
+//
+// This pass flags each such empty texel (a bit per neighbour) and casts exact rays from C
+// through 4 x 4 sub-sample directions of it (the half toward each flagged neighbour: two rows
+// of four), through the scene's BVH, the meshes the probe leaves out skipped. A sub-sample is
+// covered where the ray meets a surface on a flagged neighbour's plane (within the walk's
+// continuity tolerance of that plane's depth: only that short stretch of the ray is traced),
+// free where it does not. The walk then decides from the sub-samples around the point where
+// the ray crosses (coverAt): a hit where all are covered, free space where none is, unknown
+// only between a covered and a free one.
+#include "common/scene.glsl"
+
+// Meshes the probes leave out are skipped: with --self exact every mirror (the bake leaves
+// them out, the trace meets them exactly), otherwise none (a mirror a probe sits inside would
+// have to lie on a neighbour's plane to count).
+uniform bool uSkipMirrors;
+#define BVH_SKIP_TRIANGLE(tri) (uSkipMirrors && isMirrorMaterial((tri).material))
+#define BVH_ANY_HIT 1  // whether the short stretch holds a surface, not which
+#include "common/bvh.glsl"
+#include "common/probe_trace.glsl"
+
+// Three steps, one program each (SILHOUETTE_STEP), so that the exact rays run in full
+// workgroups: a software rasterizer runs a SIMD batch of invocations together, and along a
+// vertical edge one texel in eight is flagged.
+//   0  per texel of the faces just baked: flag the empty texels beside a surface (y = the
+//      flags) and append them to a list; past the list's capacity, sample them right there;
+//   1  the indirect dispatch size of step 2;
+//   2  per listed texel and sub-sample, one invocation: cast its ray; y = the flags and the
+//      covered sub-samples.
+#ifndef SILHOUETTE_STEP
+#error "probe_silhouettes.comp.glsl needs SILHOUETTE_STEP (0, 1 or 2)"
+#endif
+
+// The same texels as uProbeSurface; only empty texels are written, and of them only y, which
+// no other invocation of a step reads (what a step reads of an empty neighbour is its
+// distance; step 2 reads the flags step 0 wrote).
+layout(binding = 1, rg32ui) uniform writeonly uimage2DArray uSurfaceFlags;
+layout(std430, binding = 6) readonly buffer Slices {
+    uint slices[];  // per workgroup layer z of step 0: the layer-0 slice 6 p + f it refines
+};
+layout(std430, binding = 7) coherent buffer Flagged {
+    uint flaggedCount;  // texels appended (may exceed uFlaggedCapacity: those were sampled in step 0)
+    uint dispatch[3];   // step 2's indirect dispatch size, written by step 1
+    uvec2 flagged[];    // slice, texel x | y << 16
+};
+uniform uint uFlaggedCapacity;
+#define TEXELS_PER_GROUP 4u  // step 2: 4 texels x 16 sub-samples
+
+// Whether the scene has a surface on the plane of neighbour n's layer 0 along unit w from C:
+// within PROBE_CONTINUITY of the plane's depth there.
+bool onNeighbourPlane(int probe, int f, ivec2 n, vec3 center, vec3 w) {
+    uint ignored = 0u;
+    float depth = planeDepth(fetchLayer(probe, 0, f, n, ignored), w);
+    if (depth >= T_INF) return false;
+    float from = depth * (1.0 - PROBE_CONTINUITY);
+    return bvhClosestHitFrom(0, center + from * w, w, 2.0 * PROBE_CONTINUITY * depth, ignored).triangle >= 0;
+}
+
+// The bit of sub-sample s of flagged texel t, when the walk may read it (rows 0 and 1 toward a
+// flagged neighbour) and the ray through it meets a flagged neighbour's plane; else 0.
+uint coveredBit(int slice, ivec2 t, uint beside, int s) {
+    uint bit = 1u << (PROBE_TEXEL_COVER_SHIFT + uint(s));
+    uint wanted = 0u;
+    for (int k = 0; k < 4; ++k)
+        if ((beside & (1u << uint(k))) != 0u)
+            for (int i = 0; i < 8; ++i) wanted |= coverBit(besideStep(k), i >> 2, i & 3);
+    if ((wanted & bit) == 0u) return 0u;
+    int probe = slice / 6, f = slice % 6;
+    vec2 sc = (vec2(t) + (vec2(s & 3, s >> 2) + 0.5) * 0.25) / float(uProbeSize) * 2.0 - 1.0;
+    vec3 w = normalize(faceM(f) + sc.x * faceS(f) + sc.y * faceT(f));
+    vec3 center = probes[probe].center.xyz;
+    for (int k = 0; k < 4; ++k)
+        if ((beside & (1u << uint(k))) != 0u && onNeighbourPlane(probe, f, t + besideStep(k), center, w)) return bit;
+    return 0u;
+}
+
+void store(int slice, ivec2 t, uint x, uint beside, uint cover) {
+    imageStore(uSurfaceFlags, ivec3(t, slice), uvec4(x, (beside << PROBE_TEXEL_BESIDE_SHIFT) | cover, 0u, 0u));
+}
+
+#if SILHOUETTE_STEP == 0
+// 4 x 4 texels an invocation, which of them hold a surface as bits (a + 4 b at base + (a, b)),
+// and of the texels around the block only those beside an empty one loaded: sky-wide regions
+// cost two loads a texel, not five. A software rasterizer pays per invocation more than per load.
+layout(local_size_x = 8, local_size_y = 8) in;
+
+bool surfaceAt(int slice, ivec2 t) { return !isinf(probeDistance(imageLoad(uProbeSurface, ivec3(t, slice)).x)); }
+
+void main() {
+    int slice = int(slices[gl_WorkGroupID.z]);
+    int N = uProbeSize;
+    ivec2 base = 4 * ivec2(gl_GlobalInvocationID.xy);
+    uint inside = 0u, surface = 0u;
+    for (int i = 0; i < 16; ++i) {
+        ivec2 t = base + ivec2(i & 3, i >> 2);
+        if (t.x >= N || t.y >= N) continue;
+        inside |= 1u << uint(i);
+        if (surfaceAt(slice, t)) surface |= 1u << uint(i);
+    }
+    uint empty = inside & ~surface;
+    if (empty == 0u) return;
+    // Around the block, bit 4 k + r: side k (besideStep(k) from the block's edge texels), r along it.
+    uint around = 0u;
+    for (int k = 0; k < 4; ++k)
+        for (int r = 0; r < 4; ++r) {
+            ivec2 q = besideStep(k);
+            ivec2 edge = q.x > 0 ? ivec2(3, r) : q.x < 0 ? ivec2(0, r) : q.y > 0 ? ivec2(r, 3) : ivec2(r, 0);
+            ivec2 n = base + edge + q;
+            if ((empty & (1u << uint(edge.x + 4 * edge.y))) == 0u || n.x < 0 || n.y < 0 || n.x >= N || n.y >= N) continue;
+            if (surfaceAt(slice, n)) around |= 1u << uint(4 * k + r);
+        }
+    for (int i = 0; i < 16; ++i) {
+        if ((empty & (1u << uint(i))) == 0u) continue;
+        ivec2 c = ivec2(i & 3, i >> 2);
+        uint beside = 0u;
+        for (int k = 0; k < 4; ++k) {
+            ivec2 n = c + besideStep(k);
+            bool inBlock = n.x >= 0 && n.y >= 0 && n.x < 4 && n.y < 4;
+            bool held = inBlock ? (surface & (1u << uint(n.x + 4 * n.y))) != 0u
+                                : (around & (1u << uint(4 * k + (besideStep(k).x != 0 ? c.y : c.x)))) != 0u;
+            if (held) beside |= 1u << uint(k);
+        }
+        if (beside == 0u) continue;
+        ivec2 t = base + c;
+        uint slot = atomicAdd(flaggedCount, 1u);
+        uint cover = 0u;
+        if (slot < uFlaggedCapacity)
+            flagged[slot] = uvec2(uint(slice), uint(t.x) | (uint(t.y) << 16));
+        else
+            for (int s = 0; s < 16; ++s) cover |= coveredBit(slice, t, beside, s);
+        store(slice, t, imageLoad(uProbeSurface, ivec3(t, slice)).x, beside, cover);
+    }
+}
+#elif SILHOUETTE_STEP == 1
+layout(local_size_x = 1) in;
+void main() {
+    dispatch[0] = (min(flaggedCount, uFlaggedCapacity) + TEXELS_PER_GROUP - 1u) / TEXELS_PER_GROUP;
+    dispatch[1] = 1u;
+    dispatch[2] = 1u;
+}
+#else
+layout(local_size_x = 64) in;
+shared uint sCover[TEXELS_PER_GROUP];
+void main() {
+    uint local = gl_LocalInvocationID.x >> 4;
+    int s = int(gl_LocalInvocationID.x & 15u);
+    uint entry = gl_WorkGroupID.x * TEXELS_PER_GROUP + local;
+    bool valid = entry < min(flaggedCount, uFlaggedCapacity);
+    if (s == 0) sCover[local] = 0u;
+    barrier();
+    uvec2 e = valid ? flagged[entry] : uvec2(0u);
+    int slice = int(e.x);
+    ivec2 t = ivec2(e.y & 0xFFFFu, e.y >> 16);
+    uvec2 v = valid ? imageLoad(uProbeSurface, ivec3(t, slice)).xy : uvec2(0u);
+    uint beside = (v.y & PROBE_TEXEL_BESIDE_SURFACE) >> PROBE_TEXEL_BESIDE_SHIFT;
+    if (valid) atomicOr(sCover[local], coveredBit(slice, t, beside, s));
+    barrier();
+    if (valid && s == 0) store(slice, t, v.x, beside, sCover[local]);
+}
+#endif
