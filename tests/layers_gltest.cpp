@@ -232,18 +232,46 @@ TEST_F(LayersGlTest, TheProbesAnswerRaysAtAWallsEdgeToAQuarterTexel) {
     // The rays of the test above, and those that pass just over the wall's edge, are neither
     // hits nor sky to the texel-wide rules: they lie between a texel centre that sees the wall
     // and one that sees sky. The silhouette pass's sub-samples (a quarter texel) answer most of
-    // them. Probes alone at CI size: 54 of 6170 rays unresolved (0.88 %) with the texel-wide
-    // rules, 33 (0.53 %) with the sub-samples, false hits the same (0.83 %: elsewhere, the
-    // props' reflections in the panel's curve at 128² probes). At 256x256 with 512² probes
+    // them. Probes alone at CI size: 90 of 6170 rays unresolved (1.46 %) with the texel-wide
+    // rules, 69 (1.12 %) with the sub-samples, false hits the same (0.52 %: elsewhere). Most of
+    // the rest are hits that 128² texels cannot place within 1 % (PROBE_HIT_PRECISION: without
+    // that rule 54 and 33 rays, false hits 0.83 %). At 256x256 with 512² probes
     // (docs/tracing.md): 0.26 % -> 0.11 % unresolved.
     const Scene scene = loadScene("panel");
     for (const char* method : {"cubetrace", "cubetrace-dda"}) {
         const RenderOptions o{.width = 128, .height = 128, .probeSize = 128, .method = method, .unresolved = "flag"};
         const CompareResult r = compareWithReference(scene, o);
         ASSERT_GT(r.mirrorPixels, 5000u);
-        EXPECT_LE(r.unresolved, 0.007) << method << ": " << r.unresolved * double(r.mirrorPixels) << " rays";
-        EXPECT_LE(r.falseHits, 0.009) << method << ": " << r.falseHits * double(r.mirrorPixels) << " rays";
+        EXPECT_LE(r.unresolved, 0.013) << method << ": " << r.unresolved * double(r.mirrorPixels) << " rays";
+        EXPECT_LE(r.falseHits, 0.007) << method << ": " << r.falseHits * double(r.mirrorPixels) << " rays";
     }
+}
+
+TEST_F(LayersGlTest, AHitTheTexelsCannotPlaceWithinOnePercentOfItsSegmentIsUnknown) {
+    // A mirror sphere with a diffuse ball 5 cm beside it, and one probe 3 m away: the reflected
+    // rays that meet the ball are a few centimetres long, while a 64² texel there spans about
+    // 7 cm, and two neighbouring texel planes of the curved ball part by more than 1 % of such
+    // a segment (PROBE_HIT_PRECISION). Such hits go to the fallback instead of being shown a
+    // few percent off.
+    // Probes alone, of 4343 rays: false hits 2.5 % without the rule (unresolved 3.6 %), 0.8 %
+    // with it (unresolved 5.9 %).
+    Scene s;
+    s.name = "ball beside a mirror";
+    s.materials = {{.name = "clay", .baseColor = glm::vec4(0.8f, 0.4f, 0.3f, 1.0f)}, {.name = "chrome", .mirror = true}};
+    Mesh mirror = makeUvSphere(0.5f, 96, 48);
+    mirror.name = "mirror";
+    mirror.material = 1;
+    Mesh ball = makeUvSphere(0.3f, 96, 48);
+    ball.name = "ball";
+    ball.material = 0;
+    ball.worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(0.85f, 0.0f, 0.0f));
+    s.meshes = {std::move(mirror), std::move(ball)};
+    s.camera = {.position = glm::vec3(1.2f, 0.3f, 2.5f), .target = glm::vec3(0.3f, 0.0f, 0.0f), .fovYDegrees = 25.0f};
+    const RenderOptions o{.width = 96, .height = 96, .probeSize = 64, .method = "cubetrace", .probes = {glm::vec3(0.0f, 0.0f, 3.0f)},
+                          .unresolved = "flag"};
+    const CompareResult r = compareWithReference(s, o);
+    ASSERT_GT(r.mirrorPixels, 1000u);
+    EXPECT_LE(r.falseHits, 0.015);
 }
 
 TEST_F(LayersGlTest, ProbeInsideAClosedSolidGivesNoFalseHit) {

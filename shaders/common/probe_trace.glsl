@@ -28,6 +28,9 @@
 //    a neighbour's layer 0 there (besideSurface: that surface's edge may reach into it). On
 //    layer 0 against the sky the silhouette pass's sub-samples of the empty texel settle both
 //    to a quarter texel (coverAt);
+//  - nor is a hit the texels cannot place within PROBE_HIT_PRECISION of the ray's length: the
+//    gap between its plane and a neighbour's along their boundary bounds how far the true
+//    surface may be, and a short segment to a curved surface can be shorter than that allows;
 //  - the walk ends when the ray's direction from C stops changing (t -> inf): sky when the ray
 //    is behind every surface of a texel with fewer than K, unknown otherwise.
 // With one layer this is the plain distance cube map: any interval past layer 0 is unknown.
@@ -35,6 +38,11 @@
 
 #ifndef PROBE_CONTINUITY
 #define PROBE_CONTINUITY 0.02
+#endif
+// How far off a hit may be, relative to the ray's length, for the probe to answer it: the 1 %
+// that hit accuracy is measured to (docs/accuracy.md). onSilhouette estimates it.
+#ifndef PROBE_HIT_PRECISION
+#define PROBE_HIT_PRECISION 0.01
 #endif
 
 #define PROBE_UNKNOWN 0
@@ -228,7 +236,8 @@ int coverAt(uint cover, ivec2 q, vec2 pos) {
 // ends). On layer 0, a neighbour in the face that sees sky may say with its sub-samples
 // (coverAt) that the surface goes on past the edge where p is: trusted, and `nearest` says the
 // hit's radiance is its texel's alone (a filter would blend in the empty texel's).
-bool onSilhouette(int probe, int layer, int f, ivec2 ij, TexelPlane s, vec3 p, out bool nearest, inout uint fetches) {
+bool onSilhouette(int probe, int layer, int f, ivec2 ij, TexelPlane s, vec3 p, vec3 d, float segment, out bool nearest,
+                  inout uint fetches) {
     nearest = false;
     vec2 offset = (faceCoords(f, p) * 0.5 + 0.5) * float(uProbeSize) - (vec2(ij) + 0.5);
     vec3 w0 = normalize(texelDirection(f, ij));
@@ -248,6 +257,12 @@ bool onSilhouette(int probe, int layer, int f, ivec2 ij, TexelPlane s, vec3 p, o
             if (m == 0) same = nb;
             found = continuousAcross(s, nb, wb);
             deeper = deeper && !nb.sky;  // nothing on this layer: nothing deeper either
+            if (found) {
+                // The two planes' gap along their shared boundary bounds how far the true
+                // surface may lie from this plane; along the ray that is gap (w . n) / (d . n).
+                float gap = abs(planeDepth(s, wb) - planeDepth(nb, wb)) * abs(dot(wb, s.normal)) / max(abs(dot(d, s.normal)), 1e-3);
+                if (gap > PROBE_HIT_PRECISION * segment) return true;
+            }
         }
         if (!found && layer == 0 && fn == f && same.sky) {
             found = coverAt(same.cover, -step, (faceCoords(f, p) * 0.5 + 0.5) * float(uProbeSize) - vec2(nij)) == COVER_HIT;
@@ -608,7 +623,7 @@ ProbeResult walkEndsAt(int probe, int r, float tHit, TexelPlane hitPlane, int hi
                        vec3 d, float tLimit, inout uint fetches) {
     bool nearest = r == PROBE_HIT;  // besideSurface's: a neighbour's surface reaching into an empty texel
     if (r == PROBE_HIT_TO_CHECK)
-        r = onSilhouette(probe, hitLayer, f, ij, hitPlane, o + tHit * d, nearest, fetches) ? PROBE_UNKNOWN : PROBE_HIT;
+        r = onSilhouette(probe, hitLayer, f, ij, hitPlane, o + tHit * d, d, tHit, nearest, fetches) ? PROBE_UNKNOWN : PROBE_HIT;
     if (r == PROBE_HIT && tHit > tLimit) return probeResult(PROBE_BEYOND, tLimit, hitPlane, hitLayer, f, ij);
     ProbeResult res = probeResult(r, tHit, hitPlane, hitLayer, f, hitTexel);
     res.nearest = nearest && r == PROBE_HIT;
@@ -697,7 +712,7 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
         float tHit = ga == gb ? tb : clamp(ta + (tb - ta) * ga / (ga - gb), ta, tb);
         if (continuousAcross(sa, sb, normalize(o + tHit * dir))) {
             bool nearest;
-            if (onSilhouette(probe, lb, fb, ijb, sb, o + tHit * dir, nearest, fetches))
+            if (onSilhouette(probe, lb, fb, ijb, sb, o + tHit * dir, dir, tHit, nearest, fetches))
                 return probeResult(PROBE_UNKNOWN, tHit, sb, lb, fb, ijb);
             if (tHit > tLimit) return probeResult(PROBE_BEYOND, tLimit, noSurface(), -1, fb, ijb);
             ProbeResult res = probeResult(PROBE_HIT, tHit, sb, lb, fb, ijb);
