@@ -14,6 +14,7 @@
 #include "passes/compose.h"
 #include "passes/gbuffer.h"
 #include "passes/gpu_scene.h"
+#include "gl/state.h"
 #include "passes/probe_hierarchy.h"
 #include "passes/probes.h"
 #include "passes/ray_stats.h"
@@ -112,8 +113,6 @@ struct Renderer::Impl {
           gbuffer(gbufferPass.makeTarget(o.width, o.height)),
           reflection(makeReflectionTarget(o.width, o.height)),
           composed(composePass.makeTarget(o.width, o.height)) {
-        // Filter across cube faces instead of clamping at each face's edge.
-        glEnable(GL_TEXTURE_CUBE_MAP_SEAMLESS);
         setUpScene();
     }
 
@@ -231,16 +230,23 @@ struct Renderer::Impl {
     }
 };
 
+// Every public member that touches GL takes a gl::StateGuard: the host's context state is as
+// it was before the call, and the passes find the state they assume (gl/state.h).
 Renderer::Renderer(const Scene& scene, const RenderOptions& options) {
     validateRenderOptions(options);
+    const gl::StateGuard guard;
     impl_ = std::make_unique<Impl>(scene, options);
 }
 
 Renderer::~Renderer() = default;
 
-void Renderer::sceneChanged() { impl_->setUpScene(); }
+void Renderer::sceneChanged() {
+    const gl::StateGuard guard;
+    impl_->setUpScene();
+}
 
 void Renderer::meshesChanged(const std::vector<std::size_t>& meshes) {
+    const gl::StateGuard guard;
     Impl& r = *impl_;
     for (std::size_t m : meshes)
         CT_CHECK_AS(ErrorKind::Usage, m < r.scene.meshes.size()) << "mesh " << m << ": the scene has " << r.scene.meshes.size();
@@ -256,6 +262,7 @@ void Renderer::meshesChanged(const std::vector<std::size_t>& meshes) {
 }
 
 void Renderer::setProbes(std::vector<glm::vec3> centers) {
+    const gl::StateGuard guard;
     Impl& r = *impl_;
     RenderOptions next = r.options;
     next.probes = std::move(centers);
@@ -272,6 +279,7 @@ void Renderer::setProbes(std::vector<glm::vec3> centers) {
 }
 
 void Renderer::resize(int width, int height) {
+    const gl::StateGuard guard;
     Impl& r = *impl_;
     if (width == r.options.width && height == r.options.height) return;
     RenderOptions next = r.options;
@@ -298,6 +306,7 @@ const RenderOptions& Renderer::options() const { return impl_->options; }
 unsigned Renderer::imageFramebuffer() const { return impl_->composed.framebuffer.id(); }
 
 Image Renderer::readImage() const {
+    const gl::StateGuard guard;
     const Impl& r = *impl_;
     return {r.options.width, r.options.height, ComposePass::readTopDown(r.composed)};
 }
@@ -308,6 +317,7 @@ Image Renderer::render(FrameStats* stats, FrameCapture* capture) {
 }
 
 void Renderer::renderFrame(FrameStats* stats, FrameCapture* capture) {
+    const gl::StateGuard guard;
     Impl& r = *impl_;
     r.gpuScene->uploadCamera(makeCameraUniforms(r.scene.camera, r.bounds, r.options.width, r.options.height));
     gl::PassTimer timer(gl::PassTimer::defaultMode());

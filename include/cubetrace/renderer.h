@@ -1,5 +1,6 @@
 // One frame of cubetrace: G-buffer, probe bake, the chosen reflection method, compose.
-// Renders into whatever OpenGL 4.5 context is current (HeadlessContext, or a window).
+// Renders into whatever OpenGL 4.5 context is current (HeadlessContext, or a window), and
+// leaves that context's state as it found it (docs/embedding.md).
 #pragma once
 
 #include <cstdint>

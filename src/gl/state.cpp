@@ -1,0 +1,162 @@
+#include "gl/state.h"
+
+namespace cubetrace::gl {
+
+namespace {
+GLint integer(GLenum name) {
+    GLint v = 0;
+    glGetIntegerv(name, &v);
+    return v;
+}
+
+void setCap(GLenum cap, bool on) {
+    if (on)
+        glEnable(cap);
+    else
+        glDisable(cap);
+}
+
+void restoreIndexed(GLenum target, GLuint index, const GLint buffer, GLint64 start, GLint64 size) {
+    // A range of size 0 is how GL reports a whole-buffer binding (glBindBufferBase).
+    if (buffer != 0 && size > 0)
+        glBindBufferRange(target, index, GLuint(buffer), GLintptr(start), GLsizeiptr(size));
+    else
+        glBindBufferBase(target, index, GLuint(buffer));
+}
+}  // namespace
+
+StateGuard::StateGuard() {
+    for (std::size_t i = 0; i < std::size(kCaps); ++i) caps_[i] = glIsEnabled(kCaps[i]);
+    drawFramebuffer_ = integer(GL_DRAW_FRAMEBUFFER_BINDING);
+    readFramebuffer_ = integer(GL_READ_FRAMEBUFFER_BINDING);
+    program_ = integer(GL_CURRENT_PROGRAM);
+    vertexArray_ = integer(GL_VERTEX_ARRAY_BINDING);
+    activeTexture_ = integer(GL_ACTIVE_TEXTURE);
+    glGetIntegerv(GL_VIEWPORT, viewport_);
+    glGetIntegerv(GL_SCISSOR_BOX, scissor_);
+    depthFunc_ = integer(GL_DEPTH_FUNC);
+    cullFace_ = integer(GL_CULL_FACE_MODE);
+    frontFace_ = integer(GL_FRONT_FACE);
+    glGetIntegerv(GL_POLYGON_MODE, polygonMode_);
+    clipOrigin_ = integer(GL_CLIP_ORIGIN);
+    clipDepth_ = integer(GL_CLIP_DEPTH_MODE);
+    glGetBooleanv(GL_DEPTH_WRITEMASK, &depthMask_);
+    glGetBooleanv(GL_COLOR_WRITEMASK, colorMask_);
+    glGetDoublev(GL_DEPTH_RANGE, depthRange_);
+    packAlignment_ = integer(GL_PACK_ALIGNMENT);
+    unpackAlignment_ = integer(GL_UNPACK_ALIGNMENT);
+    packRowLength_ = integer(GL_PACK_ROW_LENGTH);
+    unpackRowLength_ = integer(GL_UNPACK_ROW_LENGTH);
+    unpackImageHeight_ = integer(GL_UNPACK_IMAGE_HEIGHT);
+    arrayBuffer_ = integer(GL_ARRAY_BUFFER_BINDING);
+    dispatchIndirect_ = integer(GL_DISPATCH_INDIRECT_BUFFER_BINDING);
+    drawIndirect_ = integer(GL_DRAW_INDIRECT_BUFFER_BINDING);
+    pixelPack_ = integer(GL_PIXEL_PACK_BUFFER_BINDING);
+    pixelUnpack_ = integer(GL_PIXEL_UNPACK_BUFFER_BINDING);
+    storageBuffer_ = integer(GL_SHADER_STORAGE_BUFFER_BINDING);
+    uniformBuffer_ = integer(GL_UNIFORM_BUFFER_BINDING);
+    for (int u = 0; u < kGuardedTextureUnits; ++u) {
+        glActiveTexture(GLenum(GL_TEXTURE0 + u));
+        units_[std::size_t(u)] = {integer(GL_TEXTURE_BINDING_2D),   integer(GL_TEXTURE_BINDING_2D_ARRAY),
+                                  integer(GL_TEXTURE_BINDING_CUBE_MAP), integer(GL_TEXTURE_BINDING_CUBE_MAP_ARRAY),
+                                  integer(GL_TEXTURE_BINDING_3D),   integer(GL_SAMPLER_BINDING)};
+    }
+    for (int i = 0; i < kGuardedImageUnits; ++i) {
+        ImageUnit& m = images_[std::size_t(i)];
+        glGetIntegeri_v(GL_IMAGE_BINDING_NAME, GLuint(i), &m.name);
+        glGetIntegeri_v(GL_IMAGE_BINDING_LEVEL, GLuint(i), &m.level);
+        glGetIntegeri_v(GL_IMAGE_BINDING_LAYERED, GLuint(i), &m.layered);
+        glGetIntegeri_v(GL_IMAGE_BINDING_LAYER, GLuint(i), &m.layer);
+        glGetIntegeri_v(GL_IMAGE_BINDING_ACCESS, GLuint(i), &m.access);
+        glGetIntegeri_v(GL_IMAGE_BINDING_FORMAT, GLuint(i), &m.format);
+    }
+    for (int i = 0; i < kGuardedStorageBuffers; ++i) {
+        IndexedBuffer& b = storage_[std::size_t(i)];
+        glGetIntegeri_v(GL_SHADER_STORAGE_BUFFER_BINDING, GLuint(i), &b.buffer);
+        glGetInteger64i_v(GL_SHADER_STORAGE_BUFFER_START, GLuint(i), &b.start);
+        glGetInteger64i_v(GL_SHADER_STORAGE_BUFFER_SIZE, GLuint(i), &b.size);
+    }
+    for (int i = 0; i < kGuardedUniformBuffers; ++i) {
+        IndexedBuffer& b = uniforms_[std::size_t(i)];
+        glGetIntegeri_v(GL_UNIFORM_BUFFER_BINDING, GLuint(i), &b.buffer);
+        glGetInteger64i_v(GL_UNIFORM_BUFFER_START, GLuint(i), &b.start);
+        glGetInteger64i_v(GL_UNIFORM_BUFFER_SIZE, GLuint(i), &b.size);
+    }
+
+    // What the passes assume and do not set themselves: GL's defaults, but seamless cube map
+    // filtering (the probes' radiance is filtered across face edges).
+    for (GLenum cap : kCaps) setCap(cap, cap == GL_TEXTURE_CUBE_MAP_SEAMLESS || cap == GL_MULTISAMPLE || cap == GL_DITHER);
+    glDepthFunc(GL_LESS);
+    glDepthMask(GL_TRUE);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
+    glFrontFace(GL_CCW);
+    glCullFace(GL_BACK);
+    glClipControl(GL_LOWER_LEFT, GL_NEGATIVE_ONE_TO_ONE);
+    glDepthRange(0.0, 1.0);
+    glPixelStorei(GL_PACK_ROW_LENGTH, 0);
+    glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
+    glPixelStorei(GL_UNPACK_IMAGE_HEIGHT, 0);
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);  // reads and uploads go to and from client memory
+    glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
+    // A sampler object the host left on a unit overrides the filtering (and so the
+    // completeness) of the textures the passes bind there.
+    glBindSamplers(0, kGuardedTextureUnits, nullptr);
+    glActiveTexture(GL_TEXTURE0);
+}
+
+StateGuard::~StateGuard() {
+    for (std::size_t i = 0; i < std::size(kCaps); ++i) setCap(kCaps[i], caps_[i] == GL_TRUE);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, GLuint(drawFramebuffer_));
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, GLuint(readFramebuffer_));
+    glUseProgram(GLuint(program_));
+    glBindVertexArray(GLuint(vertexArray_));
+    glViewport(viewport_[0], viewport_[1], viewport_[2], viewport_[3]);
+    glScissor(scissor_[0], scissor_[1], scissor_[2], scissor_[3]);
+    glDepthFunc(GLenum(depthFunc_));
+    glCullFace(GLenum(cullFace_));
+    glFrontFace(GLenum(frontFace_));
+    glPolygonMode(GL_FRONT_AND_BACK, GLenum(polygonMode_[0]));
+    glClipControl(GLenum(clipOrigin_), GLenum(clipDepth_));
+    glDepthMask(depthMask_);
+    glColorMask(colorMask_[0], colorMask_[1], colorMask_[2], colorMask_[3]);
+    glDepthRange(depthRange_[0], depthRange_[1]);
+    glPixelStorei(GL_PACK_ALIGNMENT, packAlignment_);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, unpackAlignment_);
+    glPixelStorei(GL_PACK_ROW_LENGTH, packRowLength_);
+    glPixelStorei(GL_UNPACK_ROW_LENGTH, unpackRowLength_);
+    glPixelStorei(GL_UNPACK_IMAGE_HEIGHT, unpackImageHeight_);
+    for (int u = 0; u < kGuardedTextureUnits; ++u) {
+        const TextureUnit& t = units_[std::size_t(u)];
+        glActiveTexture(GLenum(GL_TEXTURE0 + u));
+        glBindTexture(GL_TEXTURE_2D, GLuint(t.texture2d));
+        glBindTexture(GL_TEXTURE_2D_ARRAY, GLuint(t.texture2dArray));
+        glBindTexture(GL_TEXTURE_CUBE_MAP, GLuint(t.textureCube));
+        glBindTexture(GL_TEXTURE_CUBE_MAP_ARRAY, GLuint(t.textureCubeArray));
+        glBindTexture(GL_TEXTURE_3D, GLuint(t.texture3d));
+        glBindSampler(GLuint(u), GLuint(t.sampler));
+    }
+    glActiveTexture(GLenum(activeTexture_));
+    for (int i = 0; i < kGuardedImageUnits; ++i) {
+        const ImageUnit& m = images_[std::size_t(i)];
+        glBindImageTexture(GLuint(i), GLuint(m.name), m.level, GLboolean(m.layered), m.layer, GLenum(m.access), GLenum(m.format));
+    }
+    for (int i = 0; i < kGuardedStorageBuffers; ++i) {
+        const IndexedBuffer& b = storage_[std::size_t(i)];
+        restoreIndexed(GL_SHADER_STORAGE_BUFFER, GLuint(i), b.buffer, b.start, b.size);
+    }
+    for (int i = 0; i < kGuardedUniformBuffers; ++i) {
+        const IndexedBuffer& b = uniforms_[std::size_t(i)];
+        restoreIndexed(GL_UNIFORM_BUFFER, GLuint(i), b.buffer, b.start, b.size);
+    }
+    // The generic binding points last: glBindBufferBase / Range set them too.
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, GLuint(storageBuffer_));
+    glBindBuffer(GL_UNIFORM_BUFFER, GLuint(uniformBuffer_));
+    glBindBuffer(GL_ARRAY_BUFFER, GLuint(arrayBuffer_));
+    glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, GLuint(dispatchIndirect_));
+    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, GLuint(drawIndirect_));
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, GLuint(pixelPack_));
+    glBindBuffer(GL_PIXEL_UNPACK_BUFFER, GLuint(pixelUnpack_));
+}
+
+}  // namespace cubetrace::gl
