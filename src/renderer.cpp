@@ -4,17 +4,19 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <optional>
 #include <utility>
 
 #include <cubetrace/error.h>
 #include <cubetrace/headless_context.h>
 
+#include "gl/state.h"
 #include "gl/timer.h"
 #include "methods/method.h"
 #include "passes/compose.h"
 #include "passes/gbuffer.h"
 #include "passes/gpu_scene.h"
-#include "gl/state.h"
+#include "passes/host_gbuffer.h"
 #include "passes/probe_hierarchy.h"
 #include "passes/probes.h"
 #include "passes/ray_stats.h"
@@ -89,6 +91,7 @@ struct Renderer::Impl {
     ProbeHierarchyPass hierarchyPass;
     ComposePass composePass;
     RayStatsPass rayStatsPass;
+    std::optional<HostGBufferPass> hostGBufferPass;  ///< made by the first traceHostFrame
     GBuffer gbuffer;
     ReflectionTarget reflection;
     ComposeTarget composed;
@@ -228,6 +231,40 @@ struct Renderer::Impl {
         stale.assign(stale.size(), 0u);
         return baked;
     }
+
+    /// The probes (bake) and the reflection pass over the G-buffer as it is now: the part of a
+    /// frame that renderFrame and traceHostFrame share.
+    Baked bakeAndTrace(gl::PassTimer& timer) {
+        const Baked baked = bake(timer);
+        timer.begin("reflection");
+        const float zero[4] = {0, 0, 0, 0};
+        glClearNamedFramebufferfv(reflection.framebuffer.id(), GL_COLOR, 0, zero);
+        glClearNamedFramebufferfv(reflection.framebuffer.id(), GL_COLOR, 1, zero);
+        const GLuint zeroInfo[4] = {0, 0, 0, 0};
+        glClearNamedFramebufferuiv(reflection.framebuffer.id(), GL_COLOR, 2, zeroInfo);
+        if (scene.mirrorCount() > 0) method->trace({*gpuScene, gbuffer, probes ? &*probes : nullptr}, reflection);
+        timer.end();
+        return baked;
+    }
+
+    void fillStats(FrameStats& stats, const Baked& baked, gl::PassTimer& timer) {
+        stats.method = options.method;
+        stats.width = options.width;
+        stats.height = options.height;
+        stats.probeSize = probes ? options.probeSize : 0;
+        stats.layers = probes ? probes->layers : 0;
+        stats.probeBytes = probes ? probeBytes(probes->probes.size(), probes->size, probes->layers) : 0.0;
+        stats.probes.clear();
+        if (probes)
+            for (const Probe& p : probes->probes) stats.probes.push_back(p.center);
+        stats.rays = rayStatsPass.run(gbuffer, reflection, method->countsBytes());
+        stats.mirrorPixels = std::size_t(stats.rays.mirror);
+        stats.probesBaked = baked.probes;
+        stats.facesBaked = baked.faces;
+        stats.timeMs = timer.results();
+        stats.timing = timer.modeName();
+        stats.glRenderer = glRenderer();
+    }
 };
 
 // Every public member that touches GL takes a gl::StateGuard: the host's context state is as
@@ -324,15 +361,7 @@ void Renderer::renderFrame(FrameStats* stats, FrameCapture* capture) {
     timer.begin("gbuffer");
     r.gbufferPass.run(*r.gpuScene, r.gbuffer);
     timer.end();
-    const Impl::Baked baked = r.bake(timer);
-    timer.begin("reflection");
-    const float zero[4] = {0, 0, 0, 0};
-    glClearNamedFramebufferfv(r.reflection.framebuffer.id(), GL_COLOR, 0, zero);
-    glClearNamedFramebufferfv(r.reflection.framebuffer.id(), GL_COLOR, 1, zero);
-    const GLuint zeroInfo[4] = {0, 0, 0, 0};
-    glClearNamedFramebufferuiv(r.reflection.framebuffer.id(), GL_COLOR, 2, zeroInfo);
-    if (r.scene.mirrorCount() > 0) r.method->trace({*r.gpuScene, r.gbuffer, r.probes ? &*r.probes : nullptr}, r.reflection);
-    timer.end();
+    const Impl::Baked baked = r.bakeAndTrace(timer);
     timer.begin("compose");
     r.composePass.run(*r.gpuScene, r.gbuffer, r.reflection, r.composed);
     timer.end();
@@ -357,22 +386,37 @@ void Renderer::renderFrame(FrameStats* stats, FrameCapture* capture) {
         capture->countsFetches = r.method->countsFetches();
         capture->countsBytes = r.method->countsBytes();
     }
-    if (stats) {
-        stats->method = r.options.method;
-        stats->width = r.options.width;
-        stats->height = r.options.height;
-        stats->probeSize = r.probes ? r.options.probeSize : 0;
-        stats->layers = r.probes ? r.probes->layers : 0;
-        stats->probeBytes = r.probes ? probeBytes(r.probes->probes.size(), r.probes->size, r.probes->layers) : 0.0;
-        stats->probes = probeCenters();
-        stats->rays = r.rayStatsPass.run(r.gbuffer, r.reflection, r.method->countsBytes());
-        stats->mirrorPixels = std::size_t(stats->rays.mirror);
-        stats->probesBaked = baked.probes;
-        stats->facesBaked = baked.faces;
-        stats->timeMs = timer.results();
-        stats->timing = timer.modeName();
-        stats->glRenderer = glRenderer();
-    }
+    if (stats) r.fillStats(*stats, baked, timer);
 }
+
+void Renderer::traceHostFrame(const HostFrame& frame, FrameStats* stats) {
+    const gl::StateGuard guard;
+    Impl& r = *impl_;
+    const auto finite = [](const glm::mat4& m) {
+        for (int c = 0; c < 4; ++c)
+            for (int k = 0; k < 4; ++k)
+                if (!std::isfinite(m[c][k])) return false;
+        return true;
+    };
+    CT_CHECK_AS(ErrorKind::Usage, finite(frame.view) && finite(frame.projection) && glm::determinant(frame.projection * frame.view) != 0.0f)
+        << "HostFrame: view and projection must be finite and invertible";
+    CameraUniforms camera;
+    camera.clipFromWorld = frame.projection * frame.view;
+    camera.worldFromClip = glm::inverse(camera.clipFromWorld);
+    camera.eye = glm::vec4(glm::vec3(glm::inverse(frame.view)[3]), 1.0f);
+    camera.viewport = glm::vec4(float(r.options.width), float(r.options.height), 0.0f, 0.0f);
+    r.gpuScene->uploadCamera(camera);
+    if (!r.hostGBufferPass) r.hostGBufferPass.emplace(r.shaders);
+    gl::PassTimer timer(gl::PassTimer::defaultMode());
+    timer.begin("gbuffer");  // the host's, taken in
+    r.hostGBufferPass->run(*r.gpuScene, frame, r.gbuffer);
+    timer.end();
+    const Impl::Baked baked = r.bakeAndTrace(timer);
+    if (stats) r.fillStats(*stats, baked, timer);
+}
+
+unsigned Renderer::reflectionTexture() const { return impl_->reflection.color.id(); }
+
+unsigned Renderer::reflectionInfoTexture() const { return impl_->reflection.info.id(); }
 
 }  // namespace cubetrace

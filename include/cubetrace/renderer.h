@@ -149,6 +149,24 @@ double probeBytes(std::size_t count, int size, int layers = 1);
 /// Checks option values a user can get wrong; throws Error(Usage) naming the option.
 void validateRenderOptions(const RenderOptions& options);
 
+/// A frame the host drew with its own G-buffer (docs/embedding.md): GL texture names in the
+/// current context, each RenderOptions::width x height, read at level 0 with texelFetch, GL row
+/// order (row 0 at the bottom). The mirror pixels' reflections are traced from them.
+struct HostFrame {
+    /// Window-space depth in [0, 1] as GL writes it with its default clip control (any depth
+    /// or single-channel float format); 1 = nothing drawn there.
+    unsigned depthTexture = 0;
+    /// World-space surface normals in rgb (any float or normalized format, any length, either
+    /// side: cubetrace faces them toward the eye).
+    unsigned normalTexture = 0;
+    /// Which pixels are mirrors, as an unsigned-integer texture (R8UI, R16UI, R32UI or wider;
+    /// the first channel is read): 0 for none, else the index + 1 of the mirror mesh in the
+    /// Scene the renderer was built with (its material gives the reflectance and bounces).
+    unsigned mirrorTexture = 0;
+    /// The host camera's matrices: world to view, view to clip (GL's default clip control).
+    glm::mat4 view{1.0f}, projection{1.0f};
+};
+
 class Renderer {
 public:
     /// Builds the GPU scene, the passes and the method. The scene must outlive the renderer.
@@ -191,6 +209,17 @@ public:
     Image render(FrameStats* stats = nullptr, FrameCapture* capture = nullptr);
     /// Renders one frame and leaves the image on the GPU (imageFramebuffer): for a window.
     void renderFrame(FrameStats* stats = nullptr, FrameCapture* capture = nullptr);
+    /// Traces the reflections of a frame the host drew (HostFrame), baking probes first as
+    /// renderFrame does, and composes nothing: reflectionTexture() then holds them. Throws
+    /// Error(Usage) for a texture that is missing or of another size than the renderer's.
+    void traceHostFrame(const HostFrame& frame, FrameStats* stats = nullptr);
+    /// The last frame's reflections (renderFrame or traceHostFrame): RGBA16F, linear reflected
+    /// radiance per mirror pixel, the first mirror's own reflectance not applied (the host
+    /// multiplies it in as it shades), 0 elsewhere; GL row order.
+    unsigned reflectionTexture() const;
+    /// The same pixels' outcome: RGBA32UI, x = texture fetches, y = packed status (bits 0-3:
+    /// 0 none, 1 hit, 2 sky, 3 unresolved; docs/embedding.md), z = bytes read.
+    unsigned reflectionInfoTexture() const;
     /// The last frame's image, read back (row 0 = top).
     Image readImage() const;
     /// The framebuffer that holds the last frame's image in colour attachment 0: RGBA8,
