@@ -171,6 +171,9 @@ TEST_F(RenderGlTest, CliExitCodesAndMessages) {
     EXPECT_EQ(cli("render --camera-pos 1,2" + out).code, 2);
     EXPECT_EQ(cli("render --no-such-flag").code, 2);
     EXPECT_EQ(cli("").code, 2);
+    r = cli("render --scene real:nope" + out);  // the bench's real models by name
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("engine, lightcycle, cornell"), std::string::npos) << r.err;
     r = cli("render --scene /nonexistent/model.glb" + out);
     EXPECT_EQ(r.code, 3);
     EXPECT_NE(r.err.find("/nonexistent/model.glb"), std::string::npos) << r.err;

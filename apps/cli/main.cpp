@@ -25,6 +25,7 @@
 
 #include "args.h"
 #include "bench.h"
+#include "real_scenes.h"
 #include "tool_args.h"
 
 namespace ct = cubetrace;
@@ -35,6 +36,28 @@ namespace {
 using ct::cli::FrameArgs;
 using ct::cli::SceneArgs;
 using ct::cli::statsJson;
+
+/// The scene of --scene: `real:NAME` is the bench's real model (real_scenes.h) with its mirror
+/// and view, which --mirror and the camera flags override; anything else SceneArgs::load.
+ct::Scene loadSceneArgs(const SceneArgs& args) {
+    const ct::cli::RealScene* real = ct::cli::findRealScene(args.scene);
+    if (!real) return args.load();
+    SceneArgs file = args;
+    file.scene = ct::cli::realScenePath(*real).string();
+    if (file.mirrors.empty()) file.mirrors = {std::string(real->mirror)};
+    const auto text = [](const glm::vec3& v) {
+        char buf[96];
+        std::snprintf(buf, sizeof buf, "%.9g,%.9g,%.9g", double(v.x), double(v.y), double(v.z));
+        return std::string(buf);
+    };
+    if (file.cameraPos.empty() && real->cameraPos) file.cameraPos = text(*real->cameraPos);
+    if (file.cameraTarget.empty() && real->cameraTarget) file.cameraTarget = text(*real->cameraTarget);
+    if (file.cameraUp.empty() && real->cameraUp) file.cameraUp = text(*real->cameraUp);
+    if (!file.fov && real->fov) file.fov = real->fov;
+    ct::Scene scene = file.load();
+    scene.name = args.scene;
+    return scene;
+}
 
 void ensureParent(const fs::path& path) {
     if (path.has_parent_path()) {
@@ -66,8 +89,12 @@ int runRender(const SceneArgs& sceneArgs, const FrameArgs& frameArgs, std::strin
             throw ct::Error(ct::ErrorKind::Usage, "--debug " + kind + ": unknown view (valid: " + valid + ")");
         }
     const auto start = std::chrono::steady_clock::now();
-    const ct::Scene scene = sceneArgs.load();
-    if (out.empty()) out = "out/" + scene.name + "-" + options.method + ".png";
+    const ct::Scene scene = loadSceneArgs(sceneArgs);
+    if (out.empty()) {
+        std::string stem = scene.name;
+        std::replace(stem.begin(), stem.end(), ':', '-');  // real:NAME
+        out = "out/" + stem + "-" + options.method + ".png";
+    }
     if (statsPath.empty()) statsPath = fs::path(out).replace_extension(".json").string();
     auto debugPath = [&](const std::string& kind) {
         fs::path p(out);
@@ -109,7 +136,7 @@ int runRender(const SceneArgs& sceneArgs, const FrameArgs& frameArgs, std::strin
 
 int runCompare(const SceneArgs& sceneArgs, const FrameArgs& frameArgs, const std::string& outDir) {
     const ct::RenderOptions options = frameArgs.options();
-    const ct::Scene scene = sceneArgs.load();
+    const ct::Scene scene = loadSceneArgs(sceneArgs);
     const fs::path dir(outDir);
     std::error_code ec;
     fs::create_directories(dir, ec);

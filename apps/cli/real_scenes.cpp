@@ -60,8 +60,8 @@ const RealScene* findRealScene(std::string_view arg) {
         if (s.name == name) return &s;
         names += (names.empty() ? "" : ", ") + std::string(s.name);
     }
-    throw Error(ErrorKind::Usage, "--scenes " + std::string(arg) + ": no real scene of that name (real scenes: " + names +
-                                      "; `real` runs them all)");
+    throw Error(ErrorKind::Usage, std::string(arg) + ": no real scene of that name (real scenes: " + names +
+                                      "; `real` runs them all in `cubetrace bench --scenes`)");
 }
 
 std::vector<std::string> expandRealScenes(const std::vector<std::string>& args) {

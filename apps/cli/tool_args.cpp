@@ -10,7 +10,9 @@
 namespace cubetrace::cli {
 
 void SceneArgs::add(CLI::App* app) {
-    app->add_option("--scene", scene, "built-in scene name (see `cubetrace scenes`) or a .gltf/.glb/.obj file")
+    app->add_option("--scene", scene,
+                    "built-in scene name (see `cubetrace scenes`), a .gltf/.glb/.obj file, or real:NAME (the bench's real models: "
+                    "scripts/install-models.sh; their mirror and view unless --mirror or camera flags say otherwise)")
         ->capture_default_str();
     app->add_option("--camera-pos", cameraPos, "camera position x,y,z (world units)");
     app->add_option("--camera-target", cameraTarget, "point the camera looks at, x,y,z");
