@@ -7,9 +7,9 @@
 // texel of layer 0 beside a surface (flagged PROBE_TEXEL_BESIDE_SURFACE by the silhouette
 // pass, probe_silhouettes.comp.glsl, which runs first) counts with the least depth its
 // flagged neighbours' planes reach inside it, the planes the walk's besideSurface rule tests
-// there; cells with neither hold (+inf, +inf): they never stop a ray in front of the layer. The max is negated where the interval in front of
-// the layer is solid in some texel (a back face right behind a front face): the walk may not
-// skip through such a cell.
+// there; cells with neither hold (+inf, +inf): they never stop a ray in front of the layer.
+// The max is negated where the interval in front of the layer is solid in some texel (a back
+// face right behind a front face): the walk may not skip through such a cell.
 //
 // Level 0 (one texel) is never stored: the walk's finest step reads the texel itself. Each
 // invocation bounds its 4 x 4 texels straight from the bake's output and reduces them to
@@ -98,8 +98,8 @@ vec2 ownBounds(uvec2 v, ivec2 t, mat3 face) {
 vec2 texelBounds(int slice, mat3 face, ivec2 t) {
     uvec2 v = imageLoad(uProbeSurface, ivec3(t, slice)).xy;
     if (!noSurfaceIn(v)) return ownBounds(v, t, face);
-    float mn = T_INF;
     if ((v.y & PROBE_TEXEL_BESIDE_SURFACE) == 0u) return vec2(T_INF, T_INF);
+    float mn = T_INF;
     for (int k = 0; k < 4; ++k) {
         if ((v.y & (1u << (PROBE_TEXEL_BESIDE_SHIFT + uint(k)))) == 0u) continue;
         ivec2 n = t + besideStep(k);

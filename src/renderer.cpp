@@ -21,6 +21,7 @@
 #include "passes/probes.h"
 #include "passes/ray_stats.h"
 #include "probe_placement.h"
+#include "util/finite.h"
 
 namespace cubetrace {
 
@@ -392,12 +393,6 @@ void Renderer::renderFrame(FrameStats* stats, FrameCapture* capture) {
 void Renderer::traceHostFrame(const HostFrame& frame, FrameStats* stats) {
     const gl::StateGuard guard;
     Impl& r = *impl_;
-    const auto finite = [](const glm::mat4& m) {
-        for (int c = 0; c < 4; ++c)
-            for (int k = 0; k < 4; ++k)
-                if (!std::isfinite(m[c][k])) return false;
-        return true;
-    };
     CT_CHECK_AS(ErrorKind::Usage, finite(frame.view) && finite(frame.projection) && glm::determinant(frame.projection * frame.view) != 0.0f)
         << "HostFrame: view and projection must be finite and invertible";
     CameraUniforms camera;

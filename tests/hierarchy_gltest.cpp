@@ -95,7 +95,9 @@ void checkPyramid(const Scene& scene, glm::vec3 center, PyramidCounts& counts) {
     ProbeSet probes = bake.makeTarget(scene, makeProbes(scene, {center}, true), size, layers);
     bake.run(gpu, probes);
     const GpuBvh bvh(scene, gatherTriangles(scene), "test bvh");
-    ProbeSilhouettePass(shaders).run(gpu, bvh, true, probes);
+    gl::Buffer probeInfo;
+    uploadProbeInfo(probes, probeInfo);
+    ProbeSilhouettePass(shaders).run(gpu, bvh, probeInfo, true, probes);
     ProbeHierarchyPass hierarchy(shaders);
     hierarchy.run(probes);
     checkSilhouettes(scene, probes, center, counts);

@@ -42,20 +42,9 @@ using ct::cli::statsJson;
 ct::Scene loadSceneArgs(const SceneArgs& args) {
     const ct::cli::RealScene* real = ct::cli::findRealScene(args.scene);
     if (!real) return args.load();
-    SceneArgs file = args;
-    file.scene = ct::cli::realScenePath(*real).string();
-    if (file.mirrors.empty()) file.mirrors = {std::string(real->mirror)};
-    const auto text = [](const glm::vec3& v) {
-        char buf[96];
-        std::snprintf(buf, sizeof buf, "%.9g,%.9g,%.9g", double(v.x), double(v.y), double(v.z));
-        return std::string(buf);
-    };
-    if (file.cameraPos.empty() && real->cameraPos) file.cameraPos = text(*real->cameraPos);
-    if (file.cameraTarget.empty() && real->cameraTarget) file.cameraTarget = text(*real->cameraTarget);
-    if (file.cameraUp.empty() && real->cameraUp) file.cameraUp = text(*real->cameraUp);
-    if (!file.fov && real->fov) file.fov = real->fov;
-    ct::Scene scene = file.load();
-    scene.name = args.scene;
+    ct::Scene scene = ct::cli::loadRealScene(*real, args.mirrors);
+    args.applyCamera(scene);
+    ct::validateScene(scene);
     return scene;
 }
 

@@ -98,8 +98,9 @@ fs::path realScenePath(const RealScene& scene) {
                                       " is not installed; run scripts/install-models.sh (looked for:" + looked + ")");
 }
 
-Scene loadRealScene(const RealScene& real) {
-    Scene scene = loadScene(realScenePath(real).string(), {.mirrorNames = {std::string(real.mirror)}});
+Scene loadRealScene(const RealScene& real, const std::vector<std::string>& mirrors) {
+    Scene scene = loadScene(realScenePath(real).string(),
+                            {.mirrorNames = mirrors.empty() ? std::vector<std::string>{std::string(real.mirror)} : mirrors});
     if (real.cameraPos) scene.camera.position = *real.cameraPos;
     if (real.cameraTarget) scene.camera.target = *real.cameraTarget;
     if (real.cameraUp) scene.camera.up = *real.cameraUp;

@@ -44,8 +44,9 @@ std::vector<std::string> expandRealScenes(const std::vector<std::string>& args);
 /// then `/<path>` (the package installed with apt-get). Throws Error(Input) naming the script.
 std::filesystem::path realScenePath(const RealScene& scene);
 
-/// Loads the file with its mirror and camera applied; the scene is named `real:NAME`.
-Scene loadRealScene(const RealScene& scene);
+/// Loads the file with its mirror (or, when given, these mirror names instead) and camera
+/// applied; the scene is named `real:NAME`.
+Scene loadRealScene(const RealScene& scene, const std::vector<std::string>& mirrors = {});
 
 /// The report's description: file, package, mirror and the `cubetrace render` flags of the view.
 std::string describeRealScene(const RealScene& scene);

@@ -23,12 +23,16 @@ void SceneArgs::add(CLI::App* app) {
 
 Scene SceneArgs::load() const {
     Scene s = loadScene(scene, {.mirrorNames = mirrors});
+    applyCamera(s);
+    validateScene(s);
+    return s;
+}
+
+void SceneArgs::applyCamera(Scene& s) const {
     if (!cameraPos.empty()) s.camera.position = parseVec3(cameraPos, "--camera-pos");
     if (!cameraTarget.empty()) s.camera.target = parseVec3(cameraTarget, "--camera-target");
     if (!cameraUp.empty()) s.camera.up = parseVec3(cameraUp, "--camera-up");
     if (fov) s.camera.fovYDegrees = *fov;
-    validateScene(s);
-    return s;
 }
 
 void FrameArgs::add(CLI::App* app) {

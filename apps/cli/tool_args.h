@@ -28,6 +28,8 @@ struct SceneArgs {
     void add(CLI::App* app);
     /// Loads the scene with the overrides applied; throws Error(Usage/Input).
     Scene load() const;
+    /// The camera flags given, over the scene's own camera; throws Error(Usage).
+    void applyCamera(Scene& scene) const;
 };
 
 /// Flags of one rendered frame: --method, --size, --probe-size, --bounces, ...

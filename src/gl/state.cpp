@@ -16,14 +16,28 @@ void setCap(GLenum cap, bool on) {
         glDisable(cap);
 }
 
-void restoreIndexed(GLenum target, GLuint index, const GLint buffer, GLint64 start, GLint64 size) {
-    // A range of size 0 is how GL reports a whole-buffer binding (glBindBufferBase).
-    if (buffer != 0 && size > 0)
-        glBindBufferRange(target, index, GLuint(buffer), GLintptr(start), GLsizeiptr(size));
-    else
-        glBindBufferBase(target, index, GLuint(buffer));
-}
 }  // namespace
+
+template <std::size_t N>
+void StateGuard::saveIndexed(std::array<IndexedBuffer, N>& out, GLenum binding, GLenum start, GLenum size) {
+    for (std::size_t i = 0; i < N; ++i) {
+        glGetIntegeri_v(binding, GLuint(i), &out[i].buffer);
+        glGetInteger64i_v(start, GLuint(i), &out[i].start);
+        glGetInteger64i_v(size, GLuint(i), &out[i].size);
+    }
+}
+
+template <std::size_t N>
+void StateGuard::restoreIndexed(const std::array<IndexedBuffer, N>& saved, GLenum target) {
+    for (std::size_t i = 0; i < N; ++i) {
+        const IndexedBuffer& b = saved[i];
+        // A range of size 0 is how GL reports a whole-buffer binding (glBindBufferBase).
+        if (b.buffer != 0 && b.size > 0)
+            glBindBufferRange(target, GLuint(i), GLuint(b.buffer), GLintptr(b.start), GLsizeiptr(b.size));
+        else
+            glBindBufferBase(target, GLuint(i), GLuint(b.buffer));
+    }
+}
 
 StateGuard::StateGuard() {
     for (std::size_t i = 0; i < std::size(kCaps); ++i) caps_[i] = glIsEnabled(kCaps[i]);
@@ -70,18 +84,8 @@ StateGuard::StateGuard() {
         glGetIntegeri_v(GL_IMAGE_BINDING_ACCESS, GLuint(i), &m.access);
         glGetIntegeri_v(GL_IMAGE_BINDING_FORMAT, GLuint(i), &m.format);
     }
-    for (int i = 0; i < kGuardedStorageBuffers; ++i) {
-        IndexedBuffer& b = storage_[std::size_t(i)];
-        glGetIntegeri_v(GL_SHADER_STORAGE_BUFFER_BINDING, GLuint(i), &b.buffer);
-        glGetInteger64i_v(GL_SHADER_STORAGE_BUFFER_START, GLuint(i), &b.start);
-        glGetInteger64i_v(GL_SHADER_STORAGE_BUFFER_SIZE, GLuint(i), &b.size);
-    }
-    for (int i = 0; i < kGuardedUniformBuffers; ++i) {
-        IndexedBuffer& b = uniforms_[std::size_t(i)];
-        glGetIntegeri_v(GL_UNIFORM_BUFFER_BINDING, GLuint(i), &b.buffer);
-        glGetInteger64i_v(GL_UNIFORM_BUFFER_START, GLuint(i), &b.start);
-        glGetInteger64i_v(GL_UNIFORM_BUFFER_SIZE, GLuint(i), &b.size);
-    }
+    saveIndexed(storage_, GL_SHADER_STORAGE_BUFFER_BINDING, GL_SHADER_STORAGE_BUFFER_START, GL_SHADER_STORAGE_BUFFER_SIZE);
+    saveIndexed(uniforms_, GL_UNIFORM_BUFFER_BINDING, GL_UNIFORM_BUFFER_START, GL_UNIFORM_BUFFER_SIZE);
 
     // What the passes assume and do not set themselves: GL's defaults, but seamless cube map
     // filtering (the probes' radiance is filtered across face edges).
@@ -141,14 +145,8 @@ StateGuard::~StateGuard() {
         const ImageUnit& m = images_[std::size_t(i)];
         glBindImageTexture(GLuint(i), GLuint(m.name), m.level, GLboolean(m.layered), m.layer, GLenum(m.access), GLenum(m.format));
     }
-    for (int i = 0; i < kGuardedStorageBuffers; ++i) {
-        const IndexedBuffer& b = storage_[std::size_t(i)];
-        restoreIndexed(GL_SHADER_STORAGE_BUFFER, GLuint(i), b.buffer, b.start, b.size);
-    }
-    for (int i = 0; i < kGuardedUniformBuffers; ++i) {
-        const IndexedBuffer& b = uniforms_[std::size_t(i)];
-        restoreIndexed(GL_UNIFORM_BUFFER, GLuint(i), b.buffer, b.start, b.size);
-    }
+    restoreIndexed(storage_, GL_SHADER_STORAGE_BUFFER);
+    restoreIndexed(uniforms_, GL_UNIFORM_BUFFER);
     // The generic binding points last: glBindBufferBase / Range set them too.
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, GLuint(storageBuffer_));
     glBindBuffer(GL_UNIFORM_BUFFER, GLuint(uniformBuffer_));

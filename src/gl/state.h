@@ -37,6 +37,10 @@ private:
         GLint buffer;
         GLint64 start, size;
     };
+    template <std::size_t N>
+    static void saveIndexed(std::array<IndexedBuffer, N>& out, GLenum binding, GLenum start, GLenum size);
+    template <std::size_t N>
+    static void restoreIndexed(const std::array<IndexedBuffer, N>& saved, GLenum target);
     static constexpr GLenum kCaps[] = {GL_DEPTH_TEST,          GL_CULL_FACE,        GL_BLEND,
                                        GL_SCISSOR_TEST,        GL_STENCIL_TEST,     GL_TEXTURE_CUBE_MAP_SEAMLESS,
                                        GL_CLIP_DISTANCE0,      GL_RASTERIZER_DISCARD, GL_FRAMEBUFFER_SRGB,

@@ -13,10 +13,6 @@ namespace {
 constexpr unsigned kSsboProbes = 5;
 constexpr unsigned kSsboRayList = 6;
 
-struct GpuProbe {  // std430 ProbeInfo
-    glm::vec4 center;
-};
-
 // The mirrors a reflected ray is tested against exactly: all of them. Even a convex mirror
 // can meet its own rays again: reflection uses the interpolated shading normal, so near a
 // silhouette a reflected ray can dip under the tessellated surface (the reference sees that).
@@ -96,12 +92,7 @@ std::string_view CubetraceMethod::name() const {
 
 void CubetraceMethod::bindInputs(const FrameInputs& in) {
     const ProbeSet& probes = *in.probes;
-    // Every frame: the viewer moves probes within the same set.
-    std::vector<GpuProbe> info;
-    for (const Probe& p : probes.probes) info.push_back({glm::vec4(p.center, probes.far)});
-    const std::size_t bytes = info.size() * sizeof(GpuProbe);
-    if (probeInfo_.size() != bytes) probeInfo_ = gl::Buffer("cubetrace probes", bytes);
-    probeInfo_.upload(info.data(), bytes);
+    uploadProbeInfo(probes, probeInfo_);  // every frame: the viewer moves probes within the same set
     in.scene.bind();
     bvh_.bind();
     textures_.bind();
@@ -137,9 +128,11 @@ void CubetraceMethod::bindInputs(const FrameInputs& in) {
 
 void CubetraceMethod::probesBaked(const GpuScene& scene, ProbeSet& probes, const std::vector<std::uint32_t>* faces) {
     // The probes hold what bvh_'s part 0 holds but for the meshes they leave out: with --self
-    // exact every mirror (skipped); otherwise mirrors that contain a probe's centre, met from
-    // within, a surface at another depth, which leaves a texel unrefined.
-    if (silhouettes_) silhouettes_->run(scene, bvh_, options_.selfExact, probes, faces);
+    // exact every mirror (skipped); otherwise mirrors that contain a probe's centre, which
+    // count only where they lie on a neighbour's plane.
+    if (!silhouettes_) return;
+    uploadProbeInfo(probes, probeInfo_);
+    silhouettes_->run(scene, bvh_, probeInfo_, options_.selfExact, probes, faces);
 }
 
 void CubetraceMethod::trace(const FrameInputs& in, ReflectionTarget& target) {

@@ -19,19 +19,13 @@ ProbeHierarchyPass::ProbeHierarchyPass(const gl::ShaderSources& shaders)
 void ProbeHierarchyPass::run(ProbeSet& probes, const std::vector<std::uint32_t>* faces) {
     CT_CHECK_AS(ErrorKind::Usage, std::has_single_bit(unsigned(probes.size)))
         << "--probe-size " << probes.size << ": the hierarchical method needs a power of two";
-    CT_CHECK(!faces || faces->size() == probes.probes.size()) << "one face mask per probe";
     const int count = int(probes.probes.size());
     if (!probes.hierarchy) {
         const glm::ivec2 atlas = hierarchyAtlasSize(probes.size);
         probes.hierarchy = gl::Texture("probes:hierarchy", {.target = GL_TEXTURE_2D_ARRAY, .format = GL_RG32F, .width = atlas.x,
                                                             .height = atlas.y, .layers = 6 * count * probes.layers});
     }
-    // The slices to build: every layer of each stale face.
-    std::vector<std::uint32_t> slices;
-    for (int k = 0; k < probes.layers; ++k)
-        for (int p = 0; p < count; ++p)
-            for (int f = 0; f < 6; ++f)
-                if (!faces || ((*faces)[std::size_t(p)] >> f & 1u)) slices.push_back(std::uint32_t(probes.probeSlice(k, p) + f));
+    const std::vector<std::uint32_t> slices = probes.slices(probes.layers, faces);  // every layer of each stale face
     if (slices.empty()) return;
     const std::size_t bytes = slices.size() * sizeof(std::uint32_t);
     if (slices_.size() < bytes) {

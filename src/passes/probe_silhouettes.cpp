@@ -29,23 +29,14 @@ ProbeSilhouettePass::ProbeSilhouettePass(const gl::ShaderSources& shaders)
       sample_(stepProgram(shaders, 2)),
       flagged_("probe silhouette texels", 16 + std::size_t(kFlaggedCapacity) * 8, nullptr, GL_DYNAMIC_STORAGE_BIT) {}
 
-void ProbeSilhouettePass::run(const GpuScene& scene, const GpuBvh& bvh, bool skipMirrors, ProbeSet& probes,
-                              const std::vector<std::uint32_t>* faces) {
+void ProbeSilhouettePass::run(const GpuScene& scene, const GpuBvh& bvh, const gl::Buffer& probeInfo, bool skipMirrors,
+                              ProbeSet& probes, const std::vector<std::uint32_t>* faces) {
     const int count = int(probes.probes.size());
-    CT_CHECK(!faces || faces->size() == probes.probes.size()) << "one face mask per probe";
-    std::vector<std::uint32_t> slices;
-    for (int p = 0; p < count; ++p)
-        for (int f = 0; f < 6; ++f)
-            if (!faces || ((*faces)[std::size_t(p)] >> f & 1u)) slices.push_back(std::uint32_t(probes.probeSlice(0, p) + f));
+    const std::vector<std::uint32_t> slices = probes.slices(1, faces);  // layer 0 of each stale face
     if (slices.empty()) return;
     const std::size_t sliceBytes = std::size_t(6 * count) * sizeof(std::uint32_t);
     if (slices_.size() < sliceBytes) slices_ = gl::Buffer("probe silhouette slices", sliceBytes);
     slices_.upload(slices.data(), slices.size() * sizeof(std::uint32_t));
-    std::vector<glm::vec4> centers;
-    for (const Probe& p : probes.probes) centers.push_back(glm::vec4(p.center, probes.far));
-    const std::size_t centerBytes = centers.size() * sizeof(glm::vec4);
-    if (centers_.size() != centerBytes) centers_ = gl::Buffer("probe silhouette centres", centerBytes);
-    centers_.upload(centers.data(), centerBytes);
     const std::uint32_t zero[4] = {0, 0, 0, 0};
     flagged_.upload(zero, sizeof zero);
 
@@ -59,7 +50,7 @@ void ProbeSilhouettePass::run(const GpuScene& scene, const GpuBvh& bvh, bool ski
     }
     scene.bind();
     bvh.bind();
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kSsboProbes, centers_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kSsboProbes, probeInfo.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kSsboSlices, slices_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kSsboFlagged, flagged_.id());
     glBindImageTexture(4, probes.surface.id(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_RG32UI);

@@ -222,6 +222,24 @@ glm::vec3 octDecode(glm::vec2 e) {
 }
 }  // namespace
 
+std::vector<std::uint32_t> ProbeSet::slices(int layerCount, const std::vector<std::uint32_t>* faces) const {
+    CT_CHECK(!faces || faces->size() == probes.size()) << "one face mask per probe";
+    std::vector<std::uint32_t> out;
+    for (int k = 0; k < layerCount; ++k)
+        for (int p = 0; p < int(probes.size()); ++p)
+            for (int f = 0; f < 6; ++f)
+                if (!faces || ((*faces)[std::size_t(p)] >> f & 1u)) out.push_back(std::uint32_t(probeSlice(k, p) + f));
+    return out;
+}
+
+void uploadProbeInfo(const ProbeSet& probes, gl::Buffer& buffer) {
+    std::vector<glm::vec4> info;
+    for (const Probe& p : probes.probes) info.push_back(glm::vec4(p.center, probes.far));
+    const std::size_t bytes = info.size() * sizeof(glm::vec4);
+    if (buffer.size() != bytes) buffer = gl::Buffer("probe info", bytes);
+    buffer.upload(info.data(), bytes);
+}
+
 std::vector<ProbeTexel> ProbeBakePass::readSurface(const ProbeSet& s, int probe, int face, int layer) {
     CT_CHECK(layer >= 0 && layer < s.layers) << "layer " << layer << " of " << s.layers;
     std::vector<glm::uvec2> raw(std::size_t(s.size) * std::size_t(s.size));
@@ -237,9 +255,8 @@ std::vector<ProbeTexel> ProbeBakePass::readSurface(const ProbeSet& s, int probe,
         t.mirror = (y & 2u) != 0;
         if (!std::isinf(t.distance))
             t.normal = octDecode(glm::vec2(float((y >> 17) & 0x7FFFu), float((y >> 2) & 0x7FFFu)) / 32767.0f * 2.0f - 1.0f);
-        else {  // PROBE_TEXEL_BESIDE_SURFACE, PROBE_TEXEL_REFINED, PROBE_TEXEL_COVER_SHIFT
+        else {  // PROBE_TEXEL_BESIDE_SURFACE, PROBE_TEXEL_COVER_SHIFT
             t.beside = (y >> 2) & 0xFu;
-            t.refined = (y & 0x40u) != 0;
             t.cover = y >> 16;
         }
     }

@@ -83,7 +83,15 @@ struct ProbeSet {
     std::vector<gl::Framebuffer> framebuffers;
 
     int probeSlice(int layer, int probe) const { return 6 * (layer * int(probes.size()) + probe); }
+    /// The slices (probeSlice + face) of layers [0, layerCount) of every face, or with `faces`,
+    /// of the faces set in faces[p] (bit f, one mask per probe): what a pass over the faces just
+    /// baked works on.
+    std::vector<std::uint32_t> slices(int layerCount, const std::vector<std::uint32_t>* faces) const;
 };
+
+/// The probes as the walks read them (ProbeInfo of shaders/common/probe_trace.glsl: centre and
+/// far distance, a vec4 each) into `buffer`, reallocated when the count changed.
+void uploadProbeInfo(const ProbeSet& probes, gl::Buffer& buffer);
 
 /// A probe texel's surface on one layer, decoded (ProbeBakePass::readSurface).
 struct ProbeTexel {
@@ -94,10 +102,9 @@ struct ProbeTexel {
     bool mirror = false;
     /// Layer 0 only, set by ProbeSilhouettePass (shaders/common/probe_texel.glsl): no surface
     /// here, but a neighbour in the face holds one (bit k for the neighbour besideStep(k):
-    /// +S, -S, +T, -T); whether its sub-samples are valid, and which of the 4 x 4 are covered
-    /// (bit a + 4 b: the direction through ((a + 0.5) / 4, (b + 0.5) / 4) of the texel).
+    /// +S, -S, +T, -T), and which of the texel's 4 x 4 sub-samples are covered (bit a + 4 b:
+    /// the direction through ((a + 0.5) / 4, (b + 0.5) / 4) of the texel).
     std::uint32_t beside = 0;
-    bool refined = false;
     std::uint32_t cover = 0;
 };
 

@@ -22,6 +22,7 @@
 #include <cubetrace/scene.h>
 
 #include "scene/loader_util.h"
+#include "util/finite.h"
 
 namespace cubetrace {
 
@@ -162,13 +163,6 @@ std::uint32_t readIndex(const AccessorView& view, std::size_t i) {
             return v;
         }
     }
-}
-
-bool finite(const glm::mat4& m) {
-    for (int c = 0; c < 4; ++c)
-        for (int r = 0; r < 4; ++r)
-            if (!std::isfinite(m[c][r])) return false;
-    return true;
 }
 
 /// Whether a transform squashes space so far that its inverse transpose, which carries normals,

@@ -13,14 +13,9 @@
 
 #include <cubetrace/error.h>
 
+#include "util/finite.h"
+
 namespace cubetrace::loader {
-
-namespace {
-
-bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
-bool finite(const glm::vec2& v) { return std::isfinite(v.x) && std::isfinite(v.y); }
-
-}  // namespace
 
 void warn(const std::filesystem::path& path, std::string_view message) {
     std::cerr << "warning: " << path.string() << ": " << message << "\n";

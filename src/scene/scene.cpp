@@ -7,19 +7,11 @@
 #include <cubetrace/error.h>
 #include <cubetrace/scene.h>
 
+#include "util/finite.h"
+
 namespace cubetrace {
 
 namespace {
-
-bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
-bool finite(const glm::vec2& v) { return std::isfinite(v.x) && std::isfinite(v.y); }
-
-bool finite(const glm::mat4& m) {
-    for (int c = 0; c < 4; ++c)
-        for (int r = 0; r < 4; ++r)
-            if (!std::isfinite(m[c][r])) return false;
-    return true;
-}
 
 std::string lower(std::string_view s) {
     std::string out(s);
