@@ -37,14 +37,21 @@ void main() {
     vec3 geometric = cross(dFdx(vPosition), dFdy(vPosition));
     if (dot(geometric, own) < 0.0) geometric = -geometric;
     bool backFacing = dot(geometric, toCenter) < 0.0;
-    vec3 n = backFacing ? -own : own;  // facing C: the plane the trace reconstructs
+    vec3 shading = backFacing ? -own : own;  // facing C
+    // The plane the trace reconstructs is the triangle's own: that is the surface a ray meets
+    // (and the exact reference intersects). An interpolated normal tilts the plane by the angle
+    // between vertex normals, and on a coarse mesh seen at a grazing angle that moves the
+    // crossing by many times the 1 % a hit is measured to (GLtron's light cycle: 0.84 % false
+    // hits with it, 0.45 % without; docs/tracing.md). A mirror keeps its shading normal: with
+    // --self probe the walk bounces off it.
+    vec3 n = isMirrorMaterial(uMaterial) ? shading : (backFacing ? -1.0 : 1.0) * normalize(geometric);
     // Level 0, bilinear: what the CPU reference samples (src/reference/shading.h), since a
     // reflected ray has no screen footprint to choose a mip level by.
     vec3 albedo = materialAlbedo(uMaterial, textureLod(uBaseColor, vUv, 0.0));
     // Rays meet layer 0 from C's side (C is in free space). Deeper surfaces are met from their
     // outside: a back face behind a front face is the far side of a solid, lit as the mesh's
     // own normal says, and a front face's own normal faces C anyway.
-    outRadiance = vec4(shadeSurface(albedo, uLayer == 0 ? n : own), float(uMaterial));
+    outRadiance = vec4(shadeSurface(albedo, uLayer == 0 ? shading : own), float(uMaterial));
     // A back face right behind a front face: the interval in front of this layer is solid.
     bool solidInFront = backFacing && uLayer > 0 && (previous.y & PROBE_TEXEL_BACK) == 0u;
     outSurface = uvec2(floatBitsToUint(dist) | (solidInFront ? PROBE_TEXEL_SOLID_IN_FRONT : 0u),

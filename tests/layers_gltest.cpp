@@ -1,7 +1,8 @@
 // Layered probes (--layers): the bake against brute-force ray casts per layer and texel, a ray
 // that passes behind a box as seen from the probe (unknown with one layer, the wall behind with
-// more), rays that hit a wall just inside its edge against the sky (not sky), and no false hit
-// from a probe inside a closed solid.
+// more), rays that hit a wall just inside its edge against the sky (not sky), texel planes that
+// are the facets' own on a coarse smooth-shaded mesh, and no false hit from a probe inside a
+// closed solid.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -272,6 +273,33 @@ TEST_F(LayersGlTest, AHitTheTexelsCannotPlaceWithinOnePercentOfItsSegmentIsUnkno
     const CompareResult r = compareWithReference(s, o);
     ASSERT_GT(r.mirrorPixels, 1000u);
     EXPECT_LE(r.falseHits, 0.015);
+}
+
+TEST_F(LayersGlTest, TheTexelPlanesAreTheTrianglesOwnOnACoarseSmoothShadedMesh) {
+    // A coarse ball (12 x 6 facets, smooth vertex normals, as most game and CAD exports are)
+    // beside a mirror sphere. The exact reference meets the flat facets; a texel plane built
+    // with the interpolated normal is tilted off its facet by up to half the angle between
+    // facets (15 degrees here), which moves a grazing crossing far more than 1 %.
+    Scene s;
+    s.name = "coarse ball beside a mirror";
+    s.materials = {{.name = "clay", .baseColor = glm::vec4(0.8f, 0.4f, 0.3f, 1.0f)}, {.name = "chrome", .mirror = true}};
+    Mesh mirror = makeUvSphere(0.5f, 96, 48);
+    mirror.name = "mirror";
+    mirror.material = 1;
+    Mesh ball = makeUvSphere(0.35f, 12, 6);
+    ball.name = "ball";
+    ball.material = 0;
+    ball.worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(1.0f, 0.0f, 0.0f));
+    s.meshes = {std::move(mirror), std::move(ball)};
+    s.camera = {.position = glm::vec3(1.2f, 0.3f, 2.5f), .target = glm::vec3(0.3f, 0.0f, 0.0f), .fovYDegrees = 25.0f};
+    const RenderOptions o{.width = 96, .height = 96, .probeSize = 128, .method = "cubetrace", .probes = {glm::vec3(0.0f, 0.0f, 3.0f)},
+                          .unresolved = "flag"};
+    const CompareResult r = compareWithReference(s, o);
+    ASSERT_GT(r.mirrorPixels, 1000u);
+    // Probes alone: false hits 0.39 % and unresolved 4.7 % with the interpolated normal's
+    // planes, 0.05 % and 3.2 % with the facets'.
+    EXPECT_LE(r.falseHits, 0.002);
+    EXPECT_LE(r.unresolved, 0.04);
 }
 
 TEST_F(LayersGlTest, ProbeInsideAClosedSolidGivesNoFalseHit) {
