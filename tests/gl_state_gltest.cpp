@@ -218,5 +218,30 @@ TEST_F(GlStateGlTest, AFrameLeavesTheHostsStateAsItFoundIt) {
     EXPECT_TRUE(inHost.rgba == clean.rgba);
 }
 
+TEST_F(GlStateGlTest, AProgramTheHostDeletedWhileCurrentIsNotRestored) {
+    // GL keeps a program deleted while current in use until another one is; once a frame has
+    // used its own, that program is gone, and binding it again would be an error. The host is
+    // left with no program, what it would have had after any other draw.
+    const Scene scene = loadScene("sphere-room");
+    const GLuint program = glCreateProgram();
+    const GLuint shader = glCreateShader(GL_VERTEX_SHADER);
+    const char* source = "#version 450 core\nvoid main() { gl_Position = vec4(0.0); }\n";
+    glShaderSource(shader, 1, &source, nullptr);
+    glCompileShader(shader);
+    glAttachShader(program, shader);
+    glLinkProgram(program);
+    glDeleteShader(shader);
+    glUseProgram(program);
+    glDeleteProgram(program);  // flagged: still current
+    {
+        Renderer r(scene, {.width = 32, .height = 32, .probeSize = 16});
+        r.renderFrame();
+    }
+    EXPECT_EQ(glGetError(), GLenum(GL_NO_ERROR));
+    GLint current = -1;
+    glGetIntegerv(GL_CURRENT_PROGRAM, &current);
+    EXPECT_EQ(current, 0);
+}
+
 }  // namespace
 }  // namespace cubetrace

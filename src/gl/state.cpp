@@ -113,7 +113,9 @@ StateGuard::~StateGuard() {
     for (std::size_t i = 0; i < std::size(kCaps); ++i) setCap(kCaps[i], caps_[i] == GL_TRUE);
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, GLuint(drawFramebuffer_));
     glBindFramebuffer(GL_READ_FRAMEBUFFER, GLuint(readFramebuffer_));
-    glUseProgram(GLuint(program_));
+    // A program the host deleted while it was current stays in use only until another one
+    // is: by now GL has deleted it, and 0 is what the host would have.
+    glUseProgram(program_ != 0 && glIsProgram(GLuint(program_)) ? GLuint(program_) : 0u);
     glBindVertexArray(GLuint(vertexArray_));
     glViewport(viewport_[0], viewport_[1], viewport_[2], viewport_[3]);
     glScissor(scissor_[0], scissor_[1], scissor_[2], scissor_[3]);
