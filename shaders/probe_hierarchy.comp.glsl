@@ -7,7 +7,9 @@
 // texel of layer 0 beside a surface (flagged PROBE_TEXEL_BESIDE_SURFACE by the silhouette
 // pass, probe_silhouettes.comp.glsl, which runs first) counts with the least depth its
 // flagged neighbours' planes reach inside it, the planes the walk's besideSurface rule tests
-// there; cells with neither hold (+inf, +inf): they never stop a ray in front of the layer.
+// there, or the distance of a surface its sub-samples met off those planes (the hidden rule),
+// whichever is less; cells with neither hold (+inf, +inf): they never stop a ray in front of
+// the layer.
 // The max is negated where the interval in front of the layer is solid in some texel (a back
 // face right behind a front face): the walk may not skip through such a cell.
 //
@@ -105,7 +107,7 @@ vec2 texelBounds(int slice, mat3 face, ivec2 t) {
         ivec2 n = t + besideStep(k);
         mn = min(mn, planeBounds(imageLoad(uProbeSurface, ivec3(n, slice)).xy, n, t, face).x);
     }
-    return vec2(mn, T_INF);
+    return vec2(min(mn, probeHiddenDepth(v.y)), T_INF);  // and where the walk's hidden rule answers
 }
 
 // Levels 1 and 2 of the 4 x 4 texels from `base`: level 1 stored, level 2 returned.

@@ -18,6 +18,14 @@
 // free where it does not. The walk then decides from the sub-samples around the point where
 // the ray crosses (coverAt): a hit where all are covered, free space where none is, unknown
 // only between a covered and a free one.
+//
+// The same sub-samples, traced from C to the probe's far distance, also find surfaces that lie
+// on no flagged neighbour's plane: ones the rasterizer missed at every texel centre around (the
+// far part of a surface seen nearly edge-on that recedes past its neighbour's edge, a part
+// thinner than a texel). Their least distance goes into the texel (bits 6-15); a ray through
+// the texel that gets that far may meet them, and is unknown (the walk's hidden rule). On
+// GLtron's light cycle the rear wheel's rim, seen edge-on from a probe above it, was such a
+// surface: 36 rays that hit it went past, to the chassis behind.
 #include "common/scene.glsl"
 
 // Meshes the probes leave out are skipped: with --self exact every mirror (the bake leaves
@@ -25,7 +33,9 @@
 // have to lie on a neighbour's plane to count).
 uniform bool uSkipMirrors;
 #define BVH_SKIP_TRIANGLE(tri) (uSkipMirrors && isMirrorMaterial((tri).material))
-#define BVH_ANY_HIT 1  // whether the short stretch holds a surface, not which
+// Whether the short stretch holds a surface, not which; the hidden test wants the nearest.
+bool bvhAnyHit = true;
+#define BVH_ANY_HIT bvhAnyHit
 #include "common/bvh.glsl"
 #include "common/probe_trace.glsl"
 
@@ -54,38 +64,71 @@ layout(std430, binding = 7) coherent buffer Flagged {
     uvec2 flagged[];    // slice, texel x | y << 16
 };
 uniform uint uFlaggedCapacity;
+#ifndef HIDDEN_REACH
+#define HIDDEN_REACH 2.0
+#endif
 #define TEXELS_PER_GROUP 4u  // step 2: 4 texels x 16 sub-samples
 
-// Whether the scene has a surface on the plane of neighbour n's layer 0 along unit w from C:
-// within PROBE_CONTINUITY of the plane's depth there.
-bool onNeighbourPlane(int probe, int f, ivec2 n, vec3 center, vec3 w) {
-    uint ignored = 0u;
-    float depth = planeDepth(fetchLayer(probe, 0, f, n, ignored), w);
-    if (depth >= T_INF) return false;
-    float from = depth * (1.0 - PROBE_CONTINUITY);
-    return bvhClosestHitFrom(0, center + from * w, w, 2.0 * PROBE_CONTINUITY * depth, ignored).triangle >= 0;
+// Unit direction through sub-sample s = a + 4 b of texel t of face f: ((a + 0.5) / 4, (b + 0.5) / 4).
+vec3 subSampleDirection(int f, ivec2 t, int s) {
+    vec2 sc = (vec2(t) + (vec2(s & 3, s >> 2) + 0.5) * 0.25) / float(uProbeSize) * 2.0 - 1.0;
+    return normalize(faceM(f) + sc.x * faceS(f) + sc.y * faceT(f));
 }
 
-// The bit of sub-sample s of flagged texel t, when the walk may read it (rows 0 and 1 toward a
-// flagged neighbour) and the ray through it meets a flagged neighbour's plane; else 0.
-uint coveredBit(int slice, ivec2 t, uint beside, int s) {
-    uint bit = 1u << (PROBE_TEXEL_COVER_SHIFT + uint(s));
+// Whether the walk reads sub-sample s of a texel with these flags: rows 0 and 1 toward a
+// flagged neighbour.
+bool wantedSample(uint beside, int s) {
     uint wanted = 0u;
     for (int k = 0; k < 4; ++k)
         if ((beside & (1u << uint(k))) != 0u)
             for (int i = 0; i < 8; ++i) wanted |= coverBit(besideStep(k), i >> 2, i & 3);
-    if ((wanted & bit) == 0u) return 0u;
-    int probe = slice / 6, f = slice % 6;
-    vec2 sc = (vec2(t) + (vec2(s & 3, s >> 2) + 0.5) * 0.25) / float(uProbeSize) * 2.0 - 1.0;
-    vec3 w = normalize(faceM(f) + sc.x * faceS(f) + sc.y * faceT(f));
-    vec3 center = probes[probe].center.xyz;
-    for (int k = 0; k < 4; ++k)
-        if ((beside & (1u << uint(k))) != 0u && onNeighbourPlane(probe, f, t + besideStep(k), center, w)) return bit;
-    return 0u;
+    return (wanted & (1u << (PROBE_TEXEL_COVER_SHIFT + uint(s)))) != 0u;
 }
 
-void store(int slice, ivec2 t, uint x, uint beside, uint cover) {
-    imageStore(uSurfaceFlags, ivec3(t, slice), uvec4(x, (beside << PROBE_TEXEL_BESIDE_SHIFT) | cover, 0u, 0u));
+// Sub-sample s of flagged texel t, where the walk reads it (wantedSample): one exact ray from C
+// through it (the meshes the probe leaves out skipped), from just before the nearest flagged
+// neighbour's plane to HIDDEN_REACH times the farthest one's depth there.
+//  - bit: its cover bit where the ray meets a surface on a flagged neighbour's plane (within the
+//    walk's continuity tolerance of the plane's depth); else 0;
+//  - hidden: the distance of the first surface it meets, where that lies on no such plane (a
+//    surface no texel centre around holds there); +inf where it meets none, or one on a plane.
+void sampleAt(int slice, ivec2 t, uint beside, int s, out uint bit, out float hidden) {
+    bit = 0u;
+    hidden = T_INF;
+    if (!wantedSample(beside, s)) return;
+    int probe = slice / 6, f = slice % 6;
+    vec3 w = subSampleDirection(f, t, s);
+    vec3 center = probes[probe].center.xyz;
+    uint ignored = 0u;
+    float depths[4];
+    float from = T_INF, reach = 0.0;
+    for (int k = 0; k < 4; ++k) {
+        depths[k] = (beside & (1u << uint(k))) != 0u ? planeDepth(fetchLayer(probe, 0, f, t + besideStep(k), ignored), w) : T_INF;
+        if (depths[k] < T_INF) {
+            from = min(from, depths[k] * (1.0 - PROBE_CONTINUITY));
+            reach = max(reach, depths[k]);
+        }
+    }
+    if (from >= T_INF) return;
+    bvhAnyHit = false;
+    BvhHit first = bvhClosestHitFrom(0, center + from * w, w, HIDDEN_REACH * reach - from, ignored);
+    bvhAnyHit = true;
+    float h = first.triangle >= 0 ? from + first.t : T_INF;
+    bool onPlane = false;  // the first hit lies on a flagged neighbour's plane
+    for (int k = 0; k < 4; ++k) {
+        if (depths[k] >= T_INF) continue;
+        float lo = depths[k] * (1.0 - PROBE_CONTINUITY), hi = depths[k] * (1.0 + PROBE_CONTINUITY);
+        bool covered = h >= lo && h <= hi;
+        onPlane = onPlane || covered;
+        // A nearer surface hid this plane's stretch from the first hit: look there on its own.
+        if (!covered && h < lo) covered = bvhClosestHitFrom(0, center + lo * w, w, hi - lo, ignored).triangle >= 0;
+        if (covered) bit = 1u << (PROBE_TEXEL_COVER_SHIFT + uint(s));
+    }
+    if (!onPlane) hidden = h;
+}
+
+void store(int slice, ivec2 t, uint x, uint beside, uint cover, float hidden) {
+    imageStore(uSurfaceFlags, ivec3(t, slice), uvec4(x, (beside << PROBE_TEXEL_BESIDE_SHIFT) | probeHiddenCode(hidden) | cover, 0u, 0u));
 }
 
 #if SILHOUETTE_STEP == 0
@@ -134,11 +177,18 @@ void main() {
         ivec2 t = base + c;
         uint slot = atomicAdd(flaggedCount, 1u);
         uint cover = 0u;
+        float hidden = T_INF;
         if (slot < uFlaggedCapacity)
             flagged[slot] = uvec2(uint(slice), uint(t.x) | (uint(t.y) << 16));
         else
-            for (int s = 0; s < 16; ++s) cover |= coveredBit(slice, t, beside, s);
-        store(slice, t, imageLoad(uProbeSurface, ivec3(t, slice)).x, beside, cover);
+            for (int s = 0; s < 16; ++s) {
+                uint bit;
+                float h;
+                sampleAt(slice, t, beside, s, bit, h);
+                cover |= bit;
+                hidden = min(hidden, h);
+            }
+        store(slice, t, imageLoad(uProbeSurface, ivec3(t, slice)).x, beside, cover, hidden);
     }
 }
 #elif SILHOUETTE_STEP == 1
@@ -151,20 +201,30 @@ void main() {
 #else
 layout(local_size_x = 64) in;
 shared uint sCover[TEXELS_PER_GROUP];
+shared uint sHidden[TEXELS_PER_GROUP];  // float bits: a positive float orders as its bits
 void main() {
     uint local = gl_LocalInvocationID.x >> 4;
     int s = int(gl_LocalInvocationID.x & 15u);
     uint entry = gl_WorkGroupID.x * TEXELS_PER_GROUP + local;
     bool valid = entry < min(flaggedCount, uFlaggedCapacity);
-    if (s == 0) sCover[local] = 0u;
+    if (s == 0) {
+        sCover[local] = 0u;
+        sHidden[local] = floatBitsToUint(T_INF);
+    }
     barrier();
     uvec2 e = valid ? flagged[entry] : uvec2(0u);
     int slice = int(e.x);
     ivec2 t = ivec2(e.y & 0xFFFFu, e.y >> 16);
     uvec2 v = valid ? imageLoad(uProbeSurface, ivec3(t, slice)).xy : uvec2(0u);
     uint beside = (v.y & PROBE_TEXEL_BESIDE_SURFACE) >> PROBE_TEXEL_BESIDE_SHIFT;
-    if (valid) atomicOr(sCover[local], coveredBit(slice, t, beside, s));
+    if (valid) {
+        uint bit;
+        float h;
+        sampleAt(slice, t, beside, s, bit, h);
+        atomicOr(sCover[local], bit);
+        atomicMin(sHidden[local], floatBitsToUint(h));
+    }
     barrier();
-    if (valid && s == 0) store(slice, t, v.x, beside, sCover[local]);
+    if (valid && s == 0) store(slice, t, v.x, beside, sCover[local], uintBitsToFloat(sHidden[local]));
 }
 #endif

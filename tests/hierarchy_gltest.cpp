@@ -3,8 +3,10 @@
 // `cubetrace` method gives cubetrace-dda's answers with far fewer fetches.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
+#include <vector>
 
 #include <cubetrace/compare.h>
 
@@ -17,6 +19,7 @@
 #include "reference/embree_tracer.h"
 #include "scene/builtin_scenes.h"
 #include "testsupport/gl_fixture.h"
+#include "testsupport/test_scenes.h"
 
 namespace cubetrace {
 namespace {
@@ -26,6 +29,7 @@ class HierarchyGlTest : public test::GlTest {};
 struct PyramidCounts {
     int deeper = 0, solid = 0, beside = 0, loose = 0;
     int covered = 0, coverWrong = 0;  // the silhouette pass's sub-samples
+    int hidden = 0, hiddenWrong = 0;  // and the surfaces they met off the neighbours' planes
 };
 
 constexpr glm::ivec2 kBesideSteps[4] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};  // besideStep(k)
@@ -38,50 +42,72 @@ glm::ivec2 coverSample(glm::ivec2 q, int row, int col) {
 /// The silhouette pass's sub-samples of layer 0 against Embree: per empty texel beside a
 /// surface, each sub-sample of the half toward each flagged neighbour is covered where an exact
 /// ray from C, mirrors passed over (the probe leaves them out), meets a surface within 2 %
-/// (PROBE_CONTINUITY) of a flagged neighbour's plane depth along it.
+/// (PROBE_CONTINUITY) of a flagged neighbour's plane depth along it; and the texel's hidden
+/// depth is the least distance, over those sub-samples, of the first surface such a ray meets
+/// from just before the nearest plane to twice the farthest (HIDDEN_REACH) where that surface
+/// lies on no such plane, rounded down to 1/32.
 void checkSilhouettes(const Scene& scene, const ProbeSet& probes, glm::vec3 center, PyramidCounts& counts) {
     const ReferenceTracer tracer(scene);
     const int size = probes.size;
-    const float tolerance = 0.02f;
+    const float tolerance = 0.02f, reachFactor = 2.0f;
     for (int face = 0; face < 6; ++face) {
         const std::vector<ProbeTexel> texels = ProbeBakePass::readSurface(probes, 0, face, 0);
         const auto texelDir = [&](float u, float v) { return glm::normalize(cubeFaceDirection(face, u / size, v / size)); };
-        // A surface other than a mirror along w from C between distances `from` and `to`.
-        const auto surfaceBetween = [&](glm::vec3 w, float from, float to) {
+        // The distance of the first surface other than a mirror along w from C between
+        // distances `from` and `to`; +inf where there is none.
+        const auto firstSurface = [&](glm::vec3 w, float from, float to) {
             glm::vec3 origin = center + from * w;
             SurfaceHit hit;
             while (tracer.intersect(origin, w, hit)) {
-                if (glm::length(hit.position - center) > to) return false;
-                if (!scene.isMirror(scene.meshes[hit.mesh])) return true;
+                const float distance = glm::length(hit.position - center);
+                if (distance > to) break;
+                if (!scene.isMirror(scene.meshes[hit.mesh])) return distance;
                 origin = hit.position + 1e-4f * w;
             }
-            return false;
+            return INFINITY;
         };
         for (int j = 0; j < size; ++j)
             for (int i = 0; i < size; ++i) {
                 const ProbeTexel& t = texels[std::size_t(j * size + i)];
                 if (!std::isinf(t.distance) || t.beside == 0) continue;
+                std::uint32_t wanted = 0;
+                for (int q = 0; q < 4; ++q)
+                    for (int r = 0; r < 8 && (t.beside >> q & 1u); ++r) {
+                        const glm::ivec2 ab = coverSample(kBesideSteps[q], r / 4, r % 4);
+                        wanted |= 1u << (ab.x + 4 * ab.y);
+                    }
                 std::uint32_t cover = 0;
-                for (int k = 0; k < 4; ++k) {
-                    if (!(t.beside >> k & 1u)) continue;
-                    const glm::ivec2 n = glm::ivec2(i, j) + kBesideSteps[k];
-                    const ProbeTexel& nb = texels[std::size_t(n.y * size + n.x)];
-                    const glm::vec3 p = texelDir(n.x + 0.5f, n.y + 0.5f) * nb.distance;
-                    // Every flagged neighbour's plane over every wanted sub-sample: the rows 0 and
-                    // 1 toward one neighbour are wanted for another's plane too.
-                    for (int q = 0; q < 4; ++q)
-                        for (int r = 0; r < 8 && (t.beside >> q & 1u); ++r) {
-                            const glm::ivec2 ab = coverSample(kBesideSteps[q], r / 4, r % 4);
-                            const glm::vec3 w = texelDir(i + (ab.x + 0.5f) / 4.0f, j + (ab.y + 0.5f) / 4.0f);
-                            const float den = glm::dot(w, nb.normal), num = glm::dot(p, nb.normal);
-                            if (!(den < 0.0f && num < 0.0f)) continue;
-                            const float depth = num / den;
-                            if (surfaceBetween(w, depth * (1.0f - tolerance), depth * (1.0f + tolerance)))
-                                cover |= 1u << (ab.x + 4 * ab.y);
-                        }
+                float hidden = INFINITY;
+                for (int sample = 0; sample < 16; ++sample) {
+                    if (!(wanted >> sample & 1u)) continue;
+                    const glm::vec3 w = texelDir(i + (sample % 4 + 0.5f) / 4.0f, j + (sample / 4 + 0.5f) / 4.0f);
+                    std::vector<float> depths;  // every flagged neighbour's plane along w
+                    for (int k = 0; k < 4; ++k) {
+                        if (!(t.beside >> k & 1u)) continue;
+                        const glm::ivec2 n = glm::ivec2(i, j) + kBesideSteps[k];
+                        const ProbeTexel& nb = texels[std::size_t(n.y * size + n.x)];
+                        const glm::vec3 p = texelDir(n.x + 0.5f, n.y + 0.5f) * nb.distance;
+                        const float den = glm::dot(w, nb.normal), num = glm::dot(p, nb.normal);
+                        if (den < 0.0f && num < 0.0f) depths.push_back(num / den);
+                    }
+                    if (depths.empty()) continue;
+                    const float from = *std::min_element(depths.begin(), depths.end()) * (1.0f - tolerance);
+                    const float first = firstSurface(w, from, reachFactor * *std::max_element(depths.begin(), depths.end()));
+                    bool onPlane = false;
+                    for (float depth : depths) {
+                        onPlane = onPlane || std::abs(first - depth) <= tolerance * depth;
+                        if (std::isfinite(firstSurface(w, depth * (1.0f - tolerance), depth * (1.0f + tolerance))))
+                            cover |= 1u << sample;
+                    }
+                    if (!onPlane) hidden = std::min(hidden, first);
                 }
                 counts.coverWrong += t.cover != cover;
                 counts.covered += std::popcount(t.cover);
+                // Rounded down to 1/32, within a little of float rounding either way.
+                const bool hiddenRight = std::isinf(hidden) ? std::isinf(t.hidden)
+                                                            : t.hidden <= hidden * 1.0001f && t.hidden >= hidden * (1.0f - 1.0f / 32.0f - 1e-4f);
+                counts.hiddenWrong += !hiddenRight;
+                counts.hidden += std::isfinite(t.hidden);
             }
     }
 }
@@ -150,6 +176,9 @@ void checkPyramid(const Scene& scene, glm::vec3 center, PyramidCounts& counts) {
                             flags |= 1u << q;
                             finer[k].x = std::min(finer[k].x, planeDepths(n.x, n.y, i, j).x);
                         }
+                        // And the distance of a surface its sub-samples met off those planes
+                        // (checked against Embree by checkSilhouettes): the walk's hidden rule.
+                        finer[k].x = std::min(finer[k].x, t.hidden);
                         besideTexel[k] = flags != 0;
                         beside += besideTexel[k];
                         EXPECT_EQ(t.beside, flags) << "the silhouette pass's flags, " << layer << " " << face << " " << i << "," << j;
@@ -231,6 +260,15 @@ TEST_F(HierarchyGlTest, PyramidBoundsTheReconstructedSurfaceOnEveryLayer) {
     EXPECT_LE(occluders.coverWrong + torus.coverWrong, (occluders.beside + torus.beside) / 100)
         << "texels whose sub-samples differ from Embree's";
     EXPECT_GT(occluders.covered, occluders.beside / 2) << "covered sub-samples";
+    // Neither has a surface the texel centres miss beside an edge; the plate seen edge-on past
+    // a panel's edge does (test_scenes.h), and its sub-samples find it as Embree does.
+    PyramidCounts plate;
+    checkPyramid(test::plateBesideAnEdge(), glm::vec3(0.0f), plate);
+    // (measured: 36 of the plate's 372 flagged texels, none differing from Embree).
+    EXPECT_EQ(occluders.hidden + torus.hidden, 0);
+    EXPECT_GT(plate.hidden, 0) << "texels where a sub-sample met the plate";
+    EXPECT_LE(occluders.hiddenWrong + torus.hiddenWrong + plate.hiddenWrong, (occluders.beside + torus.beside + plate.beside) / 100)
+        << "texels whose hidden depth differs from Embree's";
     // At 128² the closed-form bound is within 2 % of the exact minimum nearly everywhere.
     EXPECT_LE(occluders.loose + torus.loose, 20) << "level-1 minima more than 2 % below the exact one";
 }

@@ -19,6 +19,7 @@
 #include "reference/rays.h"
 #include "scene/mesh_builder.h"
 #include "testsupport/gl_fixture.h"
+#include "testsupport/test_scenes.h"
 
 namespace cubetrace {
 namespace {
@@ -296,10 +297,25 @@ TEST_F(LayersGlTest, TheTexelPlanesAreTheTrianglesOwnOnACoarseSmoothShadedMesh) 
                           .unresolved = "flag"};
     const CompareResult r = compareWithReference(s, o);
     ASSERT_GT(r.mirrorPixels, 1000u);
-    // Probes alone: false hits 0.39 % and unresolved 4.7 % with the interpolated normal's
-    // planes, 0.05 % and 3.2 % with the facets'.
+    // Probes alone, of 4343 rays: false hits 0.39 % and unresolved 4.7 % with the interpolated
+    // normal's planes, 0.05 % and 4.1 % with the facets' (3.2 % before the hidden rule, which
+    // hands on the rays near the ball's silhouette where a sub-sample met its facets receding).
     EXPECT_LE(r.falseHits, 0.002);
-    EXPECT_LE(r.unresolved, 0.04);
+    EXPECT_LE(r.unresolved, 0.05);
+}
+
+TEST_F(LayersGlTest, ASurfaceNoTexelCentreHoldsBesideAnEdgeIsNotWalkedThrough) {
+    const Scene s = test::plateBesideAnEdge();
+    const RenderOptions o{.width = 96, .height = 96, .probeSize = 128, .method = "cubetrace", .probes = {glm::vec3(0.0f)},
+                          .unresolved = "flag"};
+    const CompareResult r = compareWithReference(s, o);
+    ASSERT_GT(r.mirrorPixels, 1000u);
+    // The rays that meet the plate's face cross the sliver on their way: without the hidden
+    // rule they go on behind the panel to the wall (probes alone, of 2900 rays: false hits
+    // 11.3 %, unresolved 0.5 %); with it the silhouette pass's sub-samples have met the plate
+    // there, and they are unknown (1.6 % and 15.9 %: what is left is the plate beyond twice the
+    // panel's distance, HIDDEN_REACH).
+    EXPECT_LE(r.falseHits, 0.03);
 }
 
 TEST_F(LayersGlTest, ProbeInsideAClosedSolidGivesNoFalseHit) {

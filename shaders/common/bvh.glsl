@@ -115,7 +115,8 @@ bool bvhBoxTest(BvhRay r, vec3 lo, vec3 hi, float tMax, out float tEntry) {
 
 // The includer may define BVH_SKIP_TRIANGLE(tri) (a BvhTriangle): triangles it holds true for
 // are not there for the traversal (the probes' silhouette pass skips the meshes the bake left
-// out); and BVH_ANY_HIT: the traversal returns the first hit it finds, not the closest.
+// out); and BVH_ANY_HIT (a bool expression): where true, the traversal returns the first hit
+// it finds, not the closest.
 // Watertight test of triangle `index`; on a hit closer than hit.t, updates hit.
 void bvhTriangleTest(BvhRay r, int index, inout BvhHit hit) {
     BvhTriangle tri = bvhTriangles[index];
@@ -170,7 +171,7 @@ BvhHit bvhClosestHitFrom(int root, vec3 origin, vec3 dir, float tMax, inout uint
             bytes += uint(n.count) * uint(BVH_TRIANGLE_BYTES);
             for (int i = n.first; i < n.first + n.count; ++i) bvhTriangleTest(r, i, hit);
 #ifdef BVH_ANY_HIT
-            if (hit.triangle >= 0) return hit;  // any hit will do: the first found ends the walk
+            if (BVH_ANY_HIT && hit.triangle >= 0) return hit;  // any hit will do: the first found ends the walk
 #endif
         } else {
             // Test both children here and walk the nearer first, so the farther one is often

@@ -15,6 +15,11 @@
 // holds a surface whose true edge may reach into this texel:
 //   bits 2-5  one per such neighbour (+S, -S, +T, -T: bit 2 + k, besideStep(k)); the walk then
 //             looks at those neighbours' planes (common/probe_trace.glsl, besideSurface);
+//   bits 6-15  the least distance from C at which one of the 4 x 4 sub-sample rays met a
+//             surface on no flagged neighbour's plane: one the rasterizer missed at the
+//             texel's centre (the far part of a surface seen nearly edge-on, a part thinner
+//             than a texel), as a 10-bit float rounded down (probeHiddenCode; 0: none). A ray
+//             through the texel that gets that far is unknown (the walk's hidden rule);
 //   bits 16-31 4 x 4 sub-samples of the texel, bit 16 + a + 4 b for the direction through
 //             ((a + 0.5) / 4, (b + 0.5) / 4) of the texel: set where an exact ray from C meets a
 //             surface on a flagged neighbour's plane there (that surface goes on into this
@@ -25,6 +30,7 @@
 #define PROBE_TEXEL_MIRROR 2u
 #define PROBE_TEXEL_BESIDE_SHIFT 2u
 #define PROBE_TEXEL_BESIDE_SURFACE 0x3Cu  // any of the four
+#define PROBE_TEXEL_HIDDEN_SHIFT 6u
 #define PROBE_TEXEL_COVER_SHIFT 16u
 #define PROBE_TEXEL_SOLID_IN_FRONT 0x80000000u
 
@@ -41,6 +47,26 @@ uint coverBit(ivec2 q, int row, int col) {
 }
 
 float probeDistance(uint x) { return uintBitsToFloat(x & 0x7FFFFFFFu); }
+
+// A distance h > 0 in bits 6-15 of y, rounded down: a 5-bit exponent (2^-15 .. 2^15, code 1 ..
+// 31) and a 5-bit mantissa, so the decoded distance lies within 1/32 below h (above 2^16:
+// about 2^16). None (h at or past PROBE_TEXEL_NONE, the walk's T_INF): 0.
+#define PROBE_TEXEL_NONE 3.0e38
+uint probeHiddenCode(float h) {
+    if (!(h < PROBE_TEXEL_NONE)) return 0u;
+    int e;
+    float m = frexp(max(h, exp2(-15.0)), e);  // h = m 2^e, m in [0.5, 1)
+    --e;                                        // h = (2 m) 2^e, 2 m in [1, 2)
+    uint mantissa = e > 15 ? 31u : uint(min(floor((2.0 * m - 1.0) * 32.0), 31.0));
+    return ((uint(clamp(e, -15, 15) + 16) << 5) | mantissa) << PROBE_TEXEL_HIDDEN_SHIFT;
+}
+
+// The distance bits 6-15 of y hold (probeHiddenCode); PROBE_TEXEL_NONE when none.
+float probeHiddenDepth(uint y) {
+    uint c = (y >> PROBE_TEXEL_HIDDEN_SHIFT) & 0x3FFu;
+    if (c == 0u) return PROBE_TEXEL_NONE;
+    return exp2(float(int(c >> 5u) - 16)) * (1.0 + float(c & 31u) / 32.0);
+}
 
 vec2 octSign(vec2 v) { return vec2(v.x >= 0.0 ? 1.0 : -1.0, v.y >= 0.0 ? 1.0 : -1.0); }
 

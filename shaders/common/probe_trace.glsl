@@ -27,7 +27,8 @@
 //    unknown; nor is a ray that, in a texel with no surface at all, goes through the plane of
 //    a neighbour's layer 0 there (besideSurface: that surface's edge may reach into it). On
 //    layer 0 against the sky the silhouette pass's sub-samples of the empty texel settle both
-//    to a quarter texel (coverAt);
+//    to a quarter texel (coverAt); nor is a ray through such a texel that gets as far from C as
+//    a surface one of its sub-samples met off every neighbour's plane (the hidden rule);
 //  - nor is a hit the texels cannot place within PROBE_HIT_PRECISION of the ray's length: the
 //    gap between its plane and a neighbour's along their boundary bounds how far the true
 //    surface may be, and a short segment to a curved surface can be shorter than that allows;
@@ -528,14 +529,16 @@ int besideSurface(int probe, int f, ivec2 ij, TexelPlane e, vec3 o, vec3 d, floa
         TexelPlane nb = fetchLayer(probe, 0, f, n, fetches);
         if (nb.sky) continue;
         float gd = dot(d, nb.normal);
-        if (gd >= 0.0) continue;  // never goes behind it
+        if (gd == 0.0) continue;  // runs parallel to it
         float tg = t0 - planeG(nb, o, d, t0) / gd;
         if (tg < t0 || tg > tEnd || tg >= tHit) continue;
         vec2 pos = (faceCoords(f, o + tg * d) * 0.5 + 0.5) * float(N) - vec2(ij);
         if (dot(pos - 0.5, vec2(q)) < 0.0) continue;
         int c = coverAt(e.cover, q, pos);
         if (c == COVER_FREE) continue;
-        r = c == COVER_HIT ? PROBE_HIT : PROBE_UNKNOWN;
+        // Coming back toward C the ray meets the surface's far side: it got behind the plane
+        // past an edge (a silhouette it came through), where the texels do not say what it met.
+        r = c == COVER_HIT && gd < 0.0 ? PROBE_HIT : PROBE_UNKNOWN;
         tHit = tg;
         hitPlane = nb;
         hitTexel = n;
@@ -602,6 +605,11 @@ int walkTexel(int probe, int f, ivec2 ij, vec3 o, vec3 d, float t0, float t1, bo
         ivec2 nb;
         int rb = besideSurface(probe, f, ij, hi, o, d, t0, layer >= 0 ? t : t1, tb, pb, nb, fetches);
         if (rb == PROBE_UNKNOWN) return PROBE_UNKNOWN;
+        // The hidden rule: a sub-sample met a surface no texel centre holds at this distance
+        // from C; a ray that gets that far inside the texel may meet it (r is convex in t: its
+        // maximum over the passage is at an end).
+        float tOut = rb == PROBE_HIT ? tb : layer >= 0 ? t : t1;
+        if (max(rayDistance(o, d, t0), rayDistance(o, d, tOut)) >= probeHiddenDepth(hi.cover)) return PROBE_UNKNOWN;
         if (rb == PROBE_HIT) {
             tHit = tb;
             hitLayer = 0;

@@ -255,9 +255,11 @@ std::vector<ProbeTexel> ProbeBakePass::readSurface(const ProbeSet& s, int probe,
         t.mirror = (y & 2u) != 0;
         if (!std::isinf(t.distance))
             t.normal = octDecode(glm::vec2(float((y >> 17) & 0x7FFFu), float((y >> 2) & 0x7FFFu)) / 32767.0f * 2.0f - 1.0f);
-        else {  // PROBE_TEXEL_BESIDE_SURFACE, PROBE_TEXEL_COVER_SHIFT
+        else {  // PROBE_TEXEL_BESIDE_SURFACE, PROBE_TEXEL_HIDDEN_SHIFT, PROBE_TEXEL_COVER_SHIFT
             t.beside = (y >> 2) & 0xFu;
             t.cover = y >> 16;
+            const std::uint32_t hidden = (y >> 6) & 0x3FFu;  // probeHiddenDepth
+            if (hidden != 0) t.hidden = std::ldexp(1.0f + float(hidden & 31u) / 32.0f, int(hidden >> 5) - 16);
         }
     }
     return out;

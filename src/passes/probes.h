@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include <cubetrace/scene.h>
@@ -106,6 +107,9 @@ struct ProbeTexel {
     /// the direction through ((a + 0.5) / 4, (b + 0.5) / 4) of the texel).
     std::uint32_t beside = 0;
     std::uint32_t cover = 0;
+    /// Then too: the least distance at which a sub-sample's ray met a surface on no flagged
+    /// neighbour's plane, rounded down to 10 bits (probeHiddenCode); +inf: none.
+    float hidden = std::numeric_limits<float>::infinity();
 };
 
 class ProbeBakePass {
