@@ -2,8 +2,9 @@
 # Installs a built tree into a temporary prefix and uses it as a user would (docs/install.md):
 # the files land where they should, a separate CMake project finds the package with
 # find_package(cubetrace 0.2 CONFIG REQUIRED) and its program renders a frame, the same program
-# builds from the pkg-config file alone, the installed tools run, and `cpack -G DEB` makes a
-# Debian package with the right name, version and dependencies. ctest runs it (label install).
+# builds from the pkg-config file alone, examples/embed builds against it and matches `cubetrace
+# render`, the installed tools run, and `cpack -G DEB` makes a Debian package with the right
+# name, version and dependencies. ctest runs it (label install).
 # Usage: scripts/check-install.sh [BUILD_DIR]   (default: build)
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -43,6 +44,17 @@ endif()
 CMAKE
 cmake -S "$work/old" -B "$work/old/build" -DCMAKE_PREFIX_PATH="$prefix" > "$work/old.log" 2>&1 || { cat "$work/old.log"; fail "the version check"; }
 
+# examples/embed: a host with its own renderer and G-buffer, built against the package, run
+# headless; its mirror pixels against `cubetrace render` of the same scene and view (the
+# example's README says why 99 % within 2/255 and not all).
+cmake -S "$root/examples/embed" -B "$work/embed" -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release \
+  > "$work/embed.log" 2>&1 || { cat "$work/embed.log"; fail "examples/embed does not configure"; }
+cmake --build "$work/embed" > "$work/embed-build.log" 2>&1 || { cat "$work/embed-build.log"; fail "examples/embed does not build"; }
+"$prefix/bin/cubetrace" render --scene torus --size 256x192 --probe-size 256 --out "$work/torus-render.png" > "$work/render.log" 2>&1 ||
+  { cat "$work/render.log"; fail "the installed cubetrace render failed"; }
+"$work/embed/embed" --scene torus --size 256x192 --probe-size 256 --frames 2 --screenshot "$work/torus-embed.png" \
+  --compare-to "$work/torus-render.png" || fail "examples/embed's mirror pixels differ from cubetrace render's"
+
 # pkg-config: the same program from the .pc file alone.
 export PKG_CONFIG_PATH="$prefix/lib/pkgconfig"
 [[ "$(pkg-config --modversion cubetrace)" == "0.2.0" ]] || fail "pkg-config version: $(pkg-config --modversion cubetrace)"
@@ -69,4 +81,4 @@ if command -v cpack > /dev/null && command -v dpkg-deb > /dev/null; then
     grep -qE "\./usr/.*$f\$" <<< "$contents" || fail "the deb lacks $f"
   done
 fi
-echo "check-install: installed, found by CMake and pkg-config, rendered, packaged (0.2.0)"
+echo "check-install: installed, found by CMake and pkg-config, rendered, embedded (examples/embed), packaged (0.2.0)"

@@ -75,7 +75,8 @@ endif()
 
 # The installed package as a user's project sees it: cmake --install into a temporary prefix,
 # find_package(cubetrace 0.2) and pkg-config from a project of its own (tests/install/consumer),
-# one frame rendered through it, and `cpack -G DEB` (scripts/check-install.sh). Not in the
+# one frame rendered through it, examples/embed built against it and its mirror pixels checked
+# against `cubetrace render`, and `cpack -G DEB` (scripts/check-install.sh). Not in the
 # sanitizer build: its instrumented library needs the sanitizer runtime on the user's link line.
 if(NOT CUBETRACE_SANITIZE)
   add_test(NAME install.PackageWorksFromAPrefix COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-install.sh ${PROJECT_BINARY_DIR})
