@@ -11,6 +11,9 @@ layout(binding = 3) uniform usampler2D uHostMirror;  // mesh index + 1 of the mi
 layout(binding = 0, rgba32f) uniform writeonly image2D uPosition;
 layout(binding = 1, rgba32f) uniform writeonly image2D uNormal;
 layout(binding = 2, rg32ui) uniform writeonly uimage2D uIds;
+// The host's normals into world space: identity, or for view-space normals the transpose of the
+// view matrix's linear part (normals go to view space by its inverse transpose).
+uniform mat3 uWorldFromNormal;
 layout(std430, binding = 6) readonly buffer MeshMaterials {
     uint meshMaterials[];  // per mesh of the scene: its material
 };
@@ -29,7 +32,7 @@ void main() {
     vec2 ndc = (vec2(px) + 0.5) / vec2(size) * 2.0 - 1.0;
     vec4 world = camera.worldFromClip * vec4(ndc, depth * 2.0 - 1.0, 1.0);
     vec3 position = world.xyz / world.w;
-    vec3 n = texelFetch(uHostNormal, px, 0).xyz;
+    vec3 n = uWorldFromNormal * texelFetch(uHostNormal, px, 0).xyz;
     n = dot(n, n) > 0.0 ? normalize(n) : normalize(camera.eye.xyz - position);
     bool turned = dot(n, camera.eye.xyz - position) < 0.0;
     if (turned) n = -n;

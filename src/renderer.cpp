@@ -395,6 +395,8 @@ void Renderer::traceHostFrame(const HostFrame& frame, FrameStats* stats) {
     Impl& r = *impl_;
     CT_CHECK_AS(ErrorKind::Usage, finite(frame.view) && finite(frame.projection) && glm::determinant(frame.projection * frame.view) != 0.0f)
         << "HostFrame: view and projection must be finite and invertible";
+    CT_CHECK_AS(ErrorKind::Usage, frame.normalSpace == HostFrame::NormalSpace::World || frame.normalSpace == HostFrame::NormalSpace::View)
+        << "HostFrame::normalSpace: " << int(frame.normalSpace) << " is neither World nor View";
     CameraUniforms camera;
     camera.clipFromWorld = frame.projection * frame.view;
     camera.worldFromClip = glm::inverse(camera.clipFromWorld);

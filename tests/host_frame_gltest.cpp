@@ -95,6 +95,28 @@ TEST_F(HostFrameGlTest, ReflectionsFromTheHostsGBufferAreCubetracesOwn) {
     EXPECT_EQ(stats.mirrorPixels, mirrors);
     const std::vector<glm::vec4> hostColor = readFloat4(b.reflectionTexture(), w, h);
     const std::vector<glm::uvec4> hostInfo = readUint4(b.reflectionInfoTexture(), w, h);
+
+    // The same normals in view space, as many deferred renderers keep them: the same frame.
+    std::vector<glm::vec4> viewNormal(normal.size());
+    const glm::mat3 viewFromWorldNormals = glm::transpose(glm::inverse(glm::mat3(frame.view)));
+    for (std::size_t i = 0; i < normal.size(); ++i) viewNormal[i] = glm::vec4(viewFromWorldNormals * glm::vec3(normal[i]), 0.0f);
+    const HostTextures viewHost(w, h);
+    glTextureSubImage2D(viewHost.depth, 0, 0, 0, w, h, GL_RED, GL_FLOAT, depth.data());
+    glTextureSubImage2D(viewHost.normal, 0, 0, 0, w, h, GL_RGBA, GL_FLOAT, viewNormal.data());
+    glTextureSubImage2D(viewHost.mirror, 0, 0, 0, w, h, GL_RED_INTEGER, GL_UNSIGNED_INT, mirror.data());
+    HostFrame inView = frame;
+    inView.normalTexture = viewHost.normal;
+    inView.normalSpace = HostFrame::NormalSpace::View;
+    b.traceHostFrame(inView);
+    const std::vector<glm::vec4> viewColor = readFloat4(b.reflectionTexture(), w, h);
+    std::size_t sameInView = 0;
+    for (std::size_t i = 0; i < depth.size(); ++i) {
+        const glm::vec3 d = glm::abs(glm::vec3(viewColor[i]) - glm::vec3(hostColor[i]));
+        sameInView += mirror[i] != 0 && std::max(d.x, std::max(d.y, d.z)) <= 1e-3f;
+    }
+    // Rounding in the change of basis moves a grazing ray or two (measured: 1575 of 1576; 178
+    // when the normals are taken for world-space ones).
+    EXPECT_GE(double(sameInView), 0.998 * double(mirrors)) << sameInView << " of " << mirrors << " the same with view-space normals";
     // The positions come back from 32-bit depth, a little off the G-buffer's own: the same
     // outcome and a colour within 1 % on nearly every mirror pixel (measured: 1565 of 1576;
     // the rest land a texel apart in the torus' reflections of itself; 1549 before the import

@@ -156,8 +156,8 @@ struct HostFrame {
     /// Window-space depth in [0, 1] as GL writes it with its default clip control (any depth
     /// or single-channel float format); 1 = nothing drawn there.
     unsigned depthTexture = 0;
-    /// World-space surface normals in rgb (any float or normalized format, any length, either
-    /// side: cubetrace faces them toward the eye).
+    /// Surface normals in rgb, in world space or the view space of `view` (normalSpace): any
+    /// float or normalized format, any length, either side (cubetrace faces them toward the eye).
     unsigned normalTexture = 0;
     /// Which pixels are mirrors, as an unsigned-integer texture (R8UI, R16UI, R32UI or wider;
     /// the first channel is read): 0 for none, else the index + 1 of the mirror mesh in the
@@ -165,6 +165,10 @@ struct HostFrame {
     unsigned mirrorTexture = 0;
     /// The host camera's matrices: world to view, view to clip (GL's default clip control).
     glm::mat4 view{1.0f}, projection{1.0f};
+    /// The space normalTexture's normals are in: the world's, or view space (the frame `view`
+    /// maps the world into, as deferred renderers often store them).
+    enum class NormalSpace { World, View };
+    NormalSpace normalSpace = NormalSpace::World;
 };
 
 class Renderer {

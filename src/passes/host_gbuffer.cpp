@@ -3,6 +3,8 @@
 #include <string_view>
 #include <vector>
 
+#include <glm/gtc/type_ptr.hpp>
+
 #include <cubetrace/error.h>
 
 namespace cubetrace {
@@ -40,8 +42,12 @@ void HostGBufferPass::run(const GpuScene& gpu, const HostFrame& frame, GBuffer& 
     if (meshMaterials_.size() != bytes) meshMaterials_ = gl::Buffer("host gbuffer mesh materials", bytes);
     meshMaterials_.upload(materials.data(), bytes);
 
+    const glm::mat3 worldFromNormal =
+        frame.normalSpace == HostFrame::NormalSpace::View ? glm::transpose(glm::mat3(frame.view)) : glm::mat3(1.0f);
     gpu.bind();
     glUseProgram(program_.id());
+    glProgramUniformMatrix3fv(program_.id(), glGetUniformLocation(program_.id(), "uWorldFromNormal"), 1, GL_FALSE,
+                              glm::value_ptr(worldFromNormal));
     glBindTextureUnit(1, frame.depthTexture);
     glBindTextureUnit(2, frame.normalTexture);
     glBindTextureUnit(3, frame.mirrorTexture);
