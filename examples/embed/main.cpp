@@ -1,6 +1,7 @@
 // examples/embed: a host program with a renderer of its own — its own vertex buffers, shaders,
 // G-buffer and lighting — that takes the reflections of its curved mirrors from cubetrace
-// (docs/embedding.md, "The host's own G-buffer"). Per frame:
+// (docs/embedding.md, "The host's own G-buffer"). cubetrace gets its geometry from the host's
+// own vertex and index buffers (meshFromHostBuffers). Per frame:
 //   1. the host draws its scene into its G-buffer: its own shaded colour, world normals, a
 //      mirror id per pixel (mesh index + 1) and depth;
 //   2. cubetrace::Renderer::traceHostFrame traces the mirror pixels' reflections from that
@@ -36,6 +37,7 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include <cubetrace/headless_context.h>
+#include <cubetrace/host_geometry.h>
 #include <cubetrace/image_io.h>
 #include <cubetrace/renderer.h>
 #include <cubetrace/scene.h>
@@ -187,6 +189,7 @@ void main() {
 struct GpuMesh {
     GLuint vertexArray = 0, buffer = 0, indices = 0;
     GLsizei count = 0;
+    std::size_t vertexCount = 0;
     glm::vec3 albedo{1.0f};
     GLuint texture = 0;  // the host's texture of the mesh's material
     GLuint mirrorId = 0;
@@ -255,6 +258,7 @@ public:
                 glVertexArrayAttribBinding(g.vertexArray, a, 0);
             }
             g.count = GLsizei(mesh.indices.size());
+            g.vertexCount = positions.size();
             meshes_.push_back(g);
         }
         glCreateBuffers(1, &reflectance_);
@@ -326,6 +330,26 @@ public:
             glBindVertexArray(g.vertexArray);
             glDrawElements(GL_TRIANGLES, g.count, GL_UNSIGNED_INT, nullptr);
         }
+    }
+
+    // What cubetrace traces: the host's own vertex and index buffers (read back once), with the
+    // scene's materials, textures and light, so that its probes see what the host draws.
+    cubetrace::Scene reflectionScene() const {
+        cubetrace::Scene s;
+        s.name = scene_.name;
+        s.materials = scene_.materials;
+        s.textures = scene_.textures;
+        s.light = scene_.light;
+        s.ambient = scene_.ambient;
+        s.camera = scene_.camera;
+        for (std::size_t i = 0; i < meshes_.size(); ++i) {
+            const GpuMesh& g = meshes_[i];
+            const cubetrace::HostMeshBuffers layout{.vertexBuffer = g.buffer, .vertexCount = g.vertexCount, .stride = 8 * sizeof(float),
+                                                    .positionOffset = 0, .normalOffset = 3 * sizeof(float), .uvOffset = 6 * sizeof(float),
+                                                    .indexBuffer = g.indices, .indexCount = std::size_t(g.count)};
+            s.meshes.push_back(cubetrace::meshFromHostBuffers(layout, scene_.meshes[i].name, scene_.meshes[i].material));
+        }
+        return s;
     }
 
     // 2. cubetrace's part: the host's depth, normals and mirror ids in, reflections out.
@@ -425,7 +449,8 @@ int run(const Args& args) {
     {  // every GL object of the host and of cubetrace goes before the context does
         const cubetrace::Scene scene = cubetrace::loadScene(args.scene);
         HostRenderer host(scene, args.width, args.height);
-        cubetrace::Renderer reflections(scene, {.width = args.width, .height = args.height, .probeSize = args.probeSize});
+        const cubetrace::Scene traced = host.reflectionScene();  // the renderer keeps a reference
+        cubetrace::Renderer reflections(traced, {.width = args.width, .height = args.height, .probeSize = args.probeSize});
 
         GLuint output = 0, outputColor = 0;  // headless: the host composes into a framebuffer of its own
         if (headless) {
