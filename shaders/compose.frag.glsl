@@ -23,7 +23,7 @@ void main() {
     } else if (isMirrorMaterial(ids.y)) {
         color = materials[ids.y].reflectance.rgb * texelFetch(uReflection, px, 0).rgb;
     } else {
-        color = shadeSurface(texelFetch(uAlbedo, px, 0).rgb, texelFetch(uNormal, px, 0).xyz);
+        color = surfaceShading(texelFetch(uAlbedo, px, 0).rgb, texelFetch(uNormal, px, 0).xyz, texelFetch(uPosition, px, 0).xyz, ids.y);
     }
     outColor = vec4(linearToSrgb(color), 1.0);
 }

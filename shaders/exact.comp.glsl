@@ -61,7 +61,7 @@ void main() {
             dir = normalize(reflect(dir, sn));
             continue;
         }
-        color = throughput * shadeSurface(materialAlbedo(s.material, surfaceTexel(s.material, s.uv)), sn);
+        color = throughput * surfaceShading(materialAlbedo(s.material, surfaceTexel(s.material, s.uv)), sn, s.position, s.material);
         break;
     }
     imageStore(uColor, px, vec4(color, 1.0));

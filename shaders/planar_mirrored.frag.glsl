@@ -21,6 +21,6 @@ void main() {
     if (dot(n, uMirroredEye - vPosition) < 0.0) n = -n;
     // Level 0, bilinear: what the probes and the CPU reference sample.
     vec3 albedo = materialAlbedo(uMaterial, textureLod(uBaseColor, vUv, 0.0));
-    outRadiance = vec4(shadeSurface(albedo, n), 1.0);
+    outRadiance = vec4(surfaceShading(albedo, n, vPosition, uMaterial), 1.0);
     outPosition = vec4(vPosition, 1.0);
 }

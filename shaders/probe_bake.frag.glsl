@@ -51,7 +51,7 @@ void main() {
     // Rays meet layer 0 from C's side (C is in free space). Deeper surfaces are met from their
     // outside: a back face behind a front face is the far side of a solid, lit as the mesh's
     // own normal says, and a front face's own normal faces C anyway.
-    outRadiance = vec4(shadeSurface(albedo, uLayer == 0 ? shading : own), float(uMaterial));
+    outRadiance = vec4(surfaceShading(albedo, uLayer == 0 ? shading : own, vPosition, uMaterial), float(uMaterial));
     // A back face right behind a front face: the interval in front of this layer is solid.
     bool solidInFront = backFacing && uLayer > 0 && (previous.y & PROBE_TEXEL_BACK) == 0u;
     outSurface = uvec2(floatBitsToUint(dist) | (solidInFront ? PROBE_TEXEL_SOLID_IN_FRONT : 0u),

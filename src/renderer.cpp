@@ -83,6 +83,24 @@ void validateRenderOptions(const RenderOptions& o) {
     }
 }
 
+namespace {
+// The shader files, with the host's surface shading in place of cubetrace's where it gave one;
+// that is compiled on its own first, so that a mistake in it is a Usage error naming it.
+gl::ShaderSources shaderSources(const RenderOptions& o) {
+    gl::ShaderSources sources(o.shaderDir);
+    if (o.surfaceShading.empty()) return sources;
+    sources.replace("common/surface_shading.glsl", o.surfaceShading);
+    try {
+        (void)gl::buildProgram(sources, {.label = "surface shading check", .stages = {"surface_shading_check.comp.glsl"}});
+    } catch (const Error& e) {
+        throw Error(ErrorKind::Usage, std::string("RenderOptions::surfaceShading (common/surface_shading.glsl) must define "
+                                                  "vec3 surfaceShading(vec3 albedo, vec3 n, vec3 position, uint material): ") +
+                                          e.what());
+    }
+    return sources;
+}
+}  // namespace
+
 struct Renderer::Impl {
     const Scene& scene;
     RenderOptions options;
@@ -108,7 +126,7 @@ struct Renderer::Impl {
     Impl(const Scene& s, const RenderOptions& o)
         : scene(s),
           options(o),
-          shaders(o.shaderDir),
+          shaders(shaderSources(o)),
           gbufferPass(shaders),
           bakePass(shaders),
           hierarchyPass(shaders),

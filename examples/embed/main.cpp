@@ -162,6 +162,16 @@ void main() {
     outNormal = vec4(n, 0.0);
     outMirror = uMirrorId;
 })";
+// The host's look, given to cubetrace too (RenderOptions::surfaceShading), so that what the
+// mirrors reflect is shaded as the host shades: the same Lambert as kSceneFragment's, written
+// against the lighting block cubetrace fills from the scene (common/shading.glsl). Here it is
+// cubetrace's own formula as well, which keeps this program comparable pixel for pixel with
+// `cubetrace render`; a host with another look changes both.
+constexpr const char* kHostShading = R"(
+vec3 surfaceShading(vec3 albedo, vec3 n, vec3 position, uint material) {
+    return albedo * (lighting.ambientColor.rgb + lighting.lightColor.rgb * max(0.0, dot(n, -lighting.lightDirection.xyz)));
+})";
+
 // Composition: the mirror's reflectance times cubetrace's reflected radiance on mirror pixels.
 constexpr const char* kFullscreenVertex = R"(#version 450 core
 void main() {
@@ -450,7 +460,9 @@ int run(const Args& args) {
         const cubetrace::Scene scene = cubetrace::loadScene(args.scene);
         HostRenderer host(scene, args.width, args.height);
         const cubetrace::Scene traced = host.reflectionScene();  // the renderer keeps a reference
-        cubetrace::Renderer reflections(traced, {.width = args.width, .height = args.height, .probeSize = args.probeSize});
+        cubetrace::RenderOptions options{.width = args.width, .height = args.height, .probeSize = args.probeSize};
+        options.surfaceShading = kHostShading;
+        cubetrace::Renderer reflections(traced, options);
 
         GLuint output = 0, outputColor = 0;  // headless: the host composes into a framebuffer of its own
         if (headless) {

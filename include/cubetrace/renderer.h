@@ -64,6 +64,12 @@ struct RenderOptions {
     int steps = 256;
     /// Read shaders from this folder before the embedded copies (hot reload, tests).
     std::optional<std::filesystem::path> shaderDir = std::nullopt;
+    /// The host's surface shading, GLSL: the text of a function
+    ///   vec3 surfaceShading(vec3 albedo, vec3 n, vec3 position, uint material)
+    /// that cubetrace then calls wherever it shades a surface (probe radiance, the exact
+    /// fallback, `exact`, `planar`, its own frames' compose), so that reflections take the
+    /// host's look. View-independent; empty: cubetrace's Lambert (docs/embedding.md).
+    std::string surfaceShading = {};
     /// Bake every probe on every frame (what `render` and `bench` measure: the cost of a fully
     /// dynamic scene), or only the probes a change made stale (the viewer on a still scene).
     bool rebakeEveryFrame = true;

@@ -83,7 +83,7 @@ void exactContinuation(vec3 origin, vec3 dir, vec3 throughput, int mirrors, inou
             dir = normalize(reflect(dir, sn));
             continue;
         }
-        res.color = throughput * shadeSurface(materialAlbedo(s.material, surfaceTexel(s.material, s.uv)), sn);
+        res.color = throughput * surfaceShading(materialAlbedo(s.material, surfaceTexel(s.material, s.uv)), sn, s.position, s.material);
         return;
     }
 }

@@ -1,5 +1,6 @@
 // The one shading formula of cubetrace. Probes, the compose pass and the CPU reference
-// (src/reference/shading.cpp, its C++ twin, kept equal by a test) all use it:
+// (src/reference/shading.cpp, its C++ twin, kept equal by a test) all use it, through
+// surfaceShading() below unless a host gave its own (common/surface_shading.glsl):
 //
 //   radiance = albedo * (ambient + lightColor * max(0, dot(n, -lightDirection)))
 //
@@ -31,3 +32,7 @@ vec3 linearToSrgb(vec3 c) {
     c = clamp(c, 0.0, 1.0);
     return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
 }
+
+// The shading every pass calls, surfaceShading(): cubetrace's formula above unless the host
+// gave its own (RenderOptions::surfaceShading replaces the text of that file).
+#include "common/surface_shading.glsl"

@@ -15,7 +15,18 @@ ShaderSources::ShaderSources(std::optional<std::filesystem::path> overrideDir) :
         if (const char* env = std::getenv("CUBETRACE_SHADER_DIR"); env && *env) overrideDir_ = env;
 }
 
+void ShaderSources::replace(std::string path, std::string text) {
+    for (auto& [p, t] : replaced_)
+        if (p == path) {
+            t = std::move(text);
+            return;
+        }
+    replaced_.emplace_back(std::move(path), std::move(text));
+}
+
 std::optional<std::string> ShaderSources::find(std::string_view path) const {
+    for (const auto& [p, t] : replaced_)
+        if (p == path) return t;
     if (overrideDir_) {
         std::ifstream in(*overrideDir_ / std::string(path), std::ios::binary);
         if (in) return std::string(std::istreambuf_iterator<char>(in), {});

@@ -7,6 +7,8 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 namespace cubetrace::gl {
 
@@ -24,11 +26,15 @@ public:
     /// Embedded sources; with a directory, files found there win over the embedded copies.
     /// The CUBETRACE_SHADER_DIR environment variable sets the directory when none is given.
     explicit ShaderSources(std::optional<std::filesystem::path> overrideDir = std::nullopt);
+    /// Replaces one file's text outright (a host's common/surface_shading.glsl: RenderOptions::
+    /// surfaceShading); wins over the folder and the embedded copy.
+    void replace(std::string path, std::string text);
     /// The text of a file, or nullopt when neither the folder nor the embedded set has it.
     std::optional<std::string> find(std::string_view path) const;
 
 private:
     std::optional<std::filesystem::path> overrideDir_;
+    std::vector<std::pair<std::string, std::string>> replaced_;
 };
 
 }  // namespace cubetrace::gl
