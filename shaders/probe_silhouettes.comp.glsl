@@ -19,8 +19,9 @@
 // the ray crosses (coverAt): a hit where all are covered, free space where none is, unknown
 // only between a covered and a free one.
 //
-// The same sub-samples, traced from C to the probe's far distance, also find surfaces that lie
-// on no flagged neighbour's plane: ones the rasterizer missed at every texel centre around (the
+// The same sub-sample rays, traced from just short of the nearest flagged neighbour's plane to
+// twice the farthest one's depth (HIDDEN_REACH), also find surfaces that lie on no flagged
+// neighbour's plane: ones the rasterizer missed at every texel centre around (the
 // far part of a surface seen nearly edge-on that recedes past its neighbour's edge, a part
 // thinner than a texel). Their least distance goes into the texel (bits 6-15); a ray through
 // the texel that gets that far may meet them, and is unknown (the walk's hidden rule). On

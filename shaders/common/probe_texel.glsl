@@ -15,8 +15,8 @@
 // holds a surface whose true edge may reach into this texel:
 //   bits 2-5  one per such neighbour (+S, -S, +T, -T: bit 2 + k, besideStep(k)); the walk then
 //             looks at those neighbours' planes (common/probe_trace.glsl, besideSurface);
-//   bits 6-15  the least distance from C at which one of the 4 x 4 sub-sample rays met a
-//             surface on no flagged neighbour's plane: one the rasterizer missed at the
+//   bits 6-15  the least distance from C at which one of the sub-sample rays (those of bits
+//             16-31 the walk reads) met a surface on no flagged neighbour's plane: one the rasterizer missed at the
 //             texel's centre (the far part of a surface seen nearly edge-on, a part thinner
 //             than a texel), as a 10-bit float rounded down (probeHiddenCode; 0: none). A ray
 //             through the texel that gets that far is unknown (the walk's hidden rule);
