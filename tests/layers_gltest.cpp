@@ -249,6 +249,23 @@ TEST_F(LayersGlTest, TheProbesAnswerRaysAtAWallsEdgeToAQuarterTexel) {
     }
 }
 
+/// A mirror sphere of radius 0.5 at the origin and a diffuse `ball` centred at (x, 0, 0) beside
+/// it, seen by a camera that looks at the gap between them.
+Scene ballBesideAMirror(Mesh ball, float x) {
+    Scene s;
+    s.name = "ball beside a mirror";
+    s.materials = {{.name = "clay", .baseColor = glm::vec4(0.8f, 0.4f, 0.3f, 1.0f)}, {.name = "chrome", .mirror = true}};
+    Mesh mirror = makeUvSphere(0.5f, 96, 48);
+    mirror.name = "mirror";
+    mirror.material = 1;
+    ball.name = "ball";
+    ball.material = 0;
+    ball.worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(x, 0.0f, 0.0f));
+    s.meshes = {std::move(mirror), std::move(ball)};
+    s.camera = {.position = glm::vec3(1.2f, 0.3f, 2.5f), .target = glm::vec3(0.3f, 0.0f, 0.0f), .fovYDegrees = 25.0f};
+    return s;
+}
+
 TEST_F(LayersGlTest, AHitTheTexelsCannotPlaceWithinOnePercentOfItsSegmentIsUnknown) {
     // A mirror sphere with a diffuse ball 5 cm beside it, and one probe 3 m away: the reflected
     // rays that meet the ball are a few centimetres long, while a 64² texel there spans about
@@ -257,18 +274,7 @@ TEST_F(LayersGlTest, AHitTheTexelsCannotPlaceWithinOnePercentOfItsSegmentIsUnkno
     // few percent off.
     // Probes alone, of 4343 rays: false hits 2.5 % without the rule (unresolved 3.6 %), 0.8 %
     // with it (unresolved 5.9 %).
-    Scene s;
-    s.name = "ball beside a mirror";
-    s.materials = {{.name = "clay", .baseColor = glm::vec4(0.8f, 0.4f, 0.3f, 1.0f)}, {.name = "chrome", .mirror = true}};
-    Mesh mirror = makeUvSphere(0.5f, 96, 48);
-    mirror.name = "mirror";
-    mirror.material = 1;
-    Mesh ball = makeUvSphere(0.3f, 96, 48);
-    ball.name = "ball";
-    ball.material = 0;
-    ball.worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(0.85f, 0.0f, 0.0f));
-    s.meshes = {std::move(mirror), std::move(ball)};
-    s.camera = {.position = glm::vec3(1.2f, 0.3f, 2.5f), .target = glm::vec3(0.3f, 0.0f, 0.0f), .fovYDegrees = 25.0f};
+    const Scene s = ballBesideAMirror(makeUvSphere(0.3f, 96, 48), 0.85f);
     const RenderOptions o{.width = 96, .height = 96, .probeSize = 64, .method = "cubetrace", .probes = {glm::vec3(0.0f, 0.0f, 3.0f)},
                           .unresolved = "flag"};
     const CompareResult r = compareWithReference(s, o);
@@ -281,18 +287,7 @@ TEST_F(LayersGlTest, TheTexelPlanesAreTheTrianglesOwnOnACoarseSmoothShadedMesh) 
     // beside a mirror sphere. The exact reference meets the flat facets; a texel plane built
     // with the interpolated normal is tilted off its facet by up to half the angle between
     // facets (15 degrees here), which moves a grazing crossing far more than 1 %.
-    Scene s;
-    s.name = "coarse ball beside a mirror";
-    s.materials = {{.name = "clay", .baseColor = glm::vec4(0.8f, 0.4f, 0.3f, 1.0f)}, {.name = "chrome", .mirror = true}};
-    Mesh mirror = makeUvSphere(0.5f, 96, 48);
-    mirror.name = "mirror";
-    mirror.material = 1;
-    Mesh ball = makeUvSphere(0.35f, 12, 6);
-    ball.name = "ball";
-    ball.material = 0;
-    ball.worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(1.0f, 0.0f, 0.0f));
-    s.meshes = {std::move(mirror), std::move(ball)};
-    s.camera = {.position = glm::vec3(1.2f, 0.3f, 2.5f), .target = glm::vec3(0.3f, 0.0f, 0.0f), .fovYDegrees = 25.0f};
+    const Scene s = ballBesideAMirror(makeUvSphere(0.35f, 12, 6), 1.0f);
     const RenderOptions o{.width = 96, .height = 96, .probeSize = 128, .method = "cubetrace", .probes = {glm::vec3(0.0f, 0.0f, 3.0f)},
                           .unresolved = "flag"};
     const CompareResult r = compareWithReference(s, o);

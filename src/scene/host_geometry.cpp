@@ -1,7 +1,6 @@
 #include <cubetrace/host_geometry.h>
 
 #include <algorithm>
-#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <vector>
@@ -10,6 +9,7 @@
 
 #include "gl/gl.h"
 #include "scene/loader_util.h"
+#include "util/finite.h"
 
 namespace cubetrace {
 
@@ -66,10 +66,7 @@ Mesh meshFromHostBuffers(const HostMeshBuffers& b, std::string name, int materia
         mesh.positions[i] = load<glm::vec3>(vertices, base + b.positionOffset);
         if (b.normalOffset >= 0) mesh.normals[i] = load<glm::vec3>(vertices, base + std::size_t(b.normalOffset));
         if (b.uvOffset >= 0) mesh.uvs[i] = load<glm::vec2>(vertices, base + std::size_t(b.uvOffset));
-        const glm::vec3 p = mesh.positions[i], n = mesh.normals[i];
-        const glm::vec2 uv = mesh.uvs[i];
-        CT_CHECK_AS(ErrorKind::Input, std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(n.x) &&
-                                          std::isfinite(n.y) && std::isfinite(n.z) && std::isfinite(uv.x) && std::isfinite(uv.y))
+        CT_CHECK_AS(ErrorKind::Input, finite(mesh.positions[i]) && finite(mesh.normals[i]) && finite(mesh.uvs[i]))
             << "host mesh '" << mesh.name << "': a non-finite coordinate at vertex " << i;
     }
     mesh.indices.resize(b.indexCount);
