@@ -39,7 +39,7 @@ void main() {
         if (h.triangle < 0) {
             color = throughput * skyRadiance(dir);
             status = STATUS_SKY;
-            hitPoint = vec3(0.0);
+            hitPoint = dir;  // where the path leaves the scene (glare reads it)
             break;
         }
         BvhSurface s = bvhSurface(h, bytes);

@@ -134,7 +134,9 @@ struct FrameCapture {
     std::vector<glm::vec4> position;    ///< G-buffer: world position, w = covered
     std::vector<glm::vec4> normal;      ///< G-buffer: camera-facing normal, w = 1 on mirrors
     std::vector<glm::uvec2> ids;        ///< G-buffer: mesh index + 1, material index
-    std::vector<glm::vec4> hit;         ///< method: final hit position, w = status (0 none, 1 hit, 2 sky, 3 unresolved)
+    /// method: final hit position, w = status (0 none, 1 hit, 2 sky, 3 unresolved); for sky, the
+    /// unit direction the path leaves the scene in (cubetrace* and exact; 0 for the others)
+    std::vector<glm::vec4> hit;
     std::vector<glm::vec4> reflection;  ///< method: linear reflected radiance
     /// method: x = texture fetches, y = packed status / probe / bounces, z = bytes read
     /// (src/methods/method.h)

@@ -45,7 +45,7 @@ bool selfTestSkippable(ivec2 px, vec4 n, vec3 dir) {
 
 struct PathResult {
     vec3 color;       // linear radiance, the first mirror's reflectance not applied (compose does)
-    vec3 hit;         // final hit point
+    vec3 hit;         // final hit point; for STATUS_SKY the unit direction the path leaves in
     float status;     // STATUS_*
     uint fetches;     // probe texture fetches
     uint bvhBytes;    // bytes read from the BVH buffers: self test, reflector hits, exact fallback
@@ -64,7 +64,7 @@ void exactContinuation(vec3 origin, vec3 dir, vec3 throughput, int mirrors, inou
         if (h.triangle < 0) {
             res.color = throughput * skyRadiance(dir);
             res.status = STATUS_SKY;
-            res.hit = vec3(0.0);
+            res.hit = dir;  // where it leaves the scene (glare reads it)
             return;
         }
         BvhSurface s = bvhSurface(h, res.bvhBytes);
@@ -164,7 +164,7 @@ PathResult tracePath(vec3 origin, vec3 dir, bool skipSelfTest) {
             material = probeMaterial(answered, pr.layer, pr.face, pr.texel, res.fetches);
         } else if (pr.status == PROBE_SKY) {
             res.color = throughput * skyRadiance(dir);
-            res.hit = vec3(0.0);
+            res.hit = dir;  // where it leaves the scene (glare reads it)
             res.status = STATUS_SKY;
             return res;
         } else {

@@ -15,7 +15,7 @@ namespace cubetrace {
 struct ReflectionTarget {
     int width = 0, height = 0;
     gl::Texture color;  ///< RGBA16F: linear reflected radiance (attachment 0 / image unit 0)
-    gl::Texture hit;    ///< RGBA32F: xyz final hit position, w = RayStatus (attachment 1 / image unit 1)
+    gl::Texture hit;    ///< RGBA32F: xyz final hit position (sky: exit direction), w = RayStatus (attachment 1 / image unit 1)
     /// RGBA32UI (attachment 2 / image unit 2): x = texture fetches the ray took, y = packed
     /// outcome: bits 0-3 RayStatus, 4-11 probe index + 1 that answered (0: none), 12-15 extra
     /// mirror bounces, 16 exact fallback used, 17-20 probe layer + 1 of the last segment's hit
