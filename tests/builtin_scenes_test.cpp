@@ -220,7 +220,7 @@ INSTANTIATE_TEST_SUITE_P(AllBuiltinScenes, BuiltinSceneTest, testing::ValuesIn(b
 // ---- the list and individual scenes --------------------------------------------------------------
 
 TEST(BuiltinScenesTest, ListsTheScenesInOrder) {
-    const std::vector<std::string> expected = {"sphere-room", "torus", "panel", "occluders", "planar", "dense", "orbit"};
+    const std::vector<std::string> expected = {"sphere-room", "torus", "panel", "occluders", "planar", "dense", "orbit", "trim"};
     EXPECT_EQ(builtinNames(), expected);
     for (const BuiltinSceneInfo& info : builtinScenes()) EXPECT_FALSE(info.description.empty()) << info.name;
 }

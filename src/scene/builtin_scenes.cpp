@@ -326,6 +326,45 @@ Scene makeOrbitScene(float seconds) {
     return b.take();
 }
 
+Scene makeTrimScene() {
+    SceneBuilder b("trim");
+    b.floor(40, glm::vec3(0.45f), glm::vec3(0.3f));
+    // The car, from the driver's seat: a hood and a dashboard in front, the windscreen's frame
+    // (its glass left out: it would only dim the sun) and a roof over the driver. Units metres,
+    // the car points to -Z.
+    const int paint = b.colored("paint", glm::vec3(0.16f, 0.22f, 0.34f));
+    const int trimDark = b.colored("interior", glm::vec3(0.12f));
+    // No two boxes share a face plane: exact ties in a BVH walk make its order, and so its
+    // bytes, depend on rounding.
+    b.mesh(makeBox({0.84f, 0.4f, 0.84f}), "hood", paint, at({0.0f, 0.45f, -1.76f}));
+    b.mesh(makeBox({0.86f, 0.16f, 0.28f}), "dashboard", trimDark, at({0.0f, 0.72f, -0.62f}));
+    b.mesh(makeBox({0.87f, 0.03f, 0.05f}), "cowl", paint, at({0.0f, 0.875f, -0.92f}));
+    b.mesh(makeBox({0.8f, 0.03f, 0.06f}), "roof-header", paint, at({0.0f, 1.47f, -0.22f}));
+    b.mesh(makeBox({0.8f, 0.03f, 0.65f}), "roof", paint, at({0.0f, 1.52f, 0.45f}));
+    // A-pillars: from the cowl's ends up and back to the header's, leaning 52 degrees back.
+    for (const float x : {-0.79f, 0.79f}) {
+        const glm::vec3 lo(x, 0.9f, -0.9f), hi(x * 0.97f, 1.47f, -0.22f);
+        const float lean = float(glm::degrees(std::atan2(hi.z - lo.z, hi.y - lo.y)));
+        b.mesh(makeBox({0.035f, 0.5f * glm::length(hi - lo), 0.045f}), x < 0.0f ? "pillar-left" : "pillar-right", paint,
+               makeTransform({.translation = 0.5f * (lo + hi), .rotationDegrees = {-lean, 0.0f, 0.0f}}));
+    }
+    // The chrome: a trim strip bowed across the hood (a bent tube, curved along and across), an
+    // emblem on the hood's nose and the left wing mirror's cap, all convex.
+    const int chrome = b.mirror(std::string(kTrimChromeName), glm::vec3(0.65f, 0.66f, 0.68f));
+    b.mesh(makeTorusArc(3.0f, 0.03f, 30.0f, 192, 24), "trim-strip", chrome, at({0.0f, 0.875f, -1.75f - 3.0f}));
+    b.mesh(makeUvSphere(1.0f, 64, 32), "emblem", chrome,
+           makeTransform({.translation = {0.0f, 0.86f, -2.35f}, .scale = {0.07f, 0.035f, 0.09f}}));
+    b.mesh(makeUvSphere(1.0f, 64, 32), "mirror-cap", chrome,
+           makeTransform({.translation = {-0.97f, 0.98f, -0.85f}, .scale = {0.09f, 0.07f, 0.11f}}));
+    b.mesh(makeBox({0.2f, 0.3f, 0.3f}), "building", b.colored("building", kWhite), at({-6.0f, 0.3f, -9.0f}, 20.0f));
+
+    Scene& s = b.scene();
+    s.camera = {.position = kTrimEye, .target = kTrimLook, .fovYDegrees = kTrimFovDegrees};
+    s.light = {.direction = glm::normalize(glm::vec3(-0.3f, -1.0f, -0.5f)), .color = glm::vec3(1.0f)};
+    s.ambient = glm::vec3(0.25f);
+    return b.take();
+}
+
 glm::mat4 orbiterWorldFromObject(float seconds) {
     // fmod keeps the angle small for long runs, where seconds * 2 pi would lose float precision.
     const double turns = std::fmod(double(seconds) / double(kOrbitPeriodSeconds), 1.0);
@@ -358,6 +397,7 @@ const std::vector<BuiltinSceneInfo>& builtinScenes() {
         {"planar", "flat upright mirror with props in front and a textured wall behind the camera"},
         {"dense", "mirror sphere among about a million triangles of tessellated objects (speed work)"},
         {"orbit", "mirror sphere with a box circling it: the dynamic scene (setOrbitTime moves the box)"},
+        {"trim", "chrome trim on a car's hood seen from the driver's eye, under a windscreen frame (cubetrace glare)"},
     };
     return scenes;
 }
@@ -370,6 +410,7 @@ std::optional<Scene> makeBuiltinScene(std::string_view name) {
     if (name == "planar") return builtin::makePlanarScene();
     if (name == "dense") return builtin::makeDenseScene();
     if (name == "orbit") return builtin::makeOrbitScene();
+    if (name == "trim") return builtin::makeTrimScene();
     return std::nullopt;
 }
 

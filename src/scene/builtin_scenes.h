@@ -72,6 +72,14 @@ inline constexpr float kDenseSphereRadius = 1.0f;
 inline constexpr std::size_t kDenseMinTriangles = 900'000;
 inline constexpr std::size_t kDenseMaxTriangles = 1'200'000;
 
+// ---- trim: chrome trim on a car's hood seen from the driver's seat (glare checks) --------------
+/// The chrome material of the trim strip, the emblem and the wing-mirror cap.
+inline constexpr std::string_view kTrimChromeName = "chrome";
+/// The driver's eye point and where it looks: the scene's camera.
+inline constexpr glm::vec3 kTrimEye{-0.37f, 1.2f, 0.3f};
+inline constexpr glm::vec3 kTrimLook{-0.15f, 0.8f, -2.5f};
+inline constexpr float kTrimFovDegrees = 60.0f;
+
 // ---- orbit: a mirror sphere with a box circling it (the dynamic scene) ------------------------
 inline constexpr std::string_view kOrbitMirrorName = "mirror-sphere";
 /// The mesh setOrbitTime moves: a box that circles the sphere, always turned to face it.
@@ -96,6 +104,7 @@ Scene makePlanarScene();
 Scene makeDenseScene();
 /// The orbit scene with its orbiter where it is at `seconds` (setOrbitTime).
 Scene makeOrbitScene(float seconds = 0.0f);
+Scene makeTrimScene();
 
 /// Where the orbiter is at `seconds`: at angle 2 pi t / kOrbitPeriodSeconds on the circle of
 /// kOrbitRadius about the sphere, starting on +X, turning counter-clockwise seen from above,

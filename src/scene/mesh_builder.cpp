@@ -211,6 +211,26 @@ Mesh makeTorus(float majorRadius, float minorRadius, int segments, int sides) {
     return mesh;
 }
 
+Mesh makeTorusArc(float majorRadius, float minorRadius, float arcDegrees, int segments, int sides) {
+    CT_CHECK(minorRadius > 0.0f && majorRadius > minorRadius && arcDegrees > 0.0f && arcDegrees < 360.0f && segments >= 1 &&
+             sides >= 3)
+        << "torus arc radii " << majorRadius << " / " << minorRadius << ", " << arcDegrees << " degrees, " << segments
+        << " x " << sides;
+    Mesh mesh;
+    mesh.name = "torus-arc";
+    const Circle tube(sides);
+    const double arc = glm::radians(double(arcDegrees));
+    addGrid(mesh, sides, segments, [&](int i, int j) {
+        const double a = arc * (double(j) / double(segments) - 0.5);
+        const float cu = float(std::cos(a)), su = float(std::sin(a));
+        const float cv = tube.cos[std::size_t(i)], sv = tube.sin[std::size_t(i)];
+        const glm::vec3 n(cv * su, sv, cv * cu);
+        const glm::vec3 ringCentre(majorRadius * su, 0.0f, majorRadius * cu);
+        return Vertex{ringCentre + minorRadius * n, n, {float(j) / float(segments), float(i) / float(sides)}};
+    });
+    return mesh;
+}
+
 Mesh makeCylinder(float radius, float height, int segments, bool capped) {
     CT_CHECK(radius > 0.0f && height > 0.0f && segments >= 3)
         << "cylinder radius " << radius << ", height " << height << ", " << segments << " segments";

@@ -44,6 +44,10 @@ std::array<Mesh, kRoomWallCount> makeRoom(glm::vec3 halfExtents);
 /// Torus about the Y axis in the XZ plane: `segments` around the axis, `sides` around the tube.
 Mesh makeTorus(float majorRadius, float minorRadius, int segments, int sides);
 
+/// An arc of a torus: the tube swept `arcDegrees` about the Y axis, centred on +Z (the arc's
+/// middle at (0, 0, majorRadius)), ends open. A bent trim strip or handle.
+Mesh makeTorusArc(float majorRadius, float minorRadius, float arcDegrees, int segments, int sides);
+
 /// Cylinder along Y from -height/2 to +height/2; smooth sides, flat caps when `capped`.
 Mesh makeCylinder(float radius, float height, int segments, bool capped);
 
