@@ -75,10 +75,11 @@ target_link_libraries(cubetrace_cli_args PUBLIC cubetrace CLI11::CLI11 nlohmann_
   PRIVATE cubetrace_warnings)
 
 add_executable(cubetrace_cli apps/cli/main.cpp apps/cli/bench.cpp apps/cli/bench_plots.cpp apps/cli/bench_report.cpp
-                             apps/cli/real_scenes.cpp)
+                             apps/cli/glare.cpp apps/cli/glare_report.cpp apps/cli/progress.cpp apps/cli/real_scenes.cpp)
 set_target_properties(cubetrace_cli PROPERTIES OUTPUT_NAME cubetrace)
+# stb: stb_easy_font for glare.png's legend.
 target_link_libraries(cubetrace_cli PRIVATE cubetrace cubetrace_cli_args cubetrace_warnings CLI11::CLI11
-  nlohmann_json::nlohmann_json)
+  nlohmann_json::nlohmann_json PkgConfig::STB)
 
 # The viewer's window-free part (scripts, camera, the state a frame is made from) is a library of
 # its own, so the CPU tests reach it without a display.

@@ -36,6 +36,7 @@
 
 #include "args.h"
 #include "bench_report.h"
+#include "progress.h"
 #include "real_scenes.h"
 #include "tool_args.h"
 
@@ -202,70 +203,6 @@ void storeCachedReference(const fs::path& path, std::uint64_t key, const Referen
     bytes += reference.serialize();
     writeFileAtomic(path, bytes);
 }
-
-// ---- progress on stderr ------------------------------------------------------------------------
-
-// A bar redrawn in place on a terminal; plain lines, one per finished run, anywhere else (CI
-// logs). Frames are the unit of work: the estimate of what is left assumes they cost alike.
-class Progress {
-public:
-    explicit Progress(std::size_t totalFrames) : total_(totalFrames), tty_(isatty(fileno(stderr))), start_(Clock::now()) {}
-
-    void dropFrames(std::size_t n) { total_ -= std::min(total_, n); }
-    void frameDone() { ++done_; }
-    double elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
-    std::string timeText() const {
-        std::string s = clockTime(elapsed()) + " elapsed";
-        if (done_ > 0 && total_ > done_) s += ", ~" + clockTime(elapsed() / double(done_) * double(total_ - done_)) + " left";
-        return s;
-    }
-
-    /// What is running now (redraws the bar on a terminal, prints nothing otherwise).
-    void status(const std::string& what) {
-        if (!tty_) return;
-        const int width = terminalWidth();
-        const int barWidth = 24;
-        const double f = total_ > 0 ? double(done_) / double(total_) : 1.0;
-        const int filled = int(std::lround(f * barWidth));
-        std::string bar = "[";
-        for (int i = 0; i < barWidth; ++i) bar += i < filled ? "#" : "-";
-        bar += "] ";
-        char pct[16];
-        std::snprintf(pct, sizeof pct, "%3d%% ", int(std::lround(100.0 * f)));
-        std::string text = bar + pct + what + "  " + timeText();
-        if (int(text.size()) > width - 1) text.resize(std::size_t(std::max(0, width - 1)));
-        std::fprintf(stderr, "\r\x1b[K%s", text.c_str());
-        std::fflush(stderr);
-        drawn_ = true;
-    }
-
-    /// A line that stays (a finished run, a warning).
-    void line(const std::string& text) {
-        if (drawn_) std::fprintf(stderr, "\r\x1b[K");
-        drawn_ = false;
-        std::fprintf(stderr, "%s\n", text.c_str());
-        std::fflush(stderr);
-    }
-
-    void finish() {
-        if (drawn_) std::fprintf(stderr, "\r\x1b[K");
-        drawn_ = false;
-    }
-    bool tty() const { return tty_; }
-    std::size_t done() const { return done_; }
-    std::size_t total() const { return total_; }
-
-private:
-    static int terminalWidth() {
-        winsize w{};
-        return ioctl(fileno(stderr), TIOCGWINSZ, &w) == 0 && w.ws_col > 20 ? int(w.ws_col) : 100;
-    }
-    std::size_t total_, done_ = 0;
-    bool tty_;
-    bool drawn_ = false;
-    Clock::time_point start_;
-};
-
 
 // ---- one run ------------------------------------------------------------------------------
 

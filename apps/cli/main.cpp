@@ -25,6 +25,7 @@
 
 #include "args.h"
 #include "bench.h"
+#include "glare.h"
 #include "real_scenes.h"
 #include "tool_args.h"
 
@@ -36,17 +37,6 @@ namespace {
 using ct::cli::FrameArgs;
 using ct::cli::SceneArgs;
 using ct::cli::statsJson;
-
-/// The scene of --scene: `real:NAME` is the bench's real model (real_scenes.h) with its mirror
-/// and view, which --mirror and the camera flags override; anything else SceneArgs::load.
-ct::Scene loadSceneArgs(const SceneArgs& args) {
-    const ct::cli::RealScene* real = ct::cli::findRealScene(args.scene);
-    if (!real) return args.load();
-    ct::Scene scene = ct::cli::loadRealScene(*real, args.mirrors);
-    args.applyCamera(scene);
-    ct::validateScene(scene);
-    return scene;
-}
 
 void ensureParent(const fs::path& path) {
     if (path.has_parent_path()) {
@@ -78,7 +68,7 @@ int runRender(const SceneArgs& sceneArgs, const FrameArgs& frameArgs, std::strin
             throw ct::Error(ct::ErrorKind::Usage, "--debug " + kind + ": unknown view (valid: " + valid + ")");
         }
     const auto start = std::chrono::steady_clock::now();
-    const ct::Scene scene = loadSceneArgs(sceneArgs);
+    const ct::Scene scene = ct::cli::loadToolScene(sceneArgs);
     if (out.empty()) {
         std::string stem = scene.name;
         std::replace(stem.begin(), stem.end(), ':', '-');  // real:NAME
@@ -125,7 +115,7 @@ int runRender(const SceneArgs& sceneArgs, const FrameArgs& frameArgs, std::strin
 
 int runCompare(const SceneArgs& sceneArgs, const FrameArgs& frameArgs, const std::string& outDir) {
     const ct::RenderOptions options = frameArgs.options();
-    const ct::Scene scene = loadSceneArgs(sceneArgs);
+    const ct::Scene scene = ct::cli::loadToolScene(sceneArgs);
     const fs::path dir(outDir);
     std::error_code ec;
     fs::create_directories(dir, ec);
@@ -207,11 +197,13 @@ int main(int argc, char** argv) {
     CLI::App* scenes = app.add_subcommand("scenes", "list the built-in scenes");
     CLI::App* methods = app.add_subcommand("methods", "list the reflection methods");
     ct::cli::BenchCommand bench(app);
+    ct::cli::GlareCommand glare(app);
 
     return ct::cli::runTool("cubetrace", app, argc, argv, [&] {
         if (render->parsed()) return runRender(sceneArgs, frameArgs, out, statsPath, debug);
         if (compare->parsed()) return runCompare(compareSceneArgs, compareFrameArgs, outDir);
         if (bench.parsed()) return bench.run();
+        if (glare.parsed()) return glare.run();
         if (scenes->parsed()) return runScenes();
         if (methods->parsed()) {
             for (const ct::MethodInfo& m : ct::reflectionMethods())

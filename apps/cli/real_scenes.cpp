@@ -124,4 +124,13 @@ std::string describeRealScene(const RealScene& s) {
     return d;
 }
 
+Scene loadToolScene(const SceneArgs& args) {
+    const RealScene* real = findRealScene(args.scene);
+    if (!real) return args.load();
+    Scene scene = loadRealScene(*real, args.mirrors);
+    args.applyCamera(scene);
+    validateScene(scene);
+    return scene;
+}
+
 }  // namespace cubetrace::cli

@@ -13,6 +13,8 @@
 
 #include <cubetrace/scene.h>
 
+#include "tool_args.h"
+
 namespace cubetrace::cli {
 
 struct RealScene {
@@ -50,5 +52,9 @@ Scene loadRealScene(const RealScene& scene, const std::vector<std::string>& mirr
 
 /// The report's description: file, package, mirror and the `cubetrace render` flags of the view.
 std::string describeRealScene(const RealScene& scene);
+
+/// The scene of --scene for the tools: `real:NAME` is the bench's real model with its mirror
+/// and view, which --mirror and the camera flags override; anything else SceneArgs::load.
+Scene loadToolScene(const SceneArgs& args);
 
 }  // namespace cubetrace::cli

@@ -9,13 +9,18 @@
 
 namespace cubetrace::cli {
 
-void SceneArgs::add(CLI::App* app) {
+void SceneArgs::add(CLI::App* app, bool eyeNames) {
     app->add_option("--scene", scene,
                     "built-in scene name (see `cubetrace scenes`), a .gltf/.glb/.obj file, or real:NAME (the bench's real models: "
                     "scripts/install-models.sh; their mirror and view unless --mirror or camera flags say otherwise)")
         ->capture_default_str();
-    app->add_option("--camera-pos", cameraPos, "camera position x,y,z (world units)");
-    app->add_option("--camera-target", cameraTarget, "point the camera looks at, x,y,z");
+    if (eyeNames) {
+        app->add_option("--eye", cameraPos, "the eye point x,y,z (world units; default: the scene camera's position)");
+        app->add_option("--look", cameraTarget, "the point the eye looks at, x,y,z (default: the scene camera's target)");
+    } else {
+        app->add_option("--camera-pos", cameraPos, "camera position x,y,z (world units)");
+        app->add_option("--camera-target", cameraTarget, "point the camera looks at, x,y,z");
+    }
     app->add_option("--camera-up", cameraUp, "the camera's up direction x,y,z (default: the scene's, else +Y)");
     app->add_option("--fov", fov, "vertical field of view in degrees");
     app->add_option("--mirror", mirrors, "make the mesh or material of this name a mirror (repeatable)");

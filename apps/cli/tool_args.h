@@ -25,7 +25,9 @@ struct SceneArgs {
     std::optional<float> fov;
     std::vector<std::string> mirrors;
 
-    void add(CLI::App* app);
+    /// `eyeNames`: the camera flags are --eye and --look (cubetrace glare: the driver's eye point
+    /// and where it looks) instead of --camera-pos and --camera-target.
+    void add(CLI::App* app, bool eyeNames = false);
     /// Loads the scene with the overrides applied; throws Error(Usage/Input).
     Scene load() const;
     /// The camera flags given, over the scene's own camera; throws Error(Usage).
