@@ -183,13 +183,19 @@ GlareView glareView(const Scene& scene, const Camera& camera, const FrameCapture
             radiance = glm::vec3(capture.reflection[ray.pixel]);
             e.bounces = std::uint8_t(unpackRayInfo(capture.info[ray.pixel].y).bounces);
         }
+        const Material& first = scene.materials.at(std::size_t(scene.meshes.at(ray.mesh).material));
+        if (e.bounces == 0 && status == RayStatus::Hit) {
+            const glm::vec3 end = options.reference ? reference[i].position : glm::vec3(capture.hit[ray.pixel]);
+            e.segment = glm::length(end - ray.origin);
+            e.reflectance = luminance(first.reflectance);
+        }
         if (status == RayStatus::Sky) {
             CT_CHECK_AS(ErrorKind::Usage, glm::length(direction) > 0.5f)
                 << "glareView: pixel " << ray.pixel << " left the scene without an exit direction: the frame's method does "
                 << "not record exits (methodRecordsExits)";
             e.kind = GlareExitKind::Sky;
             e.direction = glm::normalize(direction);
-            const Material& first = scene.materials.at(std::size_t(scene.meshes.at(ray.mesh).material));
+            if (e.bounces == 0) e.segment = std::numeric_limits<float>::infinity();
             // Straight off the first mirror, the path's reflectance is that mirror's; after more
             // bounces it is read from the radiance.
             const glm::vec3 later = e.bounces == 0 ? glm::vec3(1.0f) : throughputOf(radiance, e.direction);
@@ -237,7 +243,7 @@ GlareView glareView(const Scene& scene, const Camera& camera, const FrameCapture
     };
     for (std::size_t i = 0; i < view.exits.size(); ++i) {
         GlareExit& e = view.exits[i];
-        if (e.kind != GlareExitKind::Sky) continue;
+        if (e.kind != GlareExitKind::Sky && !(e.kind == GlareExitKind::Blocked && e.bounces == 0)) continue;
         GlareFootprint& f = e.footprint;
         const int x = int(e.pixel % std::uint32_t(w)), y = int(e.pixel / std::uint32_t(w));
         f.straight = e.bounces == 0;
@@ -253,6 +259,13 @@ GlareView glareView(const Scene& scene, const Camera& camera, const FrameCapture
             f.across = across(std::int32_t(i));
             f.acrossDx = difference(sameMirror(x - 1, y), f.across, sameMirror(x + 1, y));
             f.acrossDy = difference(sameMirror(x, y - 1), f.across, sameMirror(x, y + 1));
+            auto originOf = [&](int px, int py) {
+                const std::int32_t j = at(px, py);
+                return j >= 0 && rays[std::size_t(j)].mesh == e.mirror ? std::optional<glm::vec3>(rays[std::size_t(j)].origin) : std::nullopt;
+            };
+            f.origin = rays[i].origin;
+            f.originDx = difference(originOf(x - 1, y), f.origin, originOf(x + 1, y));
+            f.originDy = difference(originOf(x, y - 1), f.origin, originOf(x, y + 1));
         } else {
             auto family = [&](int px, int py) {
                 const std::int32_t j = at(px, py);
@@ -377,6 +390,103 @@ GlareResult evaluateGlare(const GlareView& view, const Sun& sun, std::vector<flo
     }
     allWeights.finish(all);
     for (auto& [mirror, source] : out.byMirror) mirrorWeights[mirror].finish(source);
+    static_cast<GlareSource&>(out) = all;
+    return out;
+}
+
+GlareResult evaluateLampGlare(const GlareView& view, const PunctualLight& lamp, std::vector<float>* pixelLux) {
+    if (pixelLux) pixelLux->assign(std::size_t(view.width) * std::size_t(view.height), 0.0f);
+    GlareResult out;
+    const double intensity = double(lamp.intensity) * double(luminance(lamp.color));  // cd
+    if (!(intensity > 0.0)) return out;
+    const glm::dvec3 p(lamp.position);
+    GlareSource all;
+    glm::dvec3 weightedView(0.0);
+    glm::dvec2 weightedPixel(0.0);
+    for (const GlareExit& e : view.exits) {
+        const GlareFootprint& f = e.footprint;
+        if (!f.straight || !(e.segment > 0.0f) || e.reflectance <= 0.0f) continue;  // NaN: unknown
+        const glm::dvec3 o(f.origin), w = p - o;
+        const double distance = glm::length(w);
+        if (!(distance < double(e.segment)) || distance <= 0.0) continue;  // blocked before the lamp
+        // Cull: the tube's directions lie within `spread` of the centre's, its origins within
+        // the pixel's own size, so the lamp's direction must be within both.
+        const double reach = double(f.spread) + 1.5 * 0.5 * double(glm::length(f.originDx) + glm::length(f.originDy)) / distance;
+        if (reach < 0.5 * std::numbers::pi && glm::dot(glm::dvec3(f.exit(0.0f, 0.0f)), w / distance) < std::cos(reach)) continue;
+        // The sub-pixel point (a, b) whose ray passes through the lamp: Newton's method on the
+        // part of (lamp - origin) across the ray, in a frame across the centre's ray.
+        const glm::dvec3 r0(f.exit(0.0f, 0.0f));
+        const glm::dvec3 u1(perpendicular(glm::vec3(r0))), u2 = glm::cross(r0, u1);
+        auto miss = [&](double a, double b) {
+            const glm::dvec3 q = p - (o + a * glm::dvec3(f.originDx) + b * glm::dvec3(f.originDy));
+            const glm::dvec3 r(f.exit(float(a), float(b)));
+            const glm::dvec3 g = q - glm::dot(q, r) * r;
+            return glm::dvec2(glm::dot(g, u1), glm::dot(g, u2));
+        };
+        double a = 0.0, b = 0.0;
+        constexpr double kStep = 1e-3;
+        bool converged = false;
+        for (int it = 0; it < 12 && !converged; ++it) {
+            const glm::dvec2 g = miss(a, b);
+            if (glm::length(g) <= 1e-5 * distance) {
+                converged = true;
+                break;
+            }
+            const glm::dvec2 ja = (miss(a + kStep, b) - g) / kStep, jb = (miss(a, b + kStep) - g) / kStep;
+            const double det = ja.x * jb.y - ja.y * jb.x;
+            if (!(std::abs(det) > 0.0)) break;
+            const double da = (g.x * jb.y - g.y * jb.x) / det, db = (ja.x * g.y - ja.y * g.x) / det;
+            a = std::clamp(a - da, -1.5, 1.5);
+            b = std::clamp(b - db, -1.5, 1.5);
+        }
+        // Half-open: a lamp on the edge between two pixels counts in one of them.
+        if (!converged || a < -0.5 || a >= 0.5 || b < -0.5 || b >= 0.5) continue;
+        bool covered = false;
+        const glm::dvec3 r(f.exit(float(a), float(b), &covered));
+        const glm::dvec3 q = p - (o + a * glm::dvec3(f.originDx) + b * glm::dvec3(f.originDy));
+        const double along = glm::dot(q, r);
+        if (!covered || !(along > 0.0)) continue;
+        // The tube's cross-section at the lamp, per pixel: how origin and direction move with a
+        // and b, carried out to the lamp's distance. Central differences over a quarter pixel:
+        // the exits are floats, and a direction moves by only ~1e-3 over a quarter pixel.
+        constexpr double h = 0.25;
+        auto exitAt = [&](double da, double db) { return glm::dvec3(f.exit(float(a + da), float(b + db))); };
+        const glm::dvec3 ra = (exitAt(h, 0.0) - exitAt(-h, 0.0)) / (2.0 * h), rb = (exitAt(0.0, h) - exitAt(0.0, -h)) / (2.0 * h);
+        const glm::dvec3 ta = glm::dvec3(f.originDx) + along * ra, tb = glm::dvec3(f.originDy) + along * rb;
+        const double area = std::abs(glm::dot(glm::cross(ta, tb), r));
+        if (!(area > 0.0)) continue;
+        // The lamp's intensity toward the mirror point: a spot's cone (the glTF falloff), the
+        // range's window (its recommended smooth cutoff).
+        const glm::dvec3 toMirror = -q / glm::length(q);
+        double toward = intensity;
+        if (lamp.spot) {
+            const double cosOuter = std::cos(double(lamp.outerConeRadians)), cosInner = std::cos(double(lamp.innerConeRadians));
+            const double scale = 1.0 / std::max(1e-3, cosInner - cosOuter);
+            const double k = std::clamp((glm::dot(toMirror, glm::dvec3(lamp.direction)) - cosOuter) * scale, 0.0, 1.0);
+            toward *= k * k;
+        }
+        if (lamp.range > 0.0f) toward *= std::clamp(1.0 - std::pow(glm::length(q) / double(lamp.range), 4.0), 0.0, 1.0);
+        if (!(toward > 0.0)) continue;
+        const double lux = toward * double(e.reflectance) * double(e.solidAngle) / area;
+        const glm::dvec2 at(double(e.pixel % std::uint32_t(view.width)) + 0.5 + a,
+                            double(view.height) - double(e.pixel / std::uint32_t(view.width)) - 0.5 - b);
+        all.illuminanceLx += lux;
+        ++all.pixels;
+        weightedView += lux * glm::dvec3(e.view);
+        weightedPixel += lux * at;
+        GlareSource& source = out.byMirror[e.mirror];
+        source.illuminanceLx += lux;
+        ++source.pixels;
+        source.direction = e.view;
+        source.pixel = glm::vec2(at);
+        out.brightestPixelLx = std::max(out.brightestPixelLx, lux);
+        out.byBounces[0] += lux;
+        if (pixelLux) (*pixelLux)[e.pixel] += float(lux);
+    }
+    if (all.illuminanceLx > 0.0) {
+        all.direction = glm::vec3(glm::normalize(weightedView));
+        all.pixel = glm::vec2(weightedPixel / all.illuminanceLx);
+    }
     static_cast<GlareSource&>(out) = all;
     return out;
 }

@@ -175,6 +175,67 @@ TEST_F(GlareTest, APeriscopeOfTwoFlatMirrorsSendsTheProductOfTheirReflectances) 
     }
 }
 
+TEST_F(GlareTest, ALampSeenInAFlatMirrorFallsOffWithTheUnfoldedPathAndOnlyWhatLiesBeforeItBlocksIt) {
+    // A lamp behind the eye, up and to the right. Seen in the plane z = -5 it is its mirror
+    // image P' = (x, y, -10 - z): the illuminance at the eye is I rho / |P' - eye|^2.
+    const glm::vec3 lampAt{0.6f, 0.9f, 2.0f};
+    const glm::vec3 image{lampAt.x, lampAt.y, -10.0f - lampAt.z};
+    const glm::vec3 onMirror = image * (5.0f / -image.z);  // where the eye sees it
+    PunctualLight lamp{.name = "lamp", .position = lampAt, .intensity = 1000.0f};
+    const double expected = 1000.0 * luminance(kReflectance) / double(glm::dot(image, image));
+    Scene scene = flatMirrorScene();
+    auto figure = [&](const Scene& s, const PunctualLight& l, const std::string& method = "cubetrace") {
+        const Traced t = trace(s, {.width = 128, .height = 128, .probeSize = 64, .method = method});
+        const GlareResult a = evaluateLampGlare(t.method, l), b = evaluateLampGlare(t.reference, l);
+        EXPECT_EQ(a.illuminanceLx, b.illuminanceLx) << "straight paths: the same tubes, the same segments";
+        return a;
+    };
+    const GlareResult g = figure(scene, lamp);
+    EXPECT_NEAR(g.illuminanceLx, expected, 1e-3 * expected);
+    EXPECT_EQ(g.pixels, 1u) << "a point is in one pixel's tube";
+    EXPECT_GT(glm::dot(g.direction, glm::normalize(image)), std::cos(glm::radians(0.3f)));
+    // A spot aimed at where the eye sees it shines in full; turned away, not at all.
+    PunctualLight spot = lamp;
+    spot.spot = true;
+    spot.innerConeRadians = 0.1f;
+    spot.outerConeRadians = 0.2f;
+    spot.direction = glm::normalize(onMirror - lampAt);
+    EXPECT_NEAR(figure(scene, spot).illuminanceLx, expected, 1e-3 * expected);
+    spot.direction = -spot.direction;
+    EXPECT_EQ(figure(scene, spot).illuminanceLx, 0.0);
+    // A box beyond the lamp, on the same line, hides nothing; a box between mirror and lamp does.
+    Mesh box = makeBox(glm::vec3(0.2f));
+    box.name = "box";
+    box.material = 1;
+    const glm::vec3 along = glm::normalize(lampAt - onMirror);
+    Scene beyond = scene;
+    box.worldFromObject = glm::translate(glm::mat4(1.0f), lampAt + 1.0f * along);
+    beyond.meshes.push_back(box);
+    EXPECT_NEAR(figure(beyond, lamp, "exact").illuminanceLx, expected, 1e-3 * expected);
+    Scene between = scene;
+    box.worldFromObject = glm::translate(glm::mat4(1.0f), lampAt - 2.0f * along);
+    between.meshes.push_back(box);
+    EXPECT_EQ(figure(between, lamp, "exact").illuminanceLx, 0.0);
+    EXPECT_EQ(figure(between, lamp).illuminanceLx, 0.0);
+}
+
+TEST_F(GlareTest, ALampSeenInAFarConvexSphereSpreadsLikeTheSunAtItsDistance) {
+    // The sphere reflects a point lamp at distance D from it like the sun's beam spread over
+    // R^2 / 4: E = I rho (R^2 / 4) / (d^2 D^2) for d, D >> R, with the far-field error O(R/d + R/D).
+    const float radius = 1.0f, d = 100.0f, lampDistance = 200.0f;
+    Scene scene = mirrorSphereScene(radius);
+    scene.camera = {.position = {0.0f, 0.0f, d}, .target = glm::vec3(0.0f), .fovYDegrees = 1.45f};
+    const Traced t = trace(scene, {.width = 128, .height = 128, .probeSize = 64});
+    const glm::vec3 towardLamp = sunDirection(40.0, 30.0);
+    const PunctualLight lamp{.name = "lamp", .position = lampDistance * towardLamp, .intensity = 1.0e6f};
+    const double expected = 1.0e6 * luminance(kReflectance) * radius * radius / (4.0 * d * d * lampDistance * lampDistance);
+    for (const GlareView* view : {&t.method, &t.reference}) {
+        const GlareResult g = evaluateLampGlare(*view, lamp);
+        EXPECT_NEAR(g.illuminanceLx, expected, 0.02 * expected) << (view == &t.method ? "cubetrace" : "reference");
+        EXPECT_EQ(g.pixels, 1u);
+    }
+}
+
 TEST_F(GlareTest, TheTrimSceneAgreesWithTheReferenceOnEverySunAndTheWorstCell) {
     Scene scene = makeBuiltinScene("trim").value();
     const Traced t = trace(scene, {.width = 192, .height = 144, .probeSize = 128});
@@ -229,6 +290,13 @@ TEST_F(GlareTest, TheCommandWritesItsFilesAndItsWorstCaseAgreesWithTheReference)
     const nlohmann::json& first = j["suns"][0]["eyes"][0];
     for (const char* key : {"illuminance_lx", "pixels", "solid_angle_sr", "direction", "view_angles_deg", "mirrors", "bounces", "reference"})
         EXPECT_TRUE(first.contains(key)) << key;
+    // trim's streetlight, seen in the chrome, with the reference's figure beside it.
+    ASSERT_EQ(j["lamps"].size(), 1u);
+    const nlohmann::json& lamp = j["lamps"][0]["eyes"][0];
+    EXPECT_EQ(j["lamps"][0]["name"], "streetlight");
+    EXPECT_GT(lamp["illuminance_lx"].get<double>(), 0.0);
+    EXPECT_NEAR(lamp["illuminance_lx"].get<double>(), lamp["reference"]["illuminance_lx"].get<double>(),
+                0.01 * lamp["reference"]["illuminance_lx"].get<double>());
     // The CSV: a header and a row per sun position and eye.
     std::ifstream csv(dir / "glare.csv");
     std::string line;

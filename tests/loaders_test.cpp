@@ -339,6 +339,40 @@ TEST(GltfLoaderTest, LoadsHierarchyMaterialsCameraLightAndProbes) {
     checkReferenceScene(scene);
 }
 
+TEST(GltfLoaderTest, PointAndSpotLightsBecomeLampsBesideTheSun) {
+    TempDir dir;
+    Asset a = referenceAsset();
+    json& lights = a.doc["extensions"]["KHR_lights_punctual"]["lights"];
+    lights.push_back({{"type", "point"}, {"name", "streetlight"}, {"intensity", 500.0}, {"range", 30.0}});
+    lights.push_back({{"type", "spot"}, {"color", {1.0, 0.9, 0.8}}, {"intensity", 2000.0},
+                      {"spot", {{"innerConeAngle", 0.1}, {"outerConeAngle", 0.3}}}});
+    const int first = int(a.doc["nodes"].size());
+    a.doc["nodes"].push_back({{"name", "lampA"}, {"translation", {1, 5, -2}}, {"extensions", {{"KHR_lights_punctual", {{"light", 1}}}}}});
+    a.doc["nodes"].push_back({{"name", "headlamp"},
+                              {"translation", {0, 1, 3}},
+                              {"rotation", {0, 1, 0, 0}},  // 180 degrees about Y: -Z turns to +Z
+                              {"extensions", {{"KHR_lights_punctual", {{"light", 2}}}}}});
+    a.doc["scenes"][0]["nodes"].push_back(first);
+    a.doc["scenes"][0]["nodes"].push_back(first + 1);
+    const Scene scene = cubetrace::loadGltf(writeGltf(dir, a));
+    expectNear(scene.light.color, glm::vec3(2.0f, 1.0f, 0.5f));  // the directional light still shades
+    ASSERT_EQ(scene.lamps.size(), 2u);
+    EXPECT_EQ(scene.lamps[0].name, "streetlight");
+    expectNear(scene.lamps[0].position, glm::vec3(1, 5, -2));
+    EXPECT_FLOAT_EQ(scene.lamps[0].intensity, 500.0f);
+    EXPECT_FLOAT_EQ(scene.lamps[0].range, 30.0f);
+    EXPECT_FALSE(scene.lamps[0].spot);
+    EXPECT_EQ(scene.lamps[1].name, "headlamp");  // unnamed light: its node's name
+    EXPECT_TRUE(scene.lamps[1].spot);
+    expectNear(scene.lamps[1].direction, glm::vec3(0, 0, 1));
+    expectNear(scene.lamps[1].color, glm::vec3(1.0f, 0.9f, 0.8f));
+    EXPECT_FLOAT_EQ(scene.lamps[1].innerConeRadians, 0.1f);
+    EXPECT_FLOAT_EQ(scene.lamps[1].outerConeRadians, 0.3f);
+    // A cone that opens wider than a hemisphere is refused, naming the light.
+    lights[2]["spot"]["outerConeAngle"] = 2.0;
+    EXPECT_CONTAINS(expectGltfError(writeGltf(dir, a, "bad.gltf")), "light 2");
+}
+
 TEST(GltfLoaderTest, LoadsGlbWithEmbeddedGreyImage) {
     TempDir dir;
     Asset asset = referenceAsset();

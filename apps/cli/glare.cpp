@@ -158,8 +158,9 @@ int GlareCommand::run() const {
     Progress progress(eyes.size() * (1 + suns.size()));
     const auto start = Clock::now();
 
-    // results[eye][sun]
+    // results[eye][sun], lampResults[eye][lamp]
     std::vector<std::vector<GlareResult>> results(eyes.size()), referenceResults(eyes.size());
+    std::vector<std::vector<GlareResult>> lampResults(eyes.size()), referenceLampResults(eyes.size());
     Worst worst, referenceWorst;
     std::optional<GlareView> worstView;
     Image worstImage;
@@ -223,6 +224,11 @@ int GlareCommand::run() const {
             if (reference) referenceWorst.offer(referenceResults[k][i].illuminanceLx, int(k), int(i));
             progress.frameDone();
         }
+        // The scene file's lamps, seen straight in the first mirror: independent of the sun.
+        for (const PunctualLight& lamp : scene.lamps) {
+            lampResults[k].push_back(evaluateLampGlare(view, lamp));
+            if (reference) referenceLampResults[k].push_back(evaluateLampGlare(*reference, lamp));
+        }
         evaluateMs += msSince(t0);
         if (worst.lux > worstBefore || !worstView) {
             worstView = std::move(view);
@@ -279,6 +285,26 @@ int GlareCommand::run() const {
                             {"eyes", perEye}});
     }
     j["suns"] = sunsJson;
+    Json lampsJson = Json::array();
+    for (std::size_t l = 0; l < scene.lamps.size(); ++l) {
+        const PunctualLight& lamp = scene.lamps[l];
+        Json perEye = Json::array();
+        for (std::size_t k = 0; k < eyes.size(); ++k) {
+            Camera camera = scene.camera;
+            camera.position = eyes[k];
+            const EyeFrame frame(camera);
+            Json r = resultJson(lampResults[k][l], scene, frame);
+            r["eye"] = vec3Json(eyes[k]);
+            if (reference_) r["reference"] = resultJson(referenceLampResults[k][l], scene, frame);
+            perEye.push_back(r);
+        }
+        lampsJson.push_back({{"name", lamp.name},
+                             {"type", lamp.spot ? "spot" : "point"},
+                             {"position", vec3Json(lamp.position)},
+                             {"intensity_cd", lamp.intensity},
+                             {"eyes", perEye}});
+    }
+    j["lamps"] = lampsJson;
     const double totalMs = msSince(start);
     j["time_ms"] = {{"trace", traceMs}, {"reference", referenceMs}, {"evaluate", evaluateMs}, {"total", totalMs}};
     j["version"] = CUBETRACE_VERSION;
@@ -330,6 +356,16 @@ int GlareCommand::run() const {
                         rs.azimuth, rs.elevation, 100.0 * (worst.lux - referenceWorst.lux) / referenceWorst.lux,
                         referenceWorst.sun == worst.sun && referenceWorst.eye == worst.eye ? ", the same position" : ", another position");
         }
+    }
+    for (std::size_t l = 0; l < scene.lamps.size(); ++l) {
+        double most = 0.0, mostReference = 0.0;
+        for (std::size_t k = 0; k < eyes.size(); ++k) {
+            most = std::max(most, lampResults[k][l].illuminanceLx);
+            if (reference_) mostReference = std::max(mostReference, referenceLampResults[k][l].illuminanceLx);
+        }
+        std::printf("  lamp            %s (%s): %.4g lx at the eye", scene.lamps[l].name.c_str(), scene.lamps[l].spot ? "spot" : "point", most);
+        if (reference_) std::printf(", reference %.4g lx", mostReference);
+        std::printf("\n");
     }
     std::printf("  time            trace %.0f ms (%zu eye(s): G-buffer, probes, paths), %zu sun positions %.0f ms",
                 traceMs, eyes.size(), suns.size(), evaluateMs);

@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <map>
 #include <vector>
 
@@ -36,8 +37,12 @@ enum class GlareExitKind : std::uint8_t {
 ///   silhouette). Exact for a sphere's outline up to the eye ray's curvature.
 /// - a path that bounced on: bilinear between the exits at the pixel's corners, the means of
 ///   the four pixels around each that left the same way.
+///
+/// Straight paths also carry where they start on the mirror, to first order (lamps at a finite
+/// distance need the ray tube, not only its directions).
 struct GlareFootprint {
     bool straight = true;
+    glm::vec3 origin{0.0f}, originDx{0.0f}, originDy{0.0f};
     glm::vec3 view{0.0f}, viewDx{0.0f}, viewDy{0.0f};
     glm::vec3 across{0.0f}, acrossDx{0.0f}, acrossDy{0.0f};
     std::array<glm::vec3, 4> corners{};  ///< (-,-), (+,-), (+,+), (-,+)
@@ -59,7 +64,13 @@ struct GlareExit {
     float reflectance = 0.0f;
     float solidAngle = 0.0f;  ///< the pixel's solid angle seen from the eye, sr
     glm::vec3 view{0.0f};     ///< unit direction from the eye through the pixel centre
-    GlareFootprint footprint;  ///< kind Sky: the pixel's exits
+    /// Length of the path's first segment, off the first mirror: +inf where it leaves the
+    /// scene, the distance to what blocks it, NaN where unknown (the path bounced on, or was
+    /// unresolved). A lamp nearer than this is seen.
+    float segment = std::numeric_limits<float>::quiet_NaN();
+    /// The pixel's exits: kind Sky, and straight paths that are blocked (lamps before the
+    /// blocker are seen).
+    GlareFootprint footprint;
 };
 
 /// Every mirror pixel of one eye's view.
@@ -127,5 +138,11 @@ struct GlareResult : GlareSource {
 /// The sun's glare in a view: one pass over its exits. With `pixelLux`, also each pixel's
 /// share (width x height, GL row order).
 GlareResult evaluateGlare(const GlareView& view, const Sun& sun, std::vector<float>* pixelLux = nullptr);
+
+/// A lamp's glare (a point or spot light) seen straight in the first mirror: the pixel whose
+/// ray tube holds the lamp, before anything blocks the path, adds intensity toward the mirror x
+/// reflectance x the pixel's solid angle / the tube's cross-section at the lamp. solidAngleSr
+/// is 0 (a point). Lamps seen only after further bounces are not counted (docs/glare.md).
+GlareResult evaluateLampGlare(const GlareView& view, const PunctualLight& lamp, std::vector<float>* pixelLux = nullptr);
 
 }  // namespace cubetrace

@@ -49,6 +49,20 @@ struct DirectionalLight {
     glm::vec3 color{1.0f};
 };
 
+/// A point or spot light of a scene file (glTF KHR_lights_punctual). cubetrace shades with the
+/// DirectionalLight alone; these are the lamps `cubetrace glare` counts where a mirror shows
+/// them (docs/glare.md).
+struct PunctualLight {
+    std::string name;
+    glm::vec3 position{0.0f};
+    glm::vec3 direction{0.0f, 0.0f, -1.0f};  ///< a spot light's axis, unit (its node's -Z)
+    glm::vec3 color{1.0f};                   ///< linear RGB
+    float intensity = 1.0f;                  ///< luminous intensity on the axis, cd (times color)
+    float range = 0.0f;                      ///< beyond it the light is cut off; 0 = no limit
+    bool spot = false;
+    float innerConeRadians = 0.0f, outerConeRadians = 0.7853982f;  ///< spot: full intensity within inner, none past outer
+};
+
 struct Camera {
     glm::vec3 position{0.0f, 0.0f, 5.0f};
     glm::vec3 target{0.0f};
@@ -81,6 +95,7 @@ struct Scene {
     std::vector<Texture> textures;
     DirectionalLight light;
     glm::vec3 ambient{0.15f};  ///< linear RGB ambient radiance
+    std::vector<PunctualLight> lamps;  ///< point and spot lights of the file (not used for shading)
     Camera camera;
     /// Probe positions given by the scene (glTF empty nodes named probe*; the built-in scenes give
     /// none and leave their probes to the automatic placement).
@@ -113,7 +128,8 @@ struct LoadOptions {
 };
 
 /// glTF 2.0 (.gltf / .glb): node hierarchy flattened to world space, first camera, first
-/// KHR_lights_punctual directional light, embedded and external textures. A material is a
+/// KHR_lights_punctual directional light (its point and spot lights in Scene::lamps), embedded
+/// and external textures. A material is a
 /// mirror when metallicFactor >= 0.99 and roughnessFactor <= 0.01, or extras {"mirror": true}.
 Scene loadGltf(const std::filesystem::path& path);
 

@@ -360,6 +360,8 @@ Scene makeTrimScene() {
 
     Scene& s = b.scene();
     s.camera = {.position = kTrimEye, .target = kTrimLook, .fovYDegrees = kTrimFovDegrees};
+    // A streetlight ahead and to the left, for glare from lamps (it does not shade the scene).
+    s.lamps.push_back({.name = "streetlight", .position = {-3.0f, 6.0f, -6.0f}, .intensity = 15000.0f});
     s.light = {.direction = glm::normalize(glm::vec3(-0.3f, -1.0f, -0.5f)), .color = glm::vec3(1.0f)};
     s.ambient = glm::vec3(0.25f);
     return b.take();

@@ -566,7 +566,8 @@ void GltfReader::readLight(int nodeIndex, const glm::mat4& worldFromNode) {
              std::to_string(model_.lights.size()) + " lights");
     const int lightIndex = int(number);
     const tinygltf::Light& light = model_.lights[std::size_t(lightIndex)];
-    if (haveLight_ || light.type != "directional") return;
+    const bool lamp = light.type == "point" || light.type == "spot";
+    if (!lamp && (haveLight_ || light.type != "directional")) return;
 
     glm::vec3 color(1.0f);
     if (light.color.size() == 3) {
@@ -575,9 +576,28 @@ void GltfReader::readLight(int nodeIndex, const glm::mat4& worldFromNode) {
         fail("light " + std::to_string(lightIndex) + ": color has " + std::to_string(light.color.size()) +
              " numbers, expected 3");
     }
-    // A directional light shines down its local -Z.
+    // A directional or spot light shines down its local -Z.
     const glm::vec3 direction = glm::mat3(worldFromNode) * glm::vec3(0.0f, 0.0f, -1.0f);
     if (!(glm::length(direction) > 0.0f)) fail(nodeName(nodeIndex) + ": light transform has zero scale");
+    if (lamp) {
+        PunctualLight l;
+        l.name = !light.name.empty() ? light.name : !node.name.empty() ? node.name : "light " + std::to_string(lightIndex);
+        l.position = glm::vec3(worldFromNode[3]);
+        l.direction = glm::normalize(direction);
+        l.color = color;
+        l.intensity = float(light.intensity);
+        l.range = float(light.range);
+        l.spot = light.type == "spot";
+        l.innerConeRadians = float(light.spot.innerConeAngle);
+        l.outerConeRadians = float(light.spot.outerConeAngle);
+        if (!(l.intensity >= 0.0f) || !(l.range >= 0.0f) || (l.spot && !(l.innerConeRadians >= 0.0f &&
+                                                                         l.innerConeRadians < l.outerConeRadians &&
+                                                                         l.outerConeRadians <= 0.5f * float(std::numbers::pi))))
+            fail("light " + std::to_string(lightIndex) +
+                 ": intensity and range must be >= 0, spot cone angles 0 <= inner < outer <= pi/2");
+        scene_.lamps.push_back(std::move(l));
+        return;
+    }
     scene_.light.direction = glm::normalize(direction);
     scene_.light.color = color * float(light.intensity);
     haveLight_ = true;

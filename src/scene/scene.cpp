@@ -88,6 +88,12 @@ void validateScene(const Scene& scene) {
                 << m << ": index " << mesh.indices[i] << " at " << i << " exceeds the vertex count " << n;
         }
     }
+    for (const PunctualLight& l : scene.lamps) {
+        CT_CHECK_AS(ErrorKind::Input, finite(l.position) && finite(l.direction) && finite(l.color) && std::isfinite(l.intensity) &&
+                                          std::isfinite(l.range) && std::isfinite(l.innerConeRadians) &&
+                                          std::isfinite(l.outerConeRadians))
+            << where << ": light '" << l.name << "' has non-finite values";
+    }
     const Camera& c = scene.camera;
     CT_CHECK_AS(ErrorKind::Input, finite(c.position) && finite(c.target) && finite(c.up))
         << where << ": non-finite camera";
