@@ -12,6 +12,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <string_view>
 #include <vector>
 
 #include <glm/glm.hpp>
