@@ -18,7 +18,6 @@
 #include "reference/shading.h"
 
 namespace cubetrace {
-
 namespace {
 
 float luminance(glm::vec3 linear) { return 0.2126f * linear.r + 0.7152f * linear.g + 0.0722f * linear.b; }
@@ -97,6 +96,10 @@ double footprintSolidAngle(const std::array<glm::vec3, 4>& corners) {
     const glm::dvec3 c0(corners[0]), c1(corners[1]), c2(corners[2]), c3(corners[3]);
     return triangle(c0, c1, c2) + triangle(c0, c2, c3);
 }
+
+// How much more than twice the other side's one side's step of the normal's part across the
+// eye ray must be to count as a crease (GlareFootprint's smooth-side differences).
+constexpr float kCreaseAcross = 0.05f;
 
 // Neighbours whose exits vary smoothly into this one's: they left the scene off the same first
 // mirror after as many bounces.
@@ -251,14 +254,27 @@ GlareView glareView(const Scene& scene, const Camera& camera, const FrameCapture
         f.viewDx = glm::vec3(0.5 * (eyeDirection(x + 1.5, y + 0.5) - eyeDirection(x - 0.5, y + 0.5)));
         f.viewDy = glm::vec3(0.5 * (eyeDirection(x + 0.5, y + 1.5) - eyeDirection(x + 0.5, y - 0.5)));
         if (f.straight) {
-            // The mirror's normal over its own pixels, whatever became of their paths.
+            // The mirror's normal over its own pixels, whatever became of their paths, but not
+            // across a crease. Over a smooth surface the part across changes evenly from pixel
+            // to pixel (linearly over a sphere's outline); where one side's step is more than
+            // twice the other's (and more than kCreaseAcross), that side is another facet, and
+            // the difference is taken on the smooth side alone.
+            f.across = across(std::int32_t(i));
             auto sameMirror = [&](int px, int py) {
                 const std::int32_t j = at(px, py);
                 return j >= 0 && rays[std::size_t(j)].mesh == e.mirror ? std::optional<glm::vec3>(across(j)) : std::nullopt;
             };
-            f.across = across(std::int32_t(i));
-            f.acrossDx = difference(sameMirror(x - 1, y), f.across, sameMirror(x + 1, y));
-            f.acrossDy = difference(sameMirror(x, y - 1), f.across, sameMirror(x, y + 1));
+            auto smooth = [&](int sx, int sy) {
+                std::optional<glm::vec3> lo = sameMirror(x - sx, y - sy), hi = sameMirror(x + sx, y + sy);
+                if (lo && hi) {
+                    const float down = glm::length(f.across - *lo), up = glm::length(*hi - f.across);
+                    if (up > 2.0f * down + kCreaseAcross) hi.reset();
+                    else if (down > 2.0f * up + kCreaseAcross) lo.reset();
+                }
+                return difference(lo, f.across, hi);
+            };
+            f.acrossDx = smooth(1, 0);
+            f.acrossDy = smooth(0, 1);
             auto originOf = [&](int px, int py) {
                 const std::int32_t j = at(px, py);
                 return j >= 0 && rays[std::size_t(j)].mesh == e.mirror ? std::optional<glm::vec3>(rays[std::size_t(j)].origin) : std::nullopt;
