@@ -142,8 +142,11 @@ Image glareImage(const Image& view, const std::vector<float>& pixelLux, const Gl
         canvas.set(x, y, luxColour(pixelLux[i]));
     }
     // A sun's image is often a pixel or less: a ring around each mirror's glare finds it. Its
-    // label goes to the right, moved down past the labels already placed that it would cover.
-    std::vector<std::array<int, 4>> placed;  // x0, y0, x1, y1
+    // label goes to the right, moved down past the rings and labels it would cover.
+    std::vector<std::array<int, 4>> placed;  // x0, y0, x1, y1: the rings, then the labels placed
+    for (const auto& [mesh, source] : glare.byMirror)
+        if (source.illuminanceLx > 0.0)
+            placed.push_back({int(source.pixel.x) - 11, int(source.pixel.y) - 11, int(source.pixel.x) + 12, int(source.pixel.y) + 12});
     for (const auto& [mesh, source] : glare.byMirror) {
         if (source.illuminanceLx <= 0.0) continue;
         const Rgb c = luxColour(source.illuminanceLx);
@@ -164,9 +167,21 @@ Image glareImage(const Image& view, const std::vector<float>& pixelLux, const Gl
         canvas.text(x, y, label, c);
         placed.push_back({x, y, x + width, y + 11});
     }
-    // Title band and legend band.
-    canvas.fill(0, 0, w, 14, {20, 20, 24});
-    canvas.text(4, 3, title, {235, 235, 235});
+    // Title band (the title broken into lines at spaces where the image is too narrow for it)
+    // and legend band.
+    std::vector<std::string> lines{""};
+    for (std::size_t start = 0; start < title.size();) {
+        const std::size_t space = title.find(' ', start);
+        const std::string word = title.substr(start, space == std::string::npos ? std::string::npos : space - start);
+        std::string candidate = lines.back().empty() ? word : lines.back() + " " + word;
+        if (!lines.back().empty() && stb_easy_font_width(candidate.data()) > w - 8)
+            lines.push_back(word);
+        else
+            lines.back() = candidate;
+        start = space == std::string::npos ? title.size() : space + 1;
+    }
+    canvas.fill(0, 0, w, 3 + 11 * int(lines.size()), {20, 20, 24});
+    for (std::size_t i = 0; i < lines.size(); ++i) canvas.text(4, 3 + 11 * int(i), lines[i], {235, 235, 235});
     const int legendTop = h - 26;
     canvas.fill(0, legendTop, w, h, {20, 20, 24});
     const int x0 = 8, x1 = std::max(x0 + 40, std::min(w - 70, x0 + 400));
