@@ -129,13 +129,7 @@ CompareResult compareFrame(const Scene& scene, Image image, const FrameStats& st
     CompareResult out;
     out.image = std::move(image);
     out.stats = stats;
-    GBufferData g;
-    g.width = capture.width;
-    g.height = capture.height;
-    g.position = capture.position;
-    g.normal = capture.normal;
-    g.ids = capture.ids;
-    std::vector<ReflectionRay> rays = reflectionRays(g, capture.eye);
+    std::vector<ReflectionRay> rays = reflectionRays(capture);
     out.mirrorPixels = rays.size();
 
     // Reuse only what provably belongs to these rays: same budget, bit-identical rays.
@@ -192,14 +186,14 @@ CompareResult compareFrame(const Scene& scene, Image image, const FrameStats& st
     out.missedHits = hits.missedHitShare;
 
     out.reference = referenceImage(scene, out.image, frameRays, reference);
-    const std::vector<std::uint8_t> mask = rayMask(g.width, g.height, frameRays);
+    const std::vector<std::uint8_t> mask = rayMask(capture.width, capture.height, frameRays);
     if (!frameRays.empty()) {
         const ImageMetrics colour = compareImages(out.image, out.reference, mask);
         out.mae = colour.mae;
         out.psnrDb = colour.psnr;
         out.ssim = colour.ssim;
     }
-    out.error = hitErrorHeatmap(g.width, g.height, frameRays, method, reference, &out.image);
+    out.error = hitErrorHeatmap(capture.width, capture.height, frameRays, method, reference, &out.image);
     return out;
 }
 

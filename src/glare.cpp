@@ -107,6 +107,54 @@ bool sameFamily(const GlareExit& a, const GlareExit& b) {
     return a.kind == GlareExitKind::Sky && b.kind == GlareExitKind::Sky && a.bounces == b.bounces && a.mirror == b.mirror;
 }
 
+// A GlareResult summed pixel by pixel: the illuminance and the pixels of the whole view and of
+// each first mirror, their illuminance-weighted directions and image positions (turned into
+// means by finish()), the brightest pixel, the split by bounces and each pixel's share.
+class GlareSums {
+public:
+    GlareSums(const GlareView& view, GlareResult& out, std::vector<float>* pixelLux) : view_(view), out_(out), pixelLux_(pixelLux) {
+        if (pixelLux_) pixelLux_->assign(std::size_t(view.width) * std::size_t(view.height), 0.0f);
+    }
+
+    /// `lux` from exit e, seen at the sub-pixel offset (a, b) of its pixel (x right, y up).
+    void add(const GlareExit& e, double lux, double a, double b) {
+        const glm::dvec2 at(double(e.pixel % std::uint32_t(view_.width)) + 0.5 + a,
+                            double(view_.height) - double(e.pixel / std::uint32_t(view_.width)) - 0.5 - b);
+        all_.add(out_, lux, e, at);
+        mirrors_[e.mirror].add(out_.byMirror[e.mirror], lux, e, at);
+        out_.brightestPixelLx = std::max(out_.brightestPixelLx, lux);
+        out_.byBounces[int(e.bounces)] += lux;
+        if (pixelLux_) (*pixelLux_)[e.pixel] += float(lux);
+    }
+
+    void finish() {
+        all_.finish(out_);
+        for (auto& [mirror, source] : out_.byMirror) mirrors_[mirror].finish(source);
+    }
+
+private:
+    struct Weighted {
+        glm::dvec3 view{0.0};
+        glm::dvec2 pixel{0.0};
+        void add(GlareSource& source, double lux, const GlareExit& e, glm::dvec2 at) {
+            source.illuminanceLx += lux;
+            ++source.pixels;
+            view += lux * glm::dvec3(e.view);
+            pixel += lux * at;
+        }
+        void finish(GlareSource& source) const {
+            if (source.illuminanceLx <= 0.0) return;
+            source.direction = glm::vec3(glm::normalize(view));
+            source.pixel = glm::vec2(pixel / source.illuminanceLx);
+        }
+    };
+    const GlareView& view_;
+    GlareResult& out_;
+    std::vector<float>* pixelLux_;
+    Weighted all_;
+    std::map<std::uint32_t, Weighted> mirrors_;
+};
+
 }  // namespace
 
 glm::vec3 GlareFootprint::exit(float a, float b, bool* covered) const {
@@ -127,7 +175,9 @@ glm::vec3 GlareFootprint::exit(float a, float b, bool* covered) const {
 }
 
 bool methodRecordsExits(std::string_view method) {
-    return method == "cubetrace" || method == "cubetrace-dda" || method == "cubetrace-linear" || method == "exact";
+    for (const MethodInfo& m : reflectionMethods())
+        if (m.name == method) return m.recordsExits;
+    return false;
 }
 
 glm::vec3 sunDirection(double azimuthDegrees, double elevationDegrees) {
@@ -150,13 +200,7 @@ GlareView glareView(const Scene& scene, const Camera& camera, const FrameCapture
     view.height = capture.height;
     view.camera = camera;
 
-    GBufferData g;
-    g.width = capture.width;
-    g.height = capture.height;
-    g.position = capture.position;
-    g.normal = capture.normal;
-    g.ids = capture.ids;
-    const std::vector<ReflectionRay> rays = reflectionRays(g, capture.eye);
+    const std::vector<ReflectionRay> rays = reflectionRays(capture);
 
     std::vector<ReferenceHit> reference;
     if (options.reference) {
@@ -323,7 +367,6 @@ GlareResult evaluateGlare(const GlareView& view, const Sun& sun, std::vector<flo
         << "sun diameter " << sun.diameterDegrees << " degrees: must be in (0, 90)";
     CT_CHECK_AS(ErrorKind::Usage, std::isfinite(sun.illuminanceLx) && sun.illuminanceLx >= 0.0)
         << "sun illuminance " << sun.illuminanceLx << " lx: must be finite and >= 0";
-    if (pixelLux) pixelLux->assign(std::size_t(view.width) * std::size_t(view.height), 0.0f);
     GlareResult out;
     const glm::dvec3 s = glm::normalize(glm::dvec3(sun.direction));
     const double radius = glm::radians(0.5 * sun.diameterDegrees);
@@ -333,25 +376,7 @@ GlareResult evaluateGlare(const GlareView& view, const Sun& sun, std::vector<flo
     // directions projected through the centre): the disk is a circle of radius tan(radius).
     const glm::dvec3 e1 = glm::dvec3(perpendicular(glm::vec3(s))), e2 = glm::cross(s, e1);
     const double diskRadius = std::tan(radius);
-    // Per source: the illuminance-weighted sums of view directions and pixel positions.
-    struct Weighted {
-        glm::dvec3 view{0.0};
-        glm::dvec2 pixel{0.0};
-        void add(GlareSource& source, double lux, const GlareExit& e, glm::dvec2 at) {
-            source.illuminanceLx += lux;
-            ++source.pixels;
-            view += lux * glm::dvec3(e.view);
-            pixel += lux * at;
-        }
-        void finish(GlareSource& source) const {
-            if (source.illuminanceLx <= 0.0) return;
-            source.direction = glm::vec3(glm::normalize(view));
-            source.pixel = glm::vec2(pixel / source.illuminanceLx);
-        }
-    };
-    GlareSource all;
-    Weighted allWeights;
-    std::map<std::uint32_t, Weighted> mirrorWeights;
+    GlareSums sums(view, out, pixelLux);
     const double diskArea = std::numbers::pi * diskRadius * diskRadius;
     // The fraction of the rectangle [a0, a1] x [b0, b1] of a pixel (in pixels) that shows the
     // sun: its exits as the quadrilateral between its corners' where that is finer than the
@@ -395,30 +420,19 @@ GlareResult evaluateGlare(const GlareView& view, const Sun& sun, std::vector<flo
         if (fraction <= 0.0) continue;
         const double seen = double(e.solidAngle) * fraction;  // sr of sun in this pixel, seen from the eye
         const double lux = luminance * double(e.reflectance) * seen;
-        const glm::dvec2 at(double(e.pixel % std::uint32_t(view.width)) + 0.5,
-                            double(view.height) - double(e.pixel / std::uint32_t(view.width)) - 0.5);
-        allWeights.add(all, lux, e, at);
-        mirrorWeights[e.mirror].add(out.byMirror[e.mirror], lux, e, at);
+        sums.add(e, lux, 0.0, 0.0);
         out.solidAngleSr += seen;
-        out.brightestPixelLx = std::max(out.brightestPixelLx, lux);
-        out.byBounces[int(e.bounces)] += lux;
-        if (pixelLux) (*pixelLux)[e.pixel] = float(lux);
     }
-    allWeights.finish(all);
-    for (auto& [mirror, source] : out.byMirror) mirrorWeights[mirror].finish(source);
-    static_cast<GlareSource&>(out) = all;
+    sums.finish();
     return out;
 }
 
 GlareResult evaluateLampGlare(const GlareView& view, const PunctualLight& lamp, std::vector<float>* pixelLux) {
-    if (pixelLux) pixelLux->assign(std::size_t(view.width) * std::size_t(view.height), 0.0f);
     GlareResult out;
+    GlareSums sums(view, out, pixelLux);
     const double intensity = double(lamp.intensity) * double(luminance(lamp.color));  // cd
     if (!(intensity > 0.0)) return out;
     const glm::dvec3 p(lamp.position);
-    GlareSource all;
-    glm::dvec3 weightedView(0.0);
-    glm::dvec2 weightedPixel(0.0);
     for (const GlareExit& e : view.exits) {
         const GlareFootprint& f = e.footprint;
         if (!f.straight || !(e.segment > 0.0f) || e.reflectance <= 0.0f) continue;  // NaN: unknown
@@ -484,26 +498,9 @@ GlareResult evaluateLampGlare(const GlareView& view, const PunctualLight& lamp, 
         if (lamp.range > 0.0f) toward *= std::clamp(1.0 - std::pow(glm::length(q) / double(lamp.range), 4.0), 0.0, 1.0);
         if (!(toward > 0.0)) continue;
         const double lux = toward * double(e.reflectance) * double(e.solidAngle) / area;
-        const glm::dvec2 at(double(e.pixel % std::uint32_t(view.width)) + 0.5 + a,
-                            double(view.height) - double(e.pixel / std::uint32_t(view.width)) - 0.5 - b);
-        all.illuminanceLx += lux;
-        ++all.pixels;
-        weightedView += lux * glm::dvec3(e.view);
-        weightedPixel += lux * at;
-        GlareSource& source = out.byMirror[e.mirror];
-        source.illuminanceLx += lux;
-        ++source.pixels;
-        source.direction = e.view;
-        source.pixel = glm::vec2(at);
-        out.brightestPixelLx = std::max(out.brightestPixelLx, lux);
-        out.byBounces[0] += lux;
-        if (pixelLux) (*pixelLux)[e.pixel] += float(lux);
+        sums.add(e, lux, a, b);
     }
-    if (all.illuminanceLx > 0.0) {
-        all.direction = glm::vec3(glm::normalize(weightedView));
-        all.pixel = glm::vec2(weightedPixel / all.illuminanceLx);
-    }
-    static_cast<GlareSource&>(out) = all;
+    sums.finish();
     return out;
 }
 

@@ -158,8 +158,7 @@ TEST_F(CubetraceGlTest, BouncesBetweenFacingMirrorsMatchTheReference) {
         Renderer r(s, o);
         r.render(nullptr, &capture);
     }
-    GBufferData g{capture.width, capture.height, capture.position, capture.normal, capture.ids};
-    const std::vector<ReflectionRay> rays = reflectionRays(g, capture.eye);
+    const std::vector<ReflectionRay> rays = reflectionRays(capture);
     ASSERT_GT(rays.size(), 100u);
     const std::vector<ReferenceHit> ref = ReferenceTracer(s).trace(rays, {.maxBounces = 4});
     std::size_t agree = 0, multi = 0;

@@ -154,9 +154,8 @@ Behind raysBehindTheBox(const Scene& scene, int layers) {
     Renderer renderer(scene, o);
     FrameCapture c;
     renderer.render(nullptr, &c);
-    const GBufferData g{c.width, c.height, c.position, c.normal, c.ids};
     Behind b;
-    for (const ReflectionRay& ray : reflectionRays(g, c.eye)) {
+    for (const ReflectionRay& ray : reflectionRays(c)) {
         // The exact hit: the mirror sphere is convex and the ray leaves it, so box or wall.
         const std::vector<Crossing> x = crossings(ray.origin, ray.direction);
         if (x.size() != 1) continue;  // the ray meets the box itself

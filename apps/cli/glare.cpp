@@ -127,10 +127,13 @@ GlareCommand::GlareCommand(CLI::App& app) {
 
 int GlareCommand::run() const {
     const RenderOptions options = frame_.options();
-    CT_CHECK_AS(ErrorKind::Usage, methodRecordsExits(options.method))
-        << "--method " << options.method
-        << ": glare needs a method that traces each path to where it leaves the scene: cubetrace, cubetrace-dda, "
-           "cubetrace-linear or exact";
+    if (!methodRecordsExits(options.method)) {
+        std::string valid;
+        for (const MethodInfo& m : reflectionMethods())
+            if (m.recordsExits) valid += std::string(valid.empty() ? "" : ", ") + std::string(m.name);
+        throw Error(ErrorKind::Usage, "--method " + options.method +
+                                          ": glare needs a method that traces each path to where it leaves the scene: " + valid);
+    }
     CT_CHECK_AS(ErrorKind::Usage, sun_.empty() || sweep_.empty()) << "give --sun or --sun-sweep, not both";
     CT_CHECK_AS(ErrorKind::Usage, eyesFile_.empty() || scene_.cameraPos.empty()) << "give --eye or --eyes, not both";
     CT_CHECK_AS(ErrorKind::Usage, std::isfinite(sunLux_) && sunLux_ > 0.0) << "--sun-lux " << sunLux_ << ": must be > 0";
@@ -267,42 +270,37 @@ int GlareCommand::run() const {
         j["worst_difference"] = referenceWorst.lux > 0.0 ? (worst.lux - referenceWorst.lux) / referenceWorst.lux : 0.0;
     }
     j["eyes"] = eyesJson;
-    Json sunsJson = Json::array();
-    for (std::size_t i = 0; i < suns.size(); ++i) {
-        Json perEye = Json::array();
+    // Per eye, entry i of a table of results, and with --reference the reference's beside it.
+    using Table = std::vector<std::vector<GlareResult>>;  // [eye][sun or lamp]
+    auto perEye = [&](const Table& method, const Table& ref, std::size_t i) {
+        Json out = Json::array();
         for (std::size_t k = 0; k < eyes.size(); ++k) {
             Camera camera = scene.camera;
             camera.position = eyes[k];
             const EyeFrame frame(camera);
-            Json r = resultJson(results[k][i], scene, frame);
+            Json r = resultJson(method[k][i], scene, frame);
             r["eye"] = vec3Json(eyes[k]);
-            if (reference_) r["reference"] = resultJson(referenceResults[k][i], scene, frame);
-            perEye.push_back(r);
+            if (reference_) r["reference"] = resultJson(ref[k][i], scene, frame);
+            out.push_back(r);
         }
+        return out;
+    };
+    Json sunsJson = Json::array();
+    for (std::size_t i = 0; i < suns.size(); ++i) {
         sunsJson.push_back({{"azimuth", suns[i].azimuth},
                             {"elevation", suns[i].elevation},
                             {"direction", vec3Json(sunDirection(suns[i].azimuth, suns[i].elevation))},
-                            {"eyes", perEye}});
+                            {"eyes", perEye(results, referenceResults, i)}});
     }
     j["suns"] = sunsJson;
     Json lampsJson = Json::array();
     for (std::size_t l = 0; l < scene.lamps.size(); ++l) {
         const PunctualLight& lamp = scene.lamps[l];
-        Json perEye = Json::array();
-        for (std::size_t k = 0; k < eyes.size(); ++k) {
-            Camera camera = scene.camera;
-            camera.position = eyes[k];
-            const EyeFrame frame(camera);
-            Json r = resultJson(lampResults[k][l], scene, frame);
-            r["eye"] = vec3Json(eyes[k]);
-            if (reference_) r["reference"] = resultJson(referenceLampResults[k][l], scene, frame);
-            perEye.push_back(r);
-        }
         lampsJson.push_back({{"name", lamp.name},
                              {"type", lamp.spot ? "spot" : "point"},
                              {"position", vec3Json(lamp.position)},
                              {"intensity_cd", lamp.intensity},
-                             {"eyes", perEye}});
+                             {"eyes", perEye(lampResults, referenceLampResults, l)}});
     }
     j["lamps"] = lampsJson;
     const double totalMs = msSince(start);

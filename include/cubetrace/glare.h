@@ -99,7 +99,8 @@ struct GlareViewOptions {
 GlareView glareView(const Scene& scene, const Camera& camera, const FrameCapture& capture,
                     const GlareViewOptions& options = {});
 
-/// Whether a method's frames record exit directions (glareView can read them).
+/// Whether a method's frames record exit directions (glareView can read them):
+/// MethodInfo::recordsExits; false for an unknown name.
 bool methodRecordsExits(std::string_view method);
 
 /// The sun: a disk of uniform luminance.

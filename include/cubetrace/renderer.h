@@ -19,6 +19,9 @@ namespace cubetrace {
 struct MethodInfo {
     std::string_view name;
     std::string_view description;
+    /// Its frames trace each path to its end and record, for a path that leaves the scene, the
+    /// direction it leaves in (FrameCapture::hit): what `cubetrace glare` reads.
+    bool recordsExits = false;
 };
 
 /// Every reflection method, in the order the tools list them.

@@ -12,11 +12,11 @@ namespace cubetrace {
 
 const std::vector<MethodInfo>& reflectionMethods() {
     static const std::vector<MethodInfo> methods = {
-        {"cubetrace", "cubemap tracing over the probes' min/max distance hierarchy (Hi-Z walk): cubetrace-dda's answers, few fetches"},
-        {"cubetrace-dda", "cubemap tracing, exact texel walk through the probes' depth (sub-texel, watertight), exact self-reflections"},
-        {"cubetrace-linear", "cubemap tracing as in the thesis: fixed --steps along the ray, secant refinement (baseline)"},
+        {"cubetrace", "cubemap tracing over the probes' min/max distance hierarchy (Hi-Z walk): cubetrace-dda's answers, few fetches", true},
+        {"cubetrace-dda", "cubemap tracing, exact texel walk through the probes' depth (sub-texel, watertight), exact self-reflections", true},
+        {"cubetrace-linear", "cubemap tracing as in the thesis: fixed --steps along the ray, secant refinement (baseline)", true},
         {"envmap", "environment map: one probe radiance lookup along the reflected direction (parallax-free)"},
-        {"exact", "GPU ray tracing through a BVH of the whole scene (built by Embree): exact hits, up to --bounces mirrors"},
+        {"exact", "GPU ray tracing through a BVH of the whole scene (built by Embree): exact hits, up to --bounces mirrors", true},
         {"parallax", "parallax-corrected probe (Lagarde & Zanuttini 2012): look up toward the ray's exit from the scene's bounding box"},
         {"planar", "exact two-pass mirrored-camera render for one flat mirror (the planar scene); other scenes are refused"},
     };

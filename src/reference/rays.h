@@ -3,9 +3,12 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include <glm/glm.hpp>
+
+#include <cubetrace/renderer.h>
 
 #include "passes/gbuffer.h"
 
@@ -30,16 +33,26 @@ struct ReflectionRay {
     std::uint32_t mesh;   ///< index of the mirror mesh the ray leaves
 };
 
-/// One ray per mirror pixel, in pixel order.
-inline std::vector<ReflectionRay> reflectionRays(const GBufferData& g, const glm::vec3& eye) {
+/// One ray per mirror pixel of a G-buffer (GL row order), in pixel order.
+inline std::vector<ReflectionRay> reflectionRays(std::span<const glm::vec4> position, std::span<const glm::vec4> normal,
+                                                 std::span<const glm::uvec2> ids, const glm::vec3& eye) {
     std::vector<ReflectionRay> rays;
-    for (std::size_t i = 0; i < g.normal.size(); ++i) {
-        if (g.normal[i].w < 0.5f) continue;
-        const glm::vec3 p(g.position[i]), n(g.normal[i]);
+    for (std::size_t i = 0; i < normal.size(); ++i) {
+        if (normal[i].w < 0.5f) continue;
+        const glm::vec3 p(position[i]), n(normal[i]);
         const glm::vec3 d = glm::reflect(glm::normalize(p - eye), n);
-        rays.push_back({p + rayOffset(p) * n, glm::normalize(d), std::uint32_t(i), g.ids[i].x - 1});
+        rays.push_back({p + rayOffset(p) * n, glm::normalize(d), std::uint32_t(i), ids[i].x - 1});
     }
     return rays;
+}
+
+inline std::vector<ReflectionRay> reflectionRays(const GBufferData& g, const glm::vec3& eye) {
+    return reflectionRays(g.position, g.normal, g.ids, eye);
+}
+
+/// The rays of a frame Renderer::render captured, without copying its G-buffer.
+inline std::vector<ReflectionRay> reflectionRays(const FrameCapture& capture) {
+    return reflectionRays(capture.position, capture.normal, capture.ids, capture.eye);
 }
 
 }  // namespace cubetrace
