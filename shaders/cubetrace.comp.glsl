@@ -23,7 +23,7 @@ void main() {
     vec4 n = texelFetch(uNormal, px, 0);
     vec3 origin, dir;
     reflectionRay(texelFetch(uPosition, px, 0).xyz, n.xyz, camera.eye.xyz, origin, dir);
-    PathResult r = tracePath(origin, dir, selfTestSkippable(px, n, dir));
+    PathResult r = tracePath(origin, dir, selfTestSkippable(px, n, dir), n.w > 1.5);
     imageStore(uColor, px, vec4(r.color, 1.0));
     imageStore(uHit, px, vec4(r.hit, r.status));
     imageStore(uInfo, px, pathInfo(r));

@@ -15,7 +15,7 @@ void main() {
     if (n.w < 0.5) discard;  // not a mirror pixel: left as cleared
     vec3 origin, dir;
     reflectionRay(texelFetch(uPosition, px, 0).xyz, n.xyz, camera.eye.xyz, origin, dir);
-    PathResult r = tracePath(origin, dir, selfTestSkippable(px, n, dir));
+    PathResult r = tracePath(origin, dir, selfTestSkippable(px, n, dir), n.w > 1.5);
     outColor = vec4(r.color, 1.0);
     outHit = vec4(r.hit, r.status);
     outInfo = pathInfo(r);

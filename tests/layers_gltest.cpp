@@ -1,8 +1,8 @@
 // Layered probes (--layers): the bake against brute-force ray casts per layer and texel, a ray
 // that passes behind a box as seen from the probe (unknown with one layer, the wall behind with
 // more), rays that hit a wall just inside its edge against the sky (not sky), texel planes that
-// are the facets' own on a coarse smooth-shaded mesh, and no false hit from a probe inside a
-// closed solid.
+// are the facets' own on a coarse smooth-shaded mesh, an answer from behind that needs a second
+// probe, and no false hit from a probe inside a closed solid.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -246,6 +246,62 @@ TEST_F(LayersGlTest, TheProbesAnswerRaysAtAWallsEdgeToAQuarterTexel) {
         EXPECT_LE(r.unresolved, 0.013) << method << ": " << r.unresolved * double(r.mirrorPixels) << " rays";
         EXPECT_LE(r.falseHits, 0.007) << method << ": " << r.falseHits * double(r.mirrorPixels) << " rays";
     }
+}
+
+struct FromBehind {
+    std::size_t rays = 0, unresolved = 0, correct = 0;
+};
+
+/// The rays of `scene` (mirrorBesideBox with the box replaced by a panel facing away from the
+/// mirror, at the box's front) whose exact hit is the panel, met from behind.
+FromBehind raysOntoThePanelsBack(const Scene& scene, std::vector<glm::vec3> probes, const std::string& unresolved) {
+    RenderOptions o{.width = 96, .height = 96, .probeSize = 128, .method = "cubetrace", .probes = std::move(probes),
+                    .layers = 2, .unresolved = unresolved};
+    Renderer renderer(scene, o);
+    FrameCapture c;
+    renderer.render(nullptr, &c);
+    const float z = kBoxCenter.z + kBoxHalf.z;
+    FromBehind b;
+    for (const ReflectionRay& ray : reflectionRays(c)) {
+        if (!(ray.direction.z < 0.0f)) continue;
+        const float t = (z - ray.origin.z) / ray.direction.z;
+        const glm::vec3 hit = ray.origin + t * ray.direction;
+        // Inside the panel, away from its edges (a texel's uncertainty there).
+        if (std::abs(hit.x - kBoxCenter.x) > 0.9f * kBoxHalf.x || std::abs(hit.y - kBoxCenter.y) > 0.9f * kBoxHalf.y) continue;
+        ++b.rays;
+        const glm::vec4 h = c.hit[ray.pixel];
+        b.unresolved += h.w == float(RayStatus::Unresolved);
+        b.correct += h.w == float(RayStatus::Hit) && glm::length(glm::vec3(h) - hit) <= 0.01f * t;
+    }
+    return b;
+}
+
+TEST_F(LayersGlTest, AHitFromBehindStandsOnlyWhenASecondProbeGivesIt) {
+    // A single-sided panel that faces away from the mirror: the reflected rays meet its back.
+    // A ray through free space meets a closed solid's outside first, so a probe's answer from
+    // behind is either such an open surface or a surface the walk reached past a nearer one
+    // it missed (reflection_path.glsl, fromBehind): with one probe it is unknown, with a
+    // second probe that gives the same answer it stands.
+    Scene scene = mirrorBesideBox();
+    Mesh panel = makeQuad(2.0f * kBoxHalf.x, 2.0f * kBoxHalf.y);
+    panel.name = "panel";
+    panel.material = 1;
+    // makeQuad faces +Y in the XZ plane: stand it up facing -Z (away from the mirror and the probes).
+    panel.worldFromObject = glm::rotate(glm::translate(glm::mat4(1.0f), kBoxCenter + glm::vec3(0.0f, 0.0f, kBoxHalf.z)),
+                                        glm::radians(-90.0f), glm::vec3(1.0f, 0.0f, 0.0f));
+    for (Mesh& m : scene.meshes)
+        if (m.name == "box") m = panel;
+    const glm::vec3 a(0.0f), b(-0.6f, 0.5f, 0.2f);
+    const FromBehind one = raysOntoThePanelsBack(scene, {a}, "flag");
+    ASSERT_GE(one.rays, 20u) << "the view must reflect the panel";
+    EXPECT_EQ(one.unresolved, one.rays);
+    const FromBehind two = raysOntoThePanelsBack(scene, {a, b}, "flag");
+    ASSERT_EQ(two.rays, one.rays);
+    EXPECT_GE(double(two.correct), 0.85 * double(two.rays)) << two.correct << " of " << two.rays;
+    EXPECT_EQ(two.correct + two.unresolved, two.rays) << "a wrong hit";
+    // The default policy: the fallback answers what one probe cannot.
+    const FromBehind fallback = raysOntoThePanelsBack(scene, {a}, "exact");
+    EXPECT_EQ(fallback.correct, fallback.rays);
 }
 
 /// A mirror sphere of radius 0.5 at the origin and a diffuse `ball` centred at (x, 0, 0) beside

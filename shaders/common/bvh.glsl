@@ -221,6 +221,8 @@ struct BvhSurface {
     vec3 position;  // barycentric blend of the corners: on the triangle to rounding, unlike
                     // origin + t * dir whose error grows with t (a better next-bounce origin)
     vec3 normal;    // interpolated unit shading normal, not yet faced toward the ray
+    vec3 facing;    // the triangle's own plane normal (not unit), on the shading normal's side:
+                    // which side of the surface is the mesh's outside (the probes' facing bit)
     vec2 uv;
     uint material;
     uint mesh;
@@ -238,6 +240,8 @@ BvhSurface bvhSurface(BvhHit hit, inout uint bytes) {
     // Opposite vertex normals can cancel; the geometric normal is then the only sensible one.
     if (dot(n, n) < 1e-12) n = cross(tri.v1 - tri.v0, tri.v2 - tri.v0);
     s.normal = normalize(n);
+    vec3 g = cross(tri.v1 - tri.v0, tri.v2 - tri.v0);
+    s.facing = dot(g, s.normal) < 0.0 ? -g : g;
     s.uv = vec2(b.x * a.normalU[0].w + b.y * a.normalU[1].w + b.z * a.normalU[2].w, dot(b, a.v.xyz));
     s.material = tri.material;
     s.mesh = tri.mesh;

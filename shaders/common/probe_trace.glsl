@@ -93,6 +93,7 @@ struct ProbeResult {
     float t;       // ray parameter of the hit (world units along the unit direction)
     vec3 normal;   // stored unit normal at the hit (probe space = world orientation), facing C
     bool mirror;   // the hit surface is a mirror (--self probe)
+    bool back;     // the hit surface's mesh normal points away from C
     int layer;     // the layer hit
     int face;
     ivec2 texel;   // the texel whose surface was hit
@@ -280,6 +281,7 @@ ProbeResult probeResult(int status, float t, TexelPlane s, int layer, int f, ive
     r.t = t;
     r.normal = s.normal;
     r.mirror = s.mirror;
+    r.back = s.back;
     r.layer = layer;
     r.face = f;
     r.texel = ij;

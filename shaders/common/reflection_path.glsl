@@ -4,8 +4,9 @@
 // Per segment: the reflector is tested exactly first (SELF_EXACT: the mirrors' own BVH, root
 // uMirrorRoot; the probes then store no mirror; skipped on the first segment where the
 // self-test bound proves it misses), and the probes answer for the rest of the
-// scene, nearest probe to the segment's origin first; the first hit or sky wins, a nearer
-// mirror hit wins over any probe answer and bounces. With SELF_PROBE, mirrors are in the
+// scene, nearest probe to the segment's origin first; the first hit or sky wins (an answer
+// that meets its surface from behind only when a second probe gives it too: fromBehind), a
+// nearer mirror hit wins over any probe answer and bounces. With SELF_PROBE, mirrors are in the
 // probes (but for probes inside them) and a hit on a mirror texel bounces with the stored
 // normal. A segment no probe can decide is unresolved and handled by UNRESOLVED_POLICY:
 // 0 envmap fill, 1 flag colour, 2 exact (traced through the whole scene's BVH, root 0, from
@@ -88,8 +89,36 @@ void exactContinuation(vec3 origin, vec3 dir, vec3 throughput, int mirrors, inou
     }
 }
 
-// skipSelfTest: the first segment provably meets no mirror (selfTestSkippable).
-PathResult tracePath(vec3 origin, vec3 dir, bool skipSelfTest) {
+// Which side of a surface a ray meets: from behind where it arrives on the side the mesh's own
+// normal points away from (the probes' facing bit; for an exact hit BvhSurface::facing).
+bool metFromBehind(vec3 meshNormal, vec3 dir) { return dot(meshNormal, dir) > 0.0; }
+
+// Whether a probe's answer has the segment meet a surface from behind: its hit (the probe's
+// texel) or, for PROBE_BEYOND, the reflector's exact hit. A ray through free space meets a
+// closed solid's outside first, so from behind it meets only an open surface (a sheet, a shell
+// seen through its opening, a mesh wound inside out), or a surface the probe's walk got to past
+// a nearer one it missed: the far side of a part seen nearly edge-on from the probe, which no
+// texel centre held (GLtron's light cycle: rays through the rear wheel's rim to its far side,
+// or past it to the hull's inside). Such an answer stands only when a second probe, which sees
+// the scene from elsewhere, gives the same one; else the segment is unresolved. A segment that
+// leaves a mirror from behind (`leavesBehind`: a G-buffer normal turned around at a
+// tessellated mirror's silhouette, or a bounce off a mirror met from behind) is inside a
+// mirror: meeting a mirror from behind is then what it must do, and is not suspect. The
+// reflector's hit is read once (mirrorRead) and kept for the bounce.
+bool fromBehind(ProbeResult pr, vec3 dir, bool leavesBehind, BvhHit mirrorHit, inout BvhSurface mirrorSurface,
+                inout bool mirrorRead, inout uint bytes) {
+    if (pr.status == PROBE_HIT) return !(leavesBehind && pr.mirror) && metFromBehind(pr.back ? -pr.normal : pr.normal, dir);
+    if (pr.status != PROBE_BEYOND || mirrorHit.triangle < 0 || leavesBehind) return false;
+    if (!mirrorRead) {
+        mirrorSurface = bvhSurface(mirrorHit, bytes);
+        mirrorRead = true;
+    }
+    return metFromBehind(mirrorSurface.facing, dir);
+}
+
+// skipSelfTest: the first segment provably meets no mirror (selfTestSkippable); leavesBehind:
+// it leaves the G-buffer's mirror from behind (a normal the G-buffer turned around).
+PathResult tracePath(vec3 origin, vec3 dir, bool skipSelfTest, bool leavesBehind) {
     PathResult res;
     res.color = vec3(0.0);
     res.hit = vec3(0.0);
@@ -118,6 +147,13 @@ PathResult tracePath(vec3 origin, vec3 dir, bool skipSelfTest) {
         pr.status = PROBE_UNKNOWN;
         int answered = -1, nearest = -1;
         uint tried = 0u;
+        int behindStatus = -1;  // the first answer from behind, and its t
+        float behindT = 0.0;
+        // The reflector's hit, read once (mirrorRead). Initialised although only read once set:
+        // left undefined, llvmpipe's compiled shader gave other answers from one compile to the
+        // next (a cold shader cache failed tests that a warm one passed).
+        BvhSurface mirrorSurface = BvhSurface(vec3(0.0), vec3(0.0), vec3(0.0), vec2(0.0), 0u, 0u);
+        bool mirrorRead = false;
         for (int k = 0; k < count; ++k) {
             int next = -1;
             float best = T_INF;
@@ -131,6 +167,19 @@ PathResult tracePath(vec3 origin, vec3 dir, bool skipSelfTest) {
             tried |= 1u << uint(next);
             if (k == 0) nearest = next;
             pr = traceProbe(next, origin, dir, tMirror, res.fetches);
+            // From behind: a second probe must give the same answer (see the header).
+            if (fromBehind(pr, dir, leavesBehind, mirrorHit, mirrorSurface, mirrorRead, res.bvhBytes)) {
+                if (pr.status == behindStatus && abs(pr.t - behindT) <= PROBE_HIT_PRECISION * pr.t) {
+                    answered = next;
+                    break;
+                }
+                if (behindStatus < 0) {
+                    behindStatus = pr.status;
+                    behindT = pr.t;
+                }
+                pr.status = PROBE_UNKNOWN;
+                continue;
+            }
             if (pr.status != PROBE_UNKNOWN) {
                 answered = next;
                 break;
@@ -145,16 +194,18 @@ PathResult tracePath(vec3 origin, vec3 dir, bool skipSelfTest) {
         uint material;
         if (pr.status == PROBE_BEYOND) {
             // The reflector is nearer than anything the probes answered: it wins and bounces.
-            BvhSurface s = bvhSurface(mirrorHit, res.bvhBytes);
+            BvhSurface s = mirrorRead ? mirrorSurface : bvhSurface(mirrorHit, res.bvhBytes);
             p = s.position;
             n = dot(s.normal, dir) > 0.0 ? -s.normal : s.normal;
             material = s.material;
             bounce = true;
+            leavesBehind = metFromBehind(s.facing, dir);
             res.probe = -1;
         } else if (pr.status == PROBE_HIT) {
             p = origin + pr.t * dir;
             n = dot(pr.normal, dir) > 0.0 ? -pr.normal : pr.normal;
             bounce = pr.mirror;
+            leavesBehind = metFromBehind(pr.back ? -pr.normal : pr.normal, dir);
             res.hit = p;
             res.status = STATUS_HIT;
             if (!bounce) {
