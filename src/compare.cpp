@@ -2,6 +2,8 @@
 #include <cubetrace/compare.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -177,6 +179,16 @@ CompareResult compareFrame(const Scene& scene, Image image, const FrameStats& st
         double sum = 0.0;  // exact: a frame's bytes stay far below 2^53
         for (const ReflectionRay& ray : frameRays) sum += double(capture.info[ray.pixel].z);
         out.bytesPerRay = sum / double(frameRays.size());
+    }
+    if (std::getenv("CT_DUMP")) for (std::size_t i = 0; i < frameRays.size(); ++i) {
+        const double e = relativeHitError(method[i], reference[i]);
+        if ((method[i].status == TraceStatus::Hit && !(e <= 0.01)) || method[i].status == TraceStatus::Unresolved) {
+            const ReferenceHit& r = reference[i];
+            std::fprintf(stderr, "FH px %u,%u b%d err %.3f o %.3f %.3f %.3f d %.3f %.3f %.3f ref %.3f %.3f %.3f mesh %u m %.3f %.3f %.3f info %u %x st %d\n",
+              frameRays[i].pixel % capture.width, frameRays[i].pixel / capture.width, r.bounces, e, r.origin.x, r.origin.y, r.origin.z,
+              r.direction.x, r.direction.y, r.direction.z, r.position.x, r.position.y, r.position.z, r.mesh,
+              method[i].position.x, method[i].position.y, method[i].position.z, capture.info[frameRays[i].pixel].x, capture.info[frameRays[i].pixel].y, int(method[i].status));
+        }
     }
     const HitMetrics hits = computeHitMetrics(method, reference);
     out.hitAccuracy = hits.hitAccuracy;

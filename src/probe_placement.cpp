@@ -62,6 +62,10 @@ constexpr float kClearanceFootprints = 8.0f;
 /// surface seen at 60 degrees over two texels, below a real silhouette's gap.
 constexpr float kSilhouetteTexels = 2.0f;
 constexpr float kSilhouetteJump = 0.05f;
+/// The walk's precision rule (PROBE_HIT_PRECISION, shaders/common/probe_trace.glsl): a hit whose
+/// texel plane and a neighbour's part by more than this share of the segment's length, measured
+/// along the segment, is unknown.
+constexpr float kHitPrecision = 0.01f;
 /// Candidates are screened on every 4th segment (512 of 2048); the screen's greedy picks and
 /// its best 48 candidates are then scored on all segments.
 constexpr int kScreenStride = 4;
@@ -204,6 +208,7 @@ private:
 struct Segment {
     glm::vec3 from, to;
     bool surfaceEnd = false;  ///< `to` lies on a surface the probes store (not a mirror, not the sky)
+    glm::vec3 normal{0.0f};   ///< that surface's unit geometric normal there (surfaceEnd only)
 };
 
 /// R2 low-discrepancy sequence (Roberts 2018): well spread points of [0, 1)^2, no seed.
@@ -314,6 +319,7 @@ struct Context {
         if (h.hit && !mirror) {
             s.to = o + r * (len - (kEndNudgeFraction * len + eps));
             s.surfaceEnd = true;
+            s.normal = h.normal;
         }
         return true;
     }
@@ -379,32 +385,66 @@ std::array<int, kSegmentIntervals + 1> sampleOrder() {
     return order;
 }
 
-enum class Answer { No, Layered, Direct };
+/// The hit of the `layer`-th surface (0: the first) along p + t d, or no hit.
+RayHit layerHit(const Context& c, glm::vec3 p, glm::vec3 d, int layer) {
+    float tnear = c.eps;
+    for (int n = 0;; ++n) {
+        const RayHit h = c.solid.first(p, d, tnear, std::numeric_limits<float>::infinity());
+        if (!h.hit || n == layer) return h;
+        tnear = h.t + c.eps;
+    }
+}
+
+/// Four directions across the line from p to x: u, -u, b, -b.
+std::array<glm::vec3, 4> across(glm::vec3 w) {
+    const glm::vec3 u = glm::normalize(glm::cross(w, std::abs(w.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0)));
+    const glm::vec3 b = glm::cross(w, u);
+    return {u, -u, b, -b};
+}
 
 /// Whether the surface a segment ends on lies near a silhouette as seen from p: the probe
 /// trusts no hit on a texel whose neighbour does not continue its surface (docs/tracing.md), so
 /// a probe that sees the end point within a couple of texels of a depth discontinuity (of that
 /// surface, on the layer it is on) will not answer it. Four lines from p at kSilhouetteTexels
-/// texels of the probes' face around the end point must each meet the same layer's surface within
-/// kSilhouetteJump of the end point's distance.
-bool nearSilhouette(const Context& c, glm::vec3 p, glm::vec3 end, int layer) {
-    const glm::vec3 v = end - p;
+/// texels of the probes' face around the end point must each meet the same layer's surface
+/// within kSilhouetteJump of the end point's distance.
+bool nearSilhouette(const Context& c, glm::vec3 p, const Segment& s, int layer) {
+    const glm::vec3 v = s.to - p;
     const float dist = glm::length(v);
     if (dist <= 2.0f * c.eps) return false;
     const glm::vec3 w = v / dist;
-    const glm::vec3 u = glm::normalize(glm::cross(w, std::abs(w.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0)));
-    const glm::vec3 b = glm::cross(w, u);
-    const float delta = kSilhouetteTexels * 2.0f / c.resolution;
-    for (const glm::vec3 off : {u, -u, b, -b}) {
-        const glm::vec3 d = glm::normalize(w + delta * off);
-        float tnear = c.eps, depth = std::numeric_limits<float>::infinity();
-        for (int n = 0; n <= layer; ++n) {
-            const RayHit h = c.solid.first(p, d, tnear, std::numeric_limits<float>::infinity());
-            if (!h.hit) break;
-            if (n == layer) depth = h.t;
-            tnear = h.t + c.eps;
-        }
-        if (!(std::abs(depth - dist) <= kSilhouetteJump * dist)) return true;
+    for (const glm::vec3 off : across(w)) {
+        const RayHit h = layerHit(c, p, glm::normalize(w + kSilhouetteTexels * 2.0f / c.resolution * off), layer);
+        if (!(h.hit && std::abs(h.t - dist) <= kSilhouetteJump * dist)) return true;
+    }
+    return false;
+}
+
+/// Whether the walk's precision rule would leave the end of s unknown from p: where the texel
+/// planes of neighbouring texels part (a crease, a curve), a hit they cannot place within
+/// kHitPrecision of the segment's length is unknown. The walk's test is emulated one texel off
+/// the end point in the four directions: the end point's plane and the neighbour's plane, their
+/// depths on the direction halfway between, that gap turned into a distance along the segment.
+/// A short segment that ends at a crease (chrome a few centimetres from the end of a box) needs
+/// a probe near enough for its texels to be small against the segment.
+bool imprecise(const Context& c, glm::vec3 p, const Segment& s, int layer) {
+    const glm::vec3 v = s.to - p;
+    const float dist = glm::length(v);
+    if (dist <= 2.0f * c.eps) return false;
+    const glm::vec3 w = v / dist;
+    const glm::vec3 segment = s.to - s.from;
+    const float length = glm::length(segment);
+    const glm::vec3 n0 = s.normal;
+    const float dn = std::max(std::abs(glm::dot(segment, n0)) / std::max(length, 1e-30f), 1e-3f);
+    for (const glm::vec3 off : across(w)) {
+        const glm::vec3 d1 = glm::normalize(w + 2.0f / c.resolution * off);
+        const RayHit h = layerHit(c, p, d1, layer);
+        if (!h.hit) return true;
+        const glm::vec3 wb = glm::normalize(w + d1);
+        const float a0 = glm::dot(wb, n0), a1 = glm::dot(wb, h.normal);
+        if (std::abs(a0) < 1e-6f || std::abs(a1) < 1e-6f) return true;  // a plane seen edge-on
+        const float t0 = glm::dot(v, n0) / a0, t1 = glm::dot(h.t * d1, h.normal) / a1;
+        if (std::abs(t0 - t1) * std::abs(a0) / dn > kHitPrecision * length) return true;
     }
     return false;
 }
@@ -412,7 +452,12 @@ bool nearSilhouette(const Context& c, glm::vec3 p, glm::vec3 end, int layer) {
 /// A probe at p answers s when every sample point of s lies within the first `layers`
 /// surfaces seen from p: fewer than `layers` crossings on the line from p to it, and the
 /// surface it ends on is not at a silhouette from p. Direct when no line crosses a surface at
-/// all (what a single layer answers).
+/// all (what a single layer answers); precise when the walk's precision rule would also pass
+/// its end (imprecise()).
+struct Answer {
+    bool answered = false, direct = false, precise = false;
+};
+
 Answer answers(const Context& c, glm::vec3 p, const Segment& s, int layers) {
     static const std::array<int, kSegmentIntervals + 1> order = sampleOrder();
     bool direct = true;
@@ -420,12 +465,12 @@ Answer answers(const Context& c, glm::vec3 p, const Segment& s, int layers) {
     for (int k : order) {
         const glm::vec3 x = glm::mix(s.from, s.to, float(k) / float(kSegmentIntervals));
         const int crossed = c.solid.crossings(p, x, layers, c.eps);
-        if (crossed >= layers) return Answer::No;
+        if (crossed >= layers) return {};
         if (k == kSegmentIntervals) endLayer = crossed;
         direct = direct && crossed == 0;
     }
-    if (s.surfaceEnd && nearSilhouette(c, p, s.to, endLayer)) return Answer::No;
-    return direct ? Answer::Direct : Answer::Layered;
+    if (s.surfaceEnd && nearSilhouette(c, p, s, endLayer)) return {};
+    return {true, direct, !(s.surfaceEnd && imprecise(c, p, s, endLayer))};
 }
 
 /// Fixed directions off the axes, so that no ray runs along an axis-aligned wall or through
@@ -528,10 +573,11 @@ void parallelFor(std::size_t n, F&& f) {
     for (std::thread& t : pool) t.join();
 }
 
-/// Which segments each candidate answers, one bit each, and which of them it answers directly.
+/// Which segments each candidate answers, one bit each, which of them it answers directly, and
+/// which of them precisely enough for the walk's precision rule.
 struct Coverage {
     std::size_t segments = 0, words = 0, rows = 0;
-    std::vector<std::uint64_t> answered, direct;  ///< rows x words
+    std::vector<std::uint64_t> answered, direct, precise;  ///< rows x words
 
     /// (segments answered, answered directly), compared lexicographically.
     std::pair<std::size_t, std::size_t> score(std::size_t row) const {
@@ -552,32 +598,38 @@ Coverage evaluate(const Context& c, const std::vector<glm::vec3>& cands, const s
     cov.rows = rows.size();
     cov.answered.assign(cov.rows * cov.words, 0);
     cov.direct.assign(cov.rows * cov.words, 0);
+    cov.precise.assign(cov.rows * cov.words, 0);
     parallelFor(rows.size(), [&](std::size_t r) {
         for (std::size_t s = 0; s < segments.size(); ++s) {
             const Answer a = answers(c, cands[rows[r]], segments[s], layers);
             const std::uint64_t bit = std::uint64_t(1) << (s % 64);
-            if (a != Answer::No) cov.answered[r * cov.words + s / 64] |= bit;
-            if (a == Answer::Direct) cov.direct[r * cov.words + s / 64] |= bit;
+            const std::size_t word = r * cov.words + s / 64;
+            if (a.answered) cov.answered[word] |= bit;
+            if (a.answered && a.direct) cov.direct[word] |= bit;
+            if (a.answered && a.precise) cov.precise[word] |= bit;
         }
     });
     return cov;
 }
 
-/// Greedy: the row that answers the most segments not yet answered; among equals, the one
-/// that answers the most of them directly (deeper layers are the less certain answers), then
-/// the lowest row. Stops at `budget` rows, or when a row would add no more than
+/// Greedy over one of the coverage's bit sets (`bits`: answered or precise): the row that
+/// answers the most segments not yet answered by the picks; among equals, the one that answers
+/// the most of them directly (deeper layers are the less certain answers), then the lowest row.
+/// Goes on from `picks` and stops at `budget` rows, or when a row would add no more than
 /// kMinGainFraction of the segments (the first row is always taken when it answers any).
-std::vector<std::size_t> greedy(const Coverage& cov, int budget) {
+std::vector<std::size_t> greedy(const Coverage& cov, const std::vector<std::uint64_t>& bits, int budget,
+                                std::vector<std::size_t> picks = {}) {
     std::vector<std::uint64_t> covered(cov.words, 0);
-    std::vector<std::size_t> picks;
+    for (std::size_t k : picks)
+        for (std::size_t w = 0; w < cov.words; ++w) covered[w] |= bits[k * cov.words + w];
     const std::size_t minGain = std::size_t(kMinGainFraction * float(cov.segments));
     while (int(picks.size()) < budget) {
         std::size_t best = cov.rows, bestGain = 0, bestDirect = 0;
         for (std::size_t k = 0; k < cov.rows; ++k) {
             std::size_t gain = 0, gainDirect = 0;
             for (std::size_t w = 0; w < cov.words; ++w) {
-                gain += std::size_t(std::popcount(cov.answered[k * cov.words + w] & ~covered[w]));
-                gainDirect += std::size_t(std::popcount(cov.direct[k * cov.words + w] & ~covered[w]));
+                gain += std::size_t(std::popcount(bits[k * cov.words + w] & ~covered[w]));
+                gainDirect += std::size_t(std::popcount(bits[k * cov.words + w] & cov.direct[k * cov.words + w] & ~covered[w]));
             }
             if (gain > bestGain || (gain == bestGain && gain > 0 && gainDirect > bestDirect)) {
                 bestGain = gain;
@@ -587,9 +639,16 @@ std::vector<std::size_t> greedy(const Coverage& cov, int budget) {
         }
         if (best == cov.rows || (!picks.empty() && bestGain <= minGain)) break;
         picks.push_back(best);
-        for (std::size_t w = 0; w < cov.words; ++w) covered[w] |= cov.answered[best * cov.words + w];
+        for (std::size_t w = 0; w < cov.words; ++w) covered[w] |= bits[best * cov.words + w];
     }
     return picks;
+}
+
+/// The placement's two passes: probes for the segments they answer at all, then, with what is
+/// left of the budget, probes for the segments those answer only too coarsely for the walk's
+/// precision rule (short segments ending at creases, which need a probe close by).
+std::vector<std::size_t> place(const Coverage& cov, int budget) {
+    return greedy(cov, cov.precise, budget, greedy(cov, cov.answered, budget));
 }
 
 }  // namespace
@@ -628,7 +687,7 @@ std::vector<glm::vec3> placeProbes(const Scene& scene, const ProbePlacementOptio
         for (std::size_t s = 0; s < segments.size(); s += kScreenStride) subset.push_back(segments[s]);
         const Coverage screen = evaluate(c, cands, shortlist, subset, options.layers);
         std::vector<bool> keep(cands.size(), false);
-        for (std::size_t k : greedy(screen, options.budget)) keep[k] = true;
+        for (std::size_t k : place(screen, options.budget)) keep[k] = true;
         std::vector<std::size_t> byScore = shortlist;
         std::stable_sort(byScore.begin(), byScore.end(), [&](std::size_t a, std::size_t b) {
             return screen.score(a) > screen.score(b);
@@ -640,7 +699,7 @@ std::vector<glm::vec3> placeProbes(const Scene& scene, const ProbePlacementOptio
     }
     const Coverage full = evaluate(c, cands, shortlist, segments, options.layers);
     std::vector<glm::vec3> probes;
-    for (std::size_t k : greedy(full, options.budget)) probes.push_back(cands[shortlist[k]]);
+    for (std::size_t k : place(full, options.budget)) probes.push_back(cands[shortlist[k]]);
     if (probes.empty()) probes.push_back(cands.front());
     return probes;
 }

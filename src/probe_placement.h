@@ -48,7 +48,12 @@ struct ProbePlacementOptions {
 /// Choice. Greedy: each round adds the candidate that answers the most segments not yet
 /// answered; among equals, the one answering the most of them directly, then the first. It
 /// stops at `budget` probes, or when the next would add no more than 0.2 % of the segments, so
-/// mirrors near each other share probes and a scene may get fewer than `budget`. (Candidates
+/// mirrors near each other share probes and a scene may get fewer than `budget`. What is left
+/// of the budget then goes to precision: a second greedy pass, with the same stop, over the
+/// answers that would also pass the walk's precision rule (a hit the texel planes place within
+/// 1 % of the segment's length, emulated one texel off the end in four directions), counting
+/// only segments no probe so far answers precisely: a short segment that ends at a crease needs
+/// a probe close by. (Candidates
 /// are screened on a quarter of the segments; the screen's picks and its best 48 are scored on
 /// all.) Returns at least one probe when the scene has a mirror, none when it has none.
 /// Deterministic (no random numbers); the camera moves no probe unless `viewDependent`.

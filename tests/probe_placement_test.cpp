@@ -1,8 +1,10 @@
 // Automatic probe placement without GL: the scene-wide budget, free space (no probe inside a
 // closed mesh), independence from the camera, determinism, and that the probes chosen answer
-// the reflected rays of sphere-room as an independent brute-force check (ReferenceTracer) counts.
+// the reflected rays of sphere-room as an independent brute-force check (ReferenceTracer) counts,
+// and that a budget the coverage leaves goes to the precision of short segments (trim).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <random>
@@ -174,6 +176,27 @@ double answeredShare(const Scene& scene, const std::vector<glm::vec3>& probes, i
         }
     }
     return total > 0 ? double(answered) / double(total) : 0.0;
+}
+
+TEST(ProbePlacement, SpareBudgetGoesToTheSegmentsTheProbesAnswerTooCoarsely) {
+    // trim's wing-mirror cap sits 3 cm beyond the ends of the cowl and the dashboard: its rays
+    // toward them are 5-15 cm long and end at the boxes' edges, where the walk's precision rule
+    // (a hit placed within 1 % of its segment) needs texels of a few millimetres. The first
+    // pass spends 3 of the 4 probes on coverage, the nearest of them 0.83 m from the cap, where
+    // those rays are unknown (1.11 % of the bench's view, probes alone); the second pass puts
+    // the fourth within 0.6 m (0.34 %).
+    const Scene s = builtin("trim");
+    glm::vec3 cap(0.0f);
+    for (const Mesh& m : s.meshes)
+        if (m.name == "mirror-cap") cap = s.worldBounds(m).center();
+    ASSERT_NE(cap, glm::vec3(0.0f));
+    const std::vector<glm::vec3> probes = placeProbes(s, {.budget = 4, .layers = 3});
+    EXPECT_EQ(probes.size(), 4u);
+    float nearest = INFINITY;
+    for (const glm::vec3& p : probes) nearest = std::min(nearest, glm::length(p - cap));
+    EXPECT_LT(nearest, 0.6f);
+    // With a budget the first pass fills, the second has nothing to add.
+    EXPECT_EQ(placeProbes(s, {.budget = 2, .layers = 3}).size(), 2u);
 }
 
 TEST(ProbePlacement, SphereRoomProbesAnswerMostSegments) {
