@@ -10,6 +10,7 @@ layout(binding = 1) uniform usampler2D uInfo;    // ReflectionTarget::info
 layout(std430, binding = 7) buffer Counters {
     uint mirror, hit, sky, unresolved, fallback, fetchesLow, fetchesHigh, fetchesMax, bytesLow, bytesHigh;
     uint layerHits[15];
+    uint unknownWhy[16];  // per PROBE_WHY_* code (ReflectionTarget::info.y bits 21-24)
 };
 
 shared uint sFetches, sMax, sMirror, sBytesLow, sBytesHigh;
@@ -34,6 +35,8 @@ void main() {
         if ((info.y & RAY_INFO_FALLBACK) != 0u) atomicAdd(fallback, 1u);
         uint layer = (info.y >> 17) & 0xFu;
         if (layer != 0u) atomicAdd(layerHits[layer - 1u], 1u);
+        uint why = (info.y >> RAY_INFO_WHY_SHIFT) & 0xFu;
+        if (why != 0u) atomicAdd(unknownWhy[why], 1u);
         atomicAdd(sFetches, info.x);
         atomicMax(sMax, info.x);
         // A group's 64 rays can read more than 2^32 bytes together (a BVH walk on a large

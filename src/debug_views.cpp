@@ -49,7 +49,7 @@ Rgb ramp(float t) {
 }  // namespace
 
 const std::vector<std::string_view>& debugViewKinds() {
-    static const std::vector<std::string_view> kinds = {"status", "fetches", "layer", "normal", "position", "mirror", "probes"};
+    static const std::vector<std::string_view> kinds = {"status", "fetches", "layer", "normal", "position", "mirror", "probes", "unknown"};
     return kinds;
 }
 
@@ -93,6 +93,26 @@ Image debugView(std::string_view kind, const Scene& scene, const FrameCapture& c
         const int bar = std::max(2, c.height / 40), count = std::clamp(stats.layers, 1, 8);
         for (int y = c.height - bar; y < c.height; ++y)
             for (int x = 0; x < c.width; ++x) out.set(x, y, layers[std::min(count - 1, x * count / std::max(1, c.width))]);
+    } else if (kind == "unknown") {
+        // Why the nearest probe left a ray unknown (the rays that went unresolved or to the
+        // fallback), a colour per UnknownReason; every other mirror pixel grey, by bounce.
+        const Rgb reasons[kUnknownReasons] = {{0.5f, 0.5f, 0.5f}, {0.9f, 0.2f, 0.2f}, {0.55f, 0.3f, 0.1f},
+                                              {1.0f, 0.85f, 0.1f}, {0.1f, 0.6f, 1.0f}, {0.2f, 0.85f, 0.3f},
+                                              {0.1f, 0.85f, 0.85f}, {1.0f, 0.55f, 0.1f}, {0.9f, 0.3f, 0.9f},
+                                              {1.0f, 1.0f, 1.0f}};
+        for (std::size_t i = 0; i < n; ++i) {
+            if (!isMirror(i)) {
+                out.setGl(i, dimmed(frame, i));
+                continue;
+            }
+            const RayInfo info = unpackRayInfo(c.info[i].y);
+            out.setGl(i, info.why == UnknownReason::None ? Rgb(0.35f) * std::pow(0.8f, float(info.bounces))
+                                                         : reasons[std::size_t(info.why)]);
+        }
+        // Legend: a swatch per reason, behind_layers at the left (docs/tracing.md lists them).
+        const int bar = std::max(2, c.height / 40), count = kUnknownReasons - 1;
+        for (int y = c.height - bar; y < c.height; ++y)
+            for (int x = 0; x < c.width; ++x) out.set(x, y, reasons[std::size_t(1 + std::min(count - 1, x * count / std::max(1, c.width)))]);
     } else if (kind == "fetches") {
         std::vector<std::uint32_t> f;
         for (std::size_t i = 0; i < n; ++i)

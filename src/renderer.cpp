@@ -30,6 +30,22 @@ constexpr int kMaxImageSize = 8192;
 constexpr int kMaxProbeSize = 4096;
 }  // namespace
 
+std::string_view unknownReasonName(UnknownReason reason) {
+    switch (reason) {
+        case UnknownReason::None: return "none";
+        case UnknownReason::BehindLayers: return "behind_layers";
+        case UnknownReason::Solid: return "solid";
+        case UnknownReason::Silhouette: return "silhouette";
+        case UnknownReason::Precision: return "precision";
+        case UnknownReason::Beside: return "beside";
+        case UnknownReason::Hidden: return "hidden";
+        case UnknownReason::Receding: return "receding";
+        case UnknownReason::FromBehind: return "from_behind";
+        case UnknownReason::Steps: return "steps";
+    }
+    return "none";
+}
+
 double probeBytes(std::size_t count, int size, int layers) {
     // Per texel of a face and layer (src/passes/probes.h): radiance RGBA16F 8, surface RG32UI 8,
     // and the RG32F min/max hierarchy's atlas of levels >= 1, 8 bytes per 8/3 texels. Once per

@@ -16,6 +16,7 @@
 #include "passes/cube_math.h"
 #include "passes/gpu_scene.h"
 #include "passes/probes.h"
+#include "passes/reflection_target.h"
 #include "reference/rays.h"
 #include "scene/mesh_builder.h"
 #include "testsupport/gl_fixture.h"
@@ -145,6 +146,7 @@ Scene mirrorBesideBox() {
 
 struct Behind {
     std::size_t rays = 0, unresolved = 0, correct = 0;
+    std::size_t behindLayers = 0;  ///< unresolved rays the probe left unknown as behind all its layers
 };
 
 /// The rays whose exact hit is on the north wall where the probe at the origin sees the box.
@@ -166,6 +168,7 @@ Behind raysBehindTheBox(const Scene& scene, int layers) {
         const glm::vec4 h = c.hit[ray.pixel];
         b.unresolved += h.w == float(RayStatus::Unresolved);
         b.correct += h.w == float(RayStatus::Hit) && glm::length(glm::vec3(h) - hit) <= 0.01f * x[0].t;
+        b.behindLayers += h.w == float(RayStatus::Unresolved) && unpackRayInfo(c.info[ray.pixel].y).why == UnknownReason::BehindLayers;
     }
     return b;
 }
@@ -174,8 +177,11 @@ TEST_F(LayersGlTest, RayBehindTheBoxIsUnknownWithOneLayerAndTheWallWithMore) {
     const Scene scene = mirrorBesideBox();
     const Behind one = raysBehindTheBox(scene, 1);
     ASSERT_GE(one.rays, 20u) << "the view must reflect the box's shadow";
-    // One layer: the probe sees the box, not what lies behind it. No probe may answer there.
+    // One layer: the probe sees the box, not what lies behind it. No probe may answer there,
+    // and the ray's info says why: behind the probe's only layer, but for the few that graze
+    // the box's outline as the probe sees it, where the walk stops at the edge first (26 of 28).
     EXPECT_EQ(one.unresolved, one.rays);
+    EXPECT_GE(double(one.behindLayers), 0.85 * double(one.rays)) << one.behindLayers << " of " << one.rays;
     // Behind a closed box the wall is the third surface (box front, box back, wall): two
     // layers end at the box's back face and must still say unknown, three or more see the
     // wall, hit within the 1 % tolerance, on all but the rays that graze the box's outline as
@@ -250,6 +256,7 @@ TEST_F(LayersGlTest, TheProbesAnswerRaysAtAWallsEdgeToAQuarterTexel) {
 
 struct FromBehind {
     std::size_t rays = 0, unresolved = 0, correct = 0;
+    std::size_t saidFromBehind = 0;  ///< unresolved with UnknownReason::FromBehind
 };
 
 /// The rays of `scene` (mirrorBesideBox with the box replaced by a panel facing away from the
@@ -272,6 +279,7 @@ FromBehind raysOntoThePanelsBack(const Scene& scene, std::vector<glm::vec3> prob
         const glm::vec4 h = c.hit[ray.pixel];
         b.unresolved += h.w == float(RayStatus::Unresolved);
         b.correct += h.w == float(RayStatus::Hit) && glm::length(glm::vec3(h) - hit) <= 0.01f * t;
+        b.saidFromBehind += h.w == float(RayStatus::Unresolved) && unpackRayInfo(c.info[ray.pixel].y).why == UnknownReason::FromBehind;
     }
     return b;
 }
@@ -295,6 +303,7 @@ TEST_F(LayersGlTest, AHitFromBehindStandsOnlyWhenASecondProbeGivesIt) {
     const FromBehind one = raysOntoThePanelsBack(scene, {a}, "flag");
     ASSERT_GE(one.rays, 20u) << "the view must reflect the panel";
     EXPECT_EQ(one.unresolved, one.rays);
+    EXPECT_EQ(one.saidFromBehind, one.rays);
     const FromBehind two = raysOntoThePanelsBack(scene, {a, b}, "flag");
     ASSERT_EQ(two.rays, one.rays);
     EXPECT_GE(double(two.correct), 0.85 * double(two.rays)) << two.correct << " of " << two.rays;

@@ -258,6 +258,9 @@ TEST_P(RendererRayCountsGlTest, GpuRayCountsMatchThePerPixelReadback) {
         expected.sky += info.status == RayStatus::Sky;
         expected.unresolved += info.status == RayStatus::Unresolved;
         expected.fallback += info.fallback;
+        ++expected.unknownReasons[std::size_t(info.why)];
+        // Every ray the probes left unknown says why, and no other ray does.
+        EXPECT_EQ(info.why != UnknownReason::None, info.status == RayStatus::Unresolved || info.fallback) << "pixel " << i;
         expected.fetches += capture.info[i].x;
         expected.fetchesMax = std::max<std::uint64_t>(expected.fetchesMax, capture.info[i].x);
         *expected.bytes += capture.info[i].z;
@@ -271,6 +274,9 @@ TEST_P(RendererRayCountsGlTest, GpuRayCountsMatchThePerPixelReadback) {
     EXPECT_EQ(stats.rays.sky, expected.sky);
     EXPECT_EQ(stats.rays.unresolved, expected.unresolved);
     EXPECT_EQ(stats.rays.fallback, expected.fallback);
+    for (int k = 1; k < kUnknownReasons; ++k)
+        EXPECT_EQ(stats.rays.unknownReasons[std::size_t(k)], expected.unknownReasons[std::size_t(k)]) << unknownReasonName(UnknownReason(k));
+    EXPECT_EQ(stats.rays.unknownReasons[0], 0u);
     EXPECT_EQ(stats.rays.fetches, expected.fetches);
     EXPECT_EQ(stats.rays.fetchesMax, expected.fetchesMax);
     EXPECT_TRUE(capture.countsBytes);

@@ -89,6 +89,16 @@ RenderOptions FrameArgs::options() const {
     return o;
 }
 
+namespace {
+/// {reason: rays} for the reasons any ray had (an empty object when the probes left none unknown).
+nlohmann::json unknownReasons(const RayCounts& r) {
+    nlohmann::json j = nlohmann::json::object();
+    for (int k = 1; k < kUnknownReasons; ++k)
+        if (r.unknownReasons[std::size_t(k)] != 0) j[std::string(unknownReasonName(UnknownReason(k)))] = r.unknownReasons[std::size_t(k)];
+    return j;
+}
+}  // namespace
+
 nlohmann::json statsJson(const Scene& scene, const FrameStats& st) {
     auto vec3 = [](const glm::vec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); };
     nlohmann::json j;
@@ -118,6 +128,7 @@ nlohmann::json statsJson(const Scene& scene, const FrameStats& st) {
                  {"probe_share", r.share(r.probeAnswered())},
                  {"fallback_share", r.share(r.fallback)},
                  {"layer_hits", r.layerHits},
+                 {"unknown_reasons", unknownReasons(r)},
                  {"fetches_mean", r.mirror ? double(r.fetches) / double(r.mirror) : 0.0},
                  {"fetches_max", r.fetchesMax},
                  {"bytes_per_ray", optionalNumber(r.bytesPerRay())}};

@@ -30,7 +30,7 @@ enum class Verb {
     Fly,             ///< fly forward|right|up DISTANCE: move camera and target together
     ResetCamera,     ///< reset-camera: the scene's own view
     Method,          ///< method NAME
-    View,            ///< view KIND: final or a debug view (status, fetches, layer, normal, position, mirror, probes)
+    View,            ///< view KIND: final or a debug view (status, fetches, layer, normal, position, mirror, probes, unknown)
     Bounces,         ///< bounces N
     Unresolved,      ///< unresolved exact|envmap|flag
     Path,            ///< path fragment|compute

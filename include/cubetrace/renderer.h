@@ -3,6 +3,7 @@
 // leaves that context's state as it found it (docs/embedding.md).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -89,6 +90,25 @@ struct Image {
     std::vector<std::uint8_t> rgba;
 };
 
+/// Why the probes left a segment unknown: the nearest probe's reason, for the rays that went
+/// unresolved or to the exact fallback (docs/tracing.md, "Why a ray is unknown"). The codes
+/// are the shaders' PROBE_WHY_* (shaders/common/probe_trace.glsl).
+enum class UnknownReason : std::uint8_t {
+    None,
+    BehindLayers,  ///< behind all K layers: more surfaces along the probe's texel than layers
+    Solid,         ///< in an interval the layers show solid (inside a closed solid, as the probe sees it)
+    Silhouette,    ///< a hit within a texel of an edge that no neighbouring texel continues
+    Precision,     ///< the texel planes place the hit no better than 1 % of the segment's length
+    Beside,        ///< beside an edge against the sky, where the sub-samples do not decide
+    Hidden,        ///< a surface that no texel centre holds may lie there (the hidden rule)
+    Receding,      ///< past the last sample of a surface that may recede into the texel
+    FromBehind,    ///< met its surface from behind, and no second probe gave the same answer
+    Steps,         ///< the walk's step limit
+};
+inline constexpr int kUnknownReasons = 10;
+/// "behind_layers", "solid", ...: the names of the stats JSON and the `unknown` debug view.
+std::string_view unknownReasonName(UnknownReason reason);
+
 /// What a frame's rays did, counted on the GPU over the mirror pixels.
 struct RayCounts {
     std::uint64_t mirror = 0;      ///< mirror pixels (= rays)
@@ -103,6 +123,9 @@ struct RayCounts {
     std::optional<std::uint64_t> bytes;
     /// Per probe layer: rays whose last segment a probe answered with a hit on that layer.
     std::vector<std::uint64_t> layerHits;
+    /// Per UnknownReason: the rays (unresolved or resolved by the fallback) that the nearest
+    /// probe left unknown for it; [None] stays 0.
+    std::array<std::uint64_t, kUnknownReasons> unknownReasons{};
     /// Rays the probes answered alone: neither unresolved nor resolved by the exact fallback.
     std::uint64_t probeAnswered() const { return mirror - unresolved - fallback; }
     double share(std::uint64_t n) const { return mirror ? double(n) / double(mirror) : 0.0; }

@@ -56,6 +56,21 @@
 // of the batch hits (a quarter of sphere-room's reflection pass on llvmpipe).
 #define PROBE_HIT_TO_CHECK 4
 
+// Why a walk ended unknown: the walk sets probeWhy where it gives up, the path records the
+// nearest probe's (common/rays.glsl, info bits 21-24). The same codes as UnknownReason
+// (include/cubetrace/renderer.h), named by unknownReasonName (src/renderer.cpp).
+#define PROBE_WHY_NONE 0u
+#define PROBE_WHY_BEHIND_LAYERS 1u  // behind all K layers: more surfaces along the texel than layers
+#define PROBE_WHY_SOLID 2u          // in an interval the layers show solid (inside a closed solid as seen from C)
+#define PROBE_WHY_SILHOUETTE 3u     // a hit within a texel of an edge no neighbour continues
+#define PROBE_WHY_PRECISION 4u      // the texel planes place the hit no better than 1 % of the segment
+#define PROBE_WHY_BESIDE 5u         // beside an edge against the sky: the sub-samples do not decide
+#define PROBE_WHY_HIDDEN 6u         // a surface no texel centre holds may lie here (the hidden rule)
+#define PROBE_WHY_RECEDING 7u       // past the last sample of a surface that may recede into the texel
+#define PROBE_WHY_FROM_BEHIND 8u    // met its surface from behind, and no second probe gave the same answer
+#define PROBE_WHY_STEPS 9u          // the walk's step limit
+uint probeWhy = PROBE_WHY_NONE;
+
 #define T_INF 3.0e38
 
 #include "common/probe_texel.glsl"
@@ -201,6 +216,13 @@ bool intervalUsable(int j, TexelPlane lo, TexelPlane hi) {
     return j == 0 || lo.back || hi.sky || !hi.back;
 }
 
+// intervalUsable, and where it is not, why (probeWhy).
+bool usable(int j, TexelPlane lo, TexelPlane hi) {
+    if (intervalUsable(j, lo, hi)) return true;
+    probeWhy = j >= uProbeLayers ? PROBE_WHY_BEHIND_LAYERS : PROBE_WHY_SOLID;
+    return false;
+}
+
 // What the sub-samples of an empty layer-0 texel (its y: `cover`, probe_silhouettes.comp.glsl)
 // say of the surface of its neighbour q = besideStep(k) at the point `pos` (texel units from
 // the texel's corner, the face's S and T): whether it goes on there. The sub-samples around the
@@ -263,14 +285,20 @@ bool onSilhouette(int probe, int layer, int f, ivec2 ij, TexelPlane s, vec3 p, v
                 // The two planes' gap along their shared boundary bounds how far the true
                 // surface may lie from this plane; along the ray that is gap (w . n) / (d . n).
                 float gap = abs(planeDepth(s, wb) - planeDepth(nb, wb)) * abs(dot(wb, s.normal)) / max(abs(dot(d, s.normal)), 1e-3);
-                if (gap > PROBE_HIT_PRECISION * segment) return true;
+                if (gap > PROBE_HIT_PRECISION * segment) {
+                    probeWhy = PROBE_WHY_PRECISION;
+                    return true;
+                }
             }
         }
         if (!found && layer == 0 && fn == f && same.sky) {
             found = coverAt(same.cover, -step, (faceCoords(f, p) * 0.5 + 0.5) * float(uProbeSize) - vec2(nij)) == COVER_HIT;
             nearest = nearest || found;
         }
-        if (!found) return true;
+        if (!found) {
+            probeWhy = PROBE_WHY_SILHOUETTE;
+            return true;
+        }
     }
     return false;
 }
@@ -581,7 +609,7 @@ int walkTexel(int probe, int f, ivec2 ij, vec3 o, vec3 d, float t0, float t1, bo
                               t0, hitPlane, hitLayer, fetches))
             return PROBE_HIT_TO_CHECK;  // at t0 = tHit
     }
-    if (!intervalUsable(j, lo, hi)) return PROBE_UNKNOWN;
+    if (!usable(j, lo, hi)) return PROBE_UNKNOWN;
     int layer;
     float t = crossingIn(j, lo, hi, ownLo, ownHi, o, d, t0, t1, layer);
     if (!first && prevMode != 2 && j != jPrev) {
@@ -598,7 +626,10 @@ int walkTexel(int probe, int f, ivec2 ij, vec3 o, vec3 d, float t0, float t1, bo
             float gd = dot(d, ghost.normal);
             if (gd == 0.0) continue;
             float tg = t0 - planeG(ghost, o, d, t0) / gd;
-            if (tg >= t0 && tg <= tEnd) return PROBE_UNKNOWN;
+            if (tg >= t0 && tg <= tEnd) {
+                probeWhy = PROBE_WHY_RECEDING;
+                return PROBE_UNKNOWN;
+            }
         }
     }
     if (hi.beside != 0u) {  // only on layer 0: j = 0 and the texel empty
@@ -606,12 +637,18 @@ int walkTexel(int probe, int f, ivec2 ij, vec3 o, vec3 d, float t0, float t1, bo
         TexelPlane pb;
         ivec2 nb;
         int rb = besideSurface(probe, f, ij, hi, o, d, t0, layer >= 0 ? t : t1, tb, pb, nb, fetches);
-        if (rb == PROBE_UNKNOWN) return PROBE_UNKNOWN;
+        if (rb == PROBE_UNKNOWN) {
+            probeWhy = PROBE_WHY_BESIDE;
+            return PROBE_UNKNOWN;
+        }
         // The hidden rule: a sub-sample met a surface no texel centre holds at this distance
         // from C; a ray that gets that far inside the texel may meet it (r is convex in t: its
         // maximum over the passage is at an end).
         float tOut = rb == PROBE_HIT ? tb : layer >= 0 ? t : t1;
-        if (max(rayDistance(o, d, t0), rayDistance(o, d, tOut)) >= probeHiddenDepth(hi.cover)) return PROBE_UNKNOWN;
+        if (max(rayDistance(o, d, t0), rayDistance(o, d, tOut)) >= probeHiddenDepth(hi.cover)) {
+            probeWhy = PROBE_WHY_HIDDEN;
+            return PROBE_UNKNOWN;
+        }
         if (rb == PROBE_HIT) {
             tHit = tb;
             hitLayer = 0;
@@ -644,6 +681,7 @@ ProbeResult walkEndsAt(int probe, int r, float tHit, TexelPlane hitPlane, int hi
 // when it is behind every surface of a texel that holds fewer than K.
 ProbeResult walkEnds(float tLimit, int j, TexelPlane hi, TexelPlane lo, int f, ivec2 ij) {
     if (j < uProbeLayers && hi.sky) return leaves(tLimit, f, ij);
+    probeWhy = PROBE_WHY_BEHIND_LAYERS;
     return probeResult(PROBE_UNKNOWN, T_INF, lo, j - 1, f, ij);
 }
 
@@ -670,7 +708,7 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
     int crossedLayer;
     bool ownLo, ownHi;
     int j = locate(probe, f, ij, o, dir, 0.0, 0, true, lo, hi, crossed, crossedLayer, ownLo, ownHi, fetches);
-    if (!intervalUsable(j, lo, hi)) return probeResult(PROBE_UNKNOWN, 0.0, lo, j - 1, f, ij);
+    if (!usable(j, lo, hi)) return probeResult(PROBE_UNKNOWN, 0.0, lo, j - 1, f, ij);
     float tPrev = 0.0;
     float dt = max(tMax, 0.0) / float(LINEAR_STEPS);
     for (int k = 1; k <= LINEAR_STEPS; ++k) {
@@ -682,7 +720,7 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
         TexelPlane nLo, nHi;
         int jn = locate(probe, f, ij, o, dir, t, j, false, nLo, nHi, crossed, crossedLayer, ownLo, ownHi, fetches);
         if (jn == j || crossedLayer < 0) {
-            if (!intervalUsable(jn, nLo, nHi)) return probeResult(PROBE_UNKNOWN, t, nLo, jn - 1, f, ij);
+            if (!usable(jn, nLo, nHi)) return probeResult(PROBE_UNKNOWN, t, nLo, jn - 1, f, ij);
             j = jn;
             lo = nLo;
             hi = nHi;
@@ -730,7 +768,7 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
             return res;
         }
         // A silhouette between the samples: the ray goes on in its new interval.
-        if (!intervalUsable(jn, nLo, nHi)) return probeResult(PROBE_UNKNOWN, t, nLo, jn - 1, f, ij);
+        if (!usable(jn, nLo, nHi)) return probeResult(PROBE_UNKNOWN, t, nLo, jn - 1, f, ij);
         j = jn;
         lo = nLo;
         hi = nHi;
@@ -860,7 +898,10 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
         if (stepTexel(o, dir, t0, axis, signS, signT, f, ij)) lvl = top;  // a new face: from its coarsest level
         else if (top > 0 && (ij >> 1) != (old >> 1)) lvl = 1;          // a new level-1 cell: try skipping again
     }
-    if (end < 0) return probeResult(PROBE_UNKNOWN, t0, lo, j - 1, f, ij);
+    if (end < 0) {
+        probeWhy = PROBE_WHY_STEPS;
+        return probeResult(PROBE_UNKNOWN, t0, lo, j - 1, f, ij);
+    }
     return walkEndsAt(probe, end, endT, endPlane, endLayer, f, ij, endTexel, o, dir, tLimit, fetches);
 }
 
@@ -914,7 +955,10 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
         prevTexel = ij;
         stepTexel(o, dir, t0, axis, signS, signT, f, ij);
     }
-    if (end < 0) return probeResult(PROBE_UNKNOWN, t0, lo, j - 1, f, ij);
+    if (end < 0) {
+        probeWhy = PROBE_WHY_STEPS;
+        return probeResult(PROBE_UNKNOWN, t0, lo, j - 1, f, ij);
+    }
     return walkEndsAt(probe, end, endT, endPlane, endLayer, f, ij, endTexel, o, dir, tLimit, fetches);
 }
 #endif

@@ -22,8 +22,11 @@ void reflectionRay(vec3 p, vec3 n, vec3 eye, out vec3 origin, out vec3 dir) {
 // ReflectionTarget::info.y (src/passes/reflection_target.h, unpackRayInfo): status in bits 0-3, the
 // answering probe + 1 in bits 4-11 (0: none), extra mirror bounces in bits 12-15, bit 16 set
 // when the exact fallback resolved part of the path, the probe layer of the last segment's
-// hit + 1 in bits 17-20 (0: none).
+// hit + 1 in bits 17-20 (0: none), why the probes left a segment unknown in bits 21-24
+// (PROBE_WHY_*, common/probe_trace.glsl: the nearest probe's reason, for the segment that went
+// unresolved or to the fallback; 0: none).
 #define RAY_INFO_FALLBACK 0x10000u
+#define RAY_INFO_WHY_SHIFT 21u
 uint packRayInfo(float status, int probe, int bounces, int layer) {
     return uint(status) | (uint(clamp(probe + 1, 0, 255)) << 4) | (uint(clamp(bounces, 0, 15)) << 12) |
            (uint(clamp(layer + 1, 0, 15)) << 17);

@@ -54,6 +54,7 @@ struct PathResult {
     int layer;        // the probe layer its hit lay on, -1 for none (sky, a reflector hit, unresolved)
     int bounces;      // extra mirror bounces after the G-buffer mirror
     bool fallback;    // some segment was resolved by the exact fallback
+    uint why;         // PROBE_WHY_*: why the nearest probe left the unresolved segment unknown
 };
 
 const vec3 kFlagColor = vec3(1.0, 0.0, 1.0);
@@ -129,6 +130,7 @@ PathResult tracePath(vec3 origin, vec3 dir, bool skipSelfTest, bool leavesBehind
     res.layer = -1;
     res.bounces = 0;
     res.fallback = false;
+    res.why = PROBE_WHY_NONE;
     vec3 throughput = vec3(1.0);
     int mirrors = 1;
     for (;;) {
@@ -154,6 +156,7 @@ PathResult tracePath(vec3 origin, vec3 dir, bool skipSelfTest, bool leavesBehind
         // next (a cold shader cache failed tests that a warm one passed).
         BvhSurface mirrorSurface = BvhSurface(vec3(0.0), vec3(0.0), vec3(0.0), vec2(0.0), 0u, 0u);
         bool mirrorRead = false;
+        uint nearestWhy = PROBE_WHY_NONE;  // why the nearest probe did not answer
         for (int k = 0; k < count; ++k) {
             int next = -1;
             float best = T_INF;
@@ -166,7 +169,9 @@ PathResult tracePath(vec3 origin, vec3 dir, bool skipSelfTest, bool leavesBehind
             }
             tried |= 1u << uint(next);
             if (k == 0) nearest = next;
+            probeWhy = PROBE_WHY_NONE;
             pr = traceProbe(next, origin, dir, tMirror, res.fetches);
+            if (k == 0) nearestWhy = probeWhy;
             // From behind: a second probe must give the same answer (see the header).
             if (fromBehind(pr, dir, leavesBehind, mirrorHit, mirrorSurface, mirrorRead, res.bvhBytes)) {
                 if (pr.status == behindStatus && abs(pr.t - behindT) <= PROBE_HIT_PRECISION * pr.t) {
@@ -177,6 +182,7 @@ PathResult tracePath(vec3 origin, vec3 dir, bool skipSelfTest, bool leavesBehind
                     behindStatus = pr.status;
                     behindT = pr.t;
                 }
+                if (k == 0) nearestWhy = PROBE_WHY_FROM_BEHIND;
                 pr.status = PROBE_UNKNOWN;
                 continue;
             }
@@ -220,6 +226,7 @@ PathResult tracePath(vec3 origin, vec3 dir, bool skipSelfTest, bool leavesBehind
             return res;
         } else {
             // No probe could decide.
+            res.why = nearestWhy;
 #if UNRESOLVED_POLICY == 2
             res.fallback = true;
             exactContinuation(origin, dir, throughput, mirrors, res);
@@ -256,6 +263,7 @@ PathResult tracePath(vec3 origin, vec3 dir, bool skipSelfTest, bool leavesBehind
 // ReflectionTarget::info of a traced path (src/passes/reflection_target.h): fetches, the packed outcome,
 // and the bytes it read: kProbeTexelBytes per probe fetch and the BVH's bytes.
 uvec4 pathInfo(PathResult r) {
-    return uvec4(r.fetches, packRayInfo(r.status, r.probe, r.bounces, r.layer) | (r.fallback ? RAY_INFO_FALLBACK : 0u),
+    return uvec4(r.fetches,
+                 packRayInfo(r.status, r.probe, r.bounces, r.layer) | (r.fallback ? RAY_INFO_FALLBACK : 0u) | (r.why << RAY_INFO_WHY_SHIFT),
                  uint(PROBE_TEXEL_BYTES) * r.fetches + r.bvhBytes, 0u);
 }

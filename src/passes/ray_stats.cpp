@@ -11,6 +11,7 @@ namespace {
 struct RayCounters {
     std::uint32_t mirror, hit, sky, unresolved, fallback, fetchesLow, fetchesHigh, fetchesMax, bytesLow, bytesHigh;
     std::uint32_t layerHits[15];  // rays whose last segment hit probe layer k (packRayInfo: 4 bits)
+    std::uint32_t unknownWhy[16];  // rays per PROBE_WHY_* code (4 bits; UnknownReason)
 };
 constexpr unsigned kSsboCounters = 7;
 }  // namespace
@@ -46,6 +47,7 @@ RayCounts RayStatsPass::run(const GBuffer& gbuffer, const ReflectionTarget& refl
     for (int k = 0; k < 15; ++k)
         if (c.layerHits[k] != 0) used = k + 1;
     out.layerHits.assign(c.layerHits, c.layerHits + used);
+    for (int k = 1; k < kUnknownReasons; ++k) out.unknownReasons[std::size_t(k)] = c.unknownWhy[k];
     return out;
 }
 

@@ -5,6 +5,8 @@
 
 #include <cstdint>
 
+#include <cubetrace/renderer.h>  // UnknownReason
+
 #include "gl/objects.h"
 #include "reference/rays.h"  // RayStatus
 
@@ -19,7 +21,7 @@ struct ReflectionTarget {
     /// RGBA32UI (attachment 2 / image unit 2): x = texture fetches the ray took, y = packed
     /// outcome: bits 0-3 RayStatus, 4-11 probe index + 1 that answered (0: none), 12-15 extra
     /// mirror bounces, 16 exact fallback used, 17-20 probe layer + 1 of the last segment's hit
-    /// (0: none), z = bytes the whole path read (probe texels and BVH records, for methods
+    /// (0: none), 21-24 UnknownReason (0: none), z = bytes the whole path read (probe texels and BVH records, for methods
     /// that count them: ReflectionMethod::countsBytes), w = 0. Layout of y in
     /// shaders/common/rays.glsl (packRayInfo).
     gl::Texture info;
@@ -33,10 +35,13 @@ struct RayInfo {
     int bounces = 0;
     bool fallback = false;  ///< the exact fallback resolved part of the path
     int layer = -1;         ///< probe layer of the last segment's hit, -1 for none
+    /// Why the nearest probe left the segment that went unresolved or to the fallback unknown.
+    UnknownReason why = UnknownReason::None;
 };
 inline RayInfo unpackRayInfo(std::uint32_t packed) {
+    const std::uint32_t why = (packed >> 21) & 0xFu;
     return {RayStatus(packed & 0xFu), int((packed >> 4) & 0xFFu) - 1, int((packed >> 12) & 0xFu), (packed & 0x10000u) != 0,
-            int((packed >> 17) & 0xFu) - 1};
+            int((packed >> 17) & 0xFu) - 1, why < std::uint32_t(kUnknownReasons) ? UnknownReason(why) : UnknownReason::None};
 }
 
 ReflectionTarget makeReflectionTarget(int width, int height);
