@@ -164,6 +164,15 @@ TEST(BenchGlTest, QuickWritesWellFormedResultsAndReport) {
         } else {
             EXPECT_TRUE(row["bytes_per_ray"].is_null()) << m << " " << row["bytes_per_ray"];
         }
+        // Every ray the probes did not answer alone has a reason, and only those.
+        ASSERT_TRUE(row["unknown_reasons"].is_object()) << m;
+        if (row["coverage"].is_number()) {
+            double unknown = 0.0;
+            for (const auto& [reason, count] : row["unknown_reasons"].items()) unknown += count.get<double>();
+            EXPECT_NEAR(unknown, (1.0 - row["coverage"].get<double>()) * row["mirror_pixels"].get<double>(), 1e-6) << m;
+        } else {
+            EXPECT_TRUE(row["unknown_reasons"].empty()) << m;
+        }
         runs[{row["scene"].get<std::string>(), row["method"].get<std::string>()}].emplace_back(row["probe_size"].get<int>(),
                                                                                                  row["layers"].get<int>());
         if (row["layers"] == defaultLayers) tracesLayers.insert(row["method"].get<std::string>());

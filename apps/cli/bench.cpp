@@ -236,6 +236,7 @@ Row makeRow(const Scene& scene, const CompareResult& r, const std::vector<FrameS
     row.bytesPerRay = r.bytesPerRay;
     // Methods that trace the probes count their fetches; envmap and parallax never say unknown.
     if (r.fetchesMean) row.coverage = r.stats.rays.share(r.stats.rays.probeAnswered());
+    row.unknownReasons = r.stats.rays.unknownReasons;
     row.repeats = int(timed.size());
     row.setupMs = setupMs;
     std::vector<double> totals(timed.size(), 0.0);

@@ -3,6 +3,7 @@
 // bench_plots.h). No GL here: the runner (bench.cpp) hands over finished rows and images.
 #pragma once
 
+#include <array>
 #include <map>
 #include <optional>
 #include <string>
@@ -67,6 +68,9 @@ struct Row {
     /// Share of the rays the probes answered alone (neither unresolved nor left to the exact
     /// fallback); unset for methods without probes.
     std::optional<double> coverage;
+    /// Rays the probes left unknown, by the nearest probe's reason (RayCounts::unknownReasons;
+    /// all zero for methods without probes).
+    std::array<std::uint64_t, kUnknownReasons> unknownReasons{};
     int repeats = 0;
     double setupMs = 0;
     std::vector<PassTime> passes;  ///< in the order the renderer ran them, then "total"
