@@ -91,6 +91,19 @@ void costSection(const Viewer& viewer) {
         }
         ImGui::TextUnformatted(hits.c_str());
     }
+    std::string why;
+    for (int k = 1; k < kUnknownReasons; ++k) {
+        if (r.unknownReasons[std::size_t(k)] == 0) continue;
+        why += why.empty() ? "unknown to the probes:" : ",";
+        why += ' ';
+        why += unknownReasonName(UnknownReason(k));
+        why += ' ';
+        why += std::to_string(r.unknownReasons[std::size_t(k)]);
+    }
+    if (!why.empty()) {
+        ImGui::TextWrapped("%s", why.c_str());
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("why the nearest probe left those rays unknown (view 9 shows where; docs/tracing.md)");
+    }
     if (r.fetches > 0)
         ImGui::Text("fetches per ray: mean %.1f, max %llu", r.mirror ? double(r.fetches) / double(r.mirror) : 0.0,
                     static_cast<unsigned long long>(r.fetchesMax));
