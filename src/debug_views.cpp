@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 
 #include <cubetrace/error.h>
 
@@ -73,6 +74,12 @@ Image debugView(std::string_view kind, const Scene& scene, const FrameCapture& c
             out.setGl(i, col * std::pow(perBounce, float(info.bounces)));
         }
     };
+    // A bar of swatches along the bottom, left to right.
+    auto legend = [&](std::span<const Rgb> swatches) {
+        const int bar = std::max(2, c.height / 40), count = int(swatches.size());
+        for (int y = c.height - bar; y < c.height; ++y)
+            for (int x = 0; x < c.width; ++x) out.set(x, y, swatches[std::size_t(std::min(count - 1, x * count / std::max(1, c.width)))]);
+    };
     if (kind == "status") {
         paintRays(0.7f, [](const RayInfo& info) {
             if (info.status == RayStatus::Hit) return Rgb(0.2f, 0.85f, 0.3f);
@@ -90,9 +97,7 @@ Image debugView(std::string_view kind, const Scene& scene, const FrameCapture& c
             return info.layer >= 0 ? layers[std::min(info.layer, 7)] : Rgb(1.0f);
         });
         // Legend: a swatch per layer the probes have, from layer 0 at the left.
-        const int bar = std::max(2, c.height / 40), count = std::clamp(stats.layers, 1, 8);
-        for (int y = c.height - bar; y < c.height; ++y)
-            for (int x = 0; x < c.width; ++x) out.set(x, y, layers[std::min(count - 1, x * count / std::max(1, c.width))]);
+        legend(std::span<const Rgb>(layers, std::size_t(std::clamp(stats.layers, 1, 8))));
     } else if (kind == "unknown") {
         // Why the nearest probe left a ray unknown (the rays that went unresolved or to the
         // fallback), a colour per UnknownReason; every other mirror pixel grey, by bounce.
@@ -110,9 +115,7 @@ Image debugView(std::string_view kind, const Scene& scene, const FrameCapture& c
                                                          : reasons[std::size_t(info.why)]);
         }
         // Legend: a swatch per reason, behind_layers at the left (docs/tracing.md lists them).
-        const int bar = std::max(2, c.height / 40), count = kUnknownReasons - 1;
-        for (int y = c.height - bar; y < c.height; ++y)
-            for (int x = 0; x < c.width; ++x) out.set(x, y, reasons[std::size_t(1 + std::min(count - 1, x * count / std::max(1, c.width)))]);
+        legend(std::span<const Rgb>(reasons + 1, std::size_t(kUnknownReasons - 1)));
     } else if (kind == "fetches") {
         std::vector<std::uint32_t> f;
         for (std::size_t i = 0; i < n; ++i)

@@ -455,7 +455,7 @@ bool imprecise(const Context& c, glm::vec3 p, const Segment& s, int layer) {
 /// all (what a single layer answers); precise when the walk's precision rule would also pass
 /// its end (imprecise()).
 struct Answer {
-    bool answered = false, direct = false, precise = false;
+    bool answered = false, direct = false, precise = false;  ///< direct and precise only where answered
 };
 
 Answer answers(const Context& c, glm::vec3 p, const Segment& s, int layers) {
@@ -605,8 +605,8 @@ Coverage evaluate(const Context& c, const std::vector<glm::vec3>& cands, const s
             const std::uint64_t bit = std::uint64_t(1) << (s % 64);
             const std::size_t word = r * cov.words + s / 64;
             if (a.answered) cov.answered[word] |= bit;
-            if (a.answered && a.direct) cov.direct[word] |= bit;
-            if (a.answered && a.precise) cov.precise[word] |= bit;
+            if (a.direct) cov.direct[word] |= bit;
+            if (a.precise) cov.precise[word] |= bit;
         }
     });
     return cov;

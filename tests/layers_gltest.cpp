@@ -144,6 +144,21 @@ Scene mirrorBesideBox() {
     return s;
 }
 
+/// mirrorBesideBox with the box replaced by a single-sided panel in its front face's place,
+/// facing +Z (toward the probe and the mirror) or -Z (away from them).
+Scene mirrorBesideAPanel(bool facingTheProbe) {
+    Scene scene = mirrorBesideBox();
+    Mesh panel = makeQuad(2.0f * kBoxHalf.x, 2.0f * kBoxHalf.y);
+    panel.name = "panel";
+    panel.material = 1;
+    // makeQuad faces +Y in the XZ plane: stand it up at the box's front.
+    panel.worldFromObject = glm::rotate(glm::translate(glm::mat4(1.0f), kBoxCenter + glm::vec3(0.0f, 0.0f, kBoxHalf.z)),
+                                        glm::radians(facingTheProbe ? 90.0f : -90.0f), glm::vec3(1.0f, 0.0f, 0.0f));
+    for (Mesh& m : scene.meshes)
+        if (m.name == "box") m = panel;
+    return scene;
+}
+
 struct Behind {
     std::size_t rays = 0, unresolved = 0, correct = 0;
     std::size_t behindLayers = 0;  ///< unresolved rays the probe left unknown as behind all its layers
@@ -202,15 +217,7 @@ TEST_F(LayersGlTest, RayBehindAnOpenPanelNeedsTwoLayers) {
     // free and the wall is the second surface. crossings() still treats the box as solid, so
     // the rays are picked as behind the box's volume; those that pass through where the box
     // was now reach the wall too, and are left out.
-    Scene scene = mirrorBesideBox();
-    Mesh panel = makeQuad(2.0f * kBoxHalf.x, 2.0f * kBoxHalf.y);
-    panel.name = "panel";
-    panel.material = 1;
-    // makeQuad faces +Y in the XZ plane: stand it up facing +Z (toward the probe) at the box's front.
-    panel.worldFromObject = glm::rotate(glm::translate(glm::mat4(1.0f), kBoxCenter + glm::vec3(0.0f, 0.0f, kBoxHalf.z)),
-                                        glm::radians(90.0f), glm::vec3(1.0f, 0.0f, 0.0f));
-    for (Mesh& m : scene.meshes)
-        if (m.name == "box") m = panel;
+    const Scene scene = mirrorBesideAPanel(true);
     const Behind one = raysBehindTheBox(scene, 1);
     ASSERT_GE(one.rays, 20u);
     EXPECT_EQ(one.unresolved, one.rays);
@@ -290,15 +297,7 @@ TEST_F(LayersGlTest, AHitFromBehindStandsOnlyWhenASecondProbeGivesIt) {
     // behind is either such an open surface or a surface the walk reached past a nearer one
     // it missed (reflection_path.glsl, fromBehind): with one probe it is unknown, with a
     // second probe that gives the same answer it stands.
-    Scene scene = mirrorBesideBox();
-    Mesh panel = makeQuad(2.0f * kBoxHalf.x, 2.0f * kBoxHalf.y);
-    panel.name = "panel";
-    panel.material = 1;
-    // makeQuad faces +Y in the XZ plane: stand it up facing -Z (away from the mirror and the probes).
-    panel.worldFromObject = glm::rotate(glm::translate(glm::mat4(1.0f), kBoxCenter + glm::vec3(0.0f, 0.0f, kBoxHalf.z)),
-                                        glm::radians(-90.0f), glm::vec3(1.0f, 0.0f, 0.0f));
-    for (Mesh& m : scene.meshes)
-        if (m.name == "box") m = panel;
+    const Scene scene = mirrorBesideAPanel(false);
     const glm::vec3 a(0.0f), b(-0.6f, 0.5f, 0.2f);
     const FromBehind one = raysOntoThePanelsBack(scene, {a}, "flag");
     ASSERT_GE(one.rays, 20u) << "the view must reflect the panel";

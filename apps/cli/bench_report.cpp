@@ -156,10 +156,7 @@ Json rowJson(const Row& r) {
     j["probe_budget"] = r.probeBudget ? Json(*r.probeBudget) : Json(nullptr);
     j["probe_source"] = r.probeSource.empty() ? Json(nullptr) : Json(r.probeSource);
     j["coverage"] = optionalNumber(r.coverage);
-    Json why = Json::object();
-    for (int k = 1; k < kUnknownReasons; ++k)
-        if (r.unknownReasons[std::size_t(k)] != 0) why[std::string(unknownReasonName(UnknownReason(k)))] = r.unknownReasons[std::size_t(k)];
-    j["unknown_reasons"] = why;
+    j["unknown_reasons"] = unknownReasonsJson(r.unknownReasons);
     j["time_ms"] = median;  // over the timed frames, not the compared frame's own
     j["repeats"] = r.repeats;
     j["time_ms_min"] = lo;

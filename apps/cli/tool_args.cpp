@@ -89,16 +89,6 @@ RenderOptions FrameArgs::options() const {
     return o;
 }
 
-namespace {
-/// {reason: rays} for the reasons any ray had (an empty object when the probes left none unknown).
-nlohmann::json unknownReasons(const RayCounts& r) {
-    nlohmann::json j = nlohmann::json::object();
-    for (int k = 1; k < kUnknownReasons; ++k)
-        if (r.unknownReasons[std::size_t(k)] != 0) j[std::string(unknownReasonName(UnknownReason(k)))] = r.unknownReasons[std::size_t(k)];
-    return j;
-}
-}  // namespace
-
 nlohmann::json statsJson(const Scene& scene, const FrameStats& st) {
     auto vec3 = [](const glm::vec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); };
     nlohmann::json j;
@@ -128,7 +118,7 @@ nlohmann::json statsJson(const Scene& scene, const FrameStats& st) {
                  {"probe_share", r.share(r.probeAnswered())},
                  {"fallback_share", r.share(r.fallback)},
                  {"layer_hits", r.layerHits},
-                 {"unknown_reasons", unknownReasons(r)},
+                 {"unknown_reasons", unknownReasonsJson(r.unknownReasons)},
                  {"fetches_mean", r.mirror ? double(r.fetches) / double(r.mirror) : 0.0},
                  {"fetches_max", r.fetchesMax},
                  {"bytes_per_ray", optionalNumber(r.bytesPerRay())}};
@@ -169,6 +159,13 @@ int runTool(std::string_view tool, CLI::App& app, int argc, char** argv, const s
 nlohmann::json numberOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 nlohmann::json optionalNumber(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
+
+nlohmann::json unknownReasonsJson(const std::array<std::uint64_t, kUnknownReasons>& counts) {
+    nlohmann::json j = nlohmann::json::object();
+    for (int k = 1; k < kUnknownReasons; ++k)
+        if (counts[std::size_t(k)] != 0) j[std::string(unknownReasonName(UnknownReason(k)))] = counts[std::size_t(k)];
+    return j;
+}
 
 nlohmann::json metricsJson(const Scene& scene, const CompareResult& r, int bounces) {
     nlohmann::json j = statsJson(scene, r.stats);

@@ -3,6 +3,8 @@
 // JSON reads like a render's.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <string_view>
@@ -69,5 +71,8 @@ nlohmann::json metricsJson(const Scene& scene, const CompareResult& result, int 
 nlohmann::json numberOrNull(double v);
 /// A JSON number, or null where there is none (fetches or bytes of methods that count none).
 nlohmann::json optionalNumber(const std::optional<double>& v);
+/// {reason: rays} of RayCounts::unknownReasons, the reasons no ray had left out (an empty
+/// object when the probes left none unknown): the stats JSON's and the bench rows'.
+nlohmann::json unknownReasonsJson(const std::array<std::uint64_t, kUnknownReasons>& counts);
 
 }  // namespace cubetrace::cli

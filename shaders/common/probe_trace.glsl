@@ -210,16 +210,15 @@ bool continuousAcross(TexelPlane a, TexelPlane b, vec3 w) {
 }
 
 // Whether the interval between lo (layer j - 1) and hi (layer j) can be walked: inside a
-// closed solid it cannot (lo a front face, hi a back face), nor behind all K layers.
-bool intervalUsable(int j, TexelPlane lo, TexelPlane hi) {
-    if (j >= uProbeLayers) return false;
-    return j == 0 || lo.back || hi.sky || !hi.back;
-}
-
-// intervalUsable, and where it is not, why (probeWhy).
+// closed solid it cannot (lo a front face, hi a back face), nor behind all K layers. Where it
+// cannot, probeWhy says which.
 bool usable(int j, TexelPlane lo, TexelPlane hi) {
-    if (intervalUsable(j, lo, hi)) return true;
-    probeWhy = j >= uProbeLayers ? PROBE_WHY_BEHIND_LAYERS : PROBE_WHY_SOLID;
+    if (j >= uProbeLayers) {
+        probeWhy = PROBE_WHY_BEHIND_LAYERS;
+        return false;
+    }
+    if (j == 0 || lo.back || hi.sky || !hi.back) return true;
+    probeWhy = PROBE_WHY_SOLID;
     return false;
 }
 

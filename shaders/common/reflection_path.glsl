@@ -94,6 +94,10 @@ void exactContinuation(vec3 origin, vec3 dir, vec3 throughput, int mirrors, inou
 // normal points away from (the probes' facing bit; for an exact hit BvhSurface::facing).
 bool metFromBehind(vec3 meshNormal, vec3 dir) { return dot(meshNormal, dir) > 0.0; }
 
+// The mesh's own normal at a probe's hit (the stored normal faces C; the facing bit says which
+// way the mesh's points).
+vec3 meshNormal(ProbeResult pr) { return pr.back ? -pr.normal : pr.normal; }
+
 // Whether a probe's answer has the segment meet a surface from behind: its hit (the probe's
 // texel) or, for PROBE_BEYOND, the reflector's exact hit. A ray through free space meets a
 // closed solid's outside first, so from behind it meets only an open surface (a sheet, a shell
@@ -108,7 +112,7 @@ bool metFromBehind(vec3 meshNormal, vec3 dir) { return dot(meshNormal, dir) > 0.
 // reflector's hit is read once (mirrorRead) and kept for the bounce.
 bool fromBehind(ProbeResult pr, vec3 dir, bool leavesBehind, BvhHit mirrorHit, inout BvhSurface mirrorSurface,
                 inout bool mirrorRead, inout uint bytes) {
-    if (pr.status == PROBE_HIT) return !(leavesBehind && pr.mirror) && metFromBehind(pr.back ? -pr.normal : pr.normal, dir);
+    if (pr.status == PROBE_HIT) return !(leavesBehind && pr.mirror) && metFromBehind(meshNormal(pr), dir);
     if (pr.status != PROBE_BEYOND || mirrorHit.triangle < 0 || leavesBehind) return false;
     if (!mirrorRead) {
         mirrorSurface = bvhSurface(mirrorHit, bytes);
@@ -211,7 +215,7 @@ PathResult tracePath(vec3 origin, vec3 dir, bool skipSelfTest, bool leavesBehind
             p = origin + pr.t * dir;
             n = dot(pr.normal, dir) > 0.0 ? -pr.normal : pr.normal;
             bounce = pr.mirror;
-            leavesBehind = metFromBehind(pr.back ? -pr.normal : pr.normal, dir);
+            leavesBehind = metFromBehind(meshNormal(pr), dir);
             res.hit = p;
             res.status = STATUS_HIT;
             if (!bounce) {
