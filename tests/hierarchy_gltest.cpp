@@ -112,9 +112,30 @@ void checkSilhouettes(const Scene& scene, const ProbeSet& probes, glm::vec3 cent
     }
 }
 
+/// Every cell above level 1 holds the min and max of its four children, flagged solid when any
+/// is, up to one cell for the face.
+void checkReduction(const ProbeSet& probes, int face, int layer, std::vector<glm::vec2> child) {
+    for (int level = 2; (probes.size >> level) >= 1; ++level) {
+        const std::vector<glm::vec2> coarse = ProbeHierarchyPass::read(probes, 0, face, level, layer);
+        const int cs = probes.size >> level, fs = cs * 2;
+        for (int j = 0; j < cs; ++j)
+            for (int i = 0; i < cs; ++i) {
+                const glm::vec2 c[4] = {child[std::size_t(2 * j * fs + 2 * i)], child[std::size_t(2 * j * fs + 2 * i + 1)],
+                                        child[std::size_t((2 * j + 1) * fs + 2 * i)], child[std::size_t((2 * j + 1) * fs + 2 * i + 1)]};
+                const glm::vec2 got = coarse[std::size_t(j * cs + i)];
+                EXPECT_EQ(got.x, std::min(std::min(c[0].x, c[1].x), std::min(c[2].x, c[3].x))) << probes.size << "² level " << level;
+                EXPECT_EQ(std::abs(got.y), std::max(std::max(std::abs(c[0].y), std::abs(c[1].y)), std::max(std::abs(c[2].y), std::abs(c[3].y))))
+                    << probes.size << "² level " << level;
+                EXPECT_EQ(got.y < 0.0f, c[0].y < 0.0f || c[1].y < 0.0f || c[2].y < 0.0f || c[3].y < 0.0f) << probes.size << "² level " << level;
+            }
+        child = coarse;
+    }
+    EXPECT_EQ(child.size(), 1u) << "the atlas ends at one cell per face";
+}
+
 /// Builds one 128² probe at `center` with 3 layers and checks its pyramid against brute force.
 void checkPyramid(const Scene& scene, glm::vec3 center, PyramidCounts& counts) {
-    const int size = 128, layers = 3, levels = 8;
+    const int size = 128, layers = 3;
     GpuScene gpu(scene);
     const gl::ShaderSources shaders;
     ProbeBakePass bake(shaders);
@@ -217,26 +238,7 @@ void checkPyramid(const Scene& scene, glm::vec3 center, PyramidCounts& counts) {
                     EXPECT_GE(std::abs(got.y), std::min(mx, 3e38f) * (1.0f - 1e-5f)) << layer << " " << face << " " << i << "," << j;
                     loose += got.x < 0.98f * mn;
                 }
-            // Every coarser cell holds the min and max of its four children, flagged solid when any is.
-            std::vector<glm::vec2> child = level1;
-            for (int level = 2; level < levels; ++level) {
-                const std::vector<glm::vec2> coarse = ProbeHierarchyPass::read(probes, 0, face, level, layer);
-                const int cs = size >> level, fs = cs * 2;
-                for (int j = 0; j < cs; ++j)
-                    for (int i = 0; i < cs; ++i) {
-                        const glm::vec2 c[4] = {child[std::size_t(2 * j * fs + 2 * i)], child[std::size_t(2 * j * fs + 2 * i + 1)],
-                                                child[std::size_t((2 * j + 1) * fs + 2 * i)],
-                                                child[std::size_t((2 * j + 1) * fs + 2 * i + 1)]};
-                        const glm::vec2 got = coarse[std::size_t(j * cs + i)];
-                        EXPECT_EQ(got.x, std::min(std::min(c[0].x, c[1].x), std::min(c[2].x, c[3].x))) << level;
-                        EXPECT_EQ(std::abs(got.y), std::max(std::max(std::abs(c[0].y), std::abs(c[1].y)),
-                                                            std::max(std::abs(c[2].y), std::abs(c[3].y))))
-                            << level;
-                        EXPECT_EQ(got.y < 0.0f, c[0].y < 0.0f || c[1].y < 0.0f || c[2].y < 0.0f || c[3].y < 0.0f) << level;
-                    }
-                child = coarse;
-            }
-            EXPECT_EQ(child.size(), 1u) << "the atlas ends at one cell per face";
+            checkReduction(probes, face, layer, level1);
         }
 }
 
@@ -244,8 +246,8 @@ TEST_F(HierarchyGlTest, PyramidBoundsTheReconstructedSurfaceOnEveryLayer) {
     // occluders: boxes in a room, so layers 1 and 2 hold back faces and walls behind them; the
     // probe at the ellipsoid mirror's centre sees every pillar, face on and from behind. torus:
     // open to the sky, so layer 0 has empty texels beside the floor's and the objects' edges;
-    // the probe in the ring's hole. At 128² a slice takes 4 x 4 workgroups, so levels 6 and 7
-    // come from the last of them to finish (shaders/probe_hierarchy.comp.glsl).
+    // the probe in the ring's hole. At 128² a slice takes 2 x 2 workgroups, so level 7 comes
+    // from the last of them to finish (shaders/probe_hierarchy.comp.glsl).
     PyramidCounts occluders, torus;
     checkPyramid(loadScene("occluders"), builtin::kEllipsoidCenter, occluders);
     checkPyramid(loadScene("torus"), builtin::kTorusCenter, torus);
@@ -271,6 +273,44 @@ TEST_F(HierarchyGlTest, PyramidBoundsTheReconstructedSurfaceOnEveryLayer) {
         << "texels whose hidden depth differs from Embree's";
     // At 128² the closed-form bound is within 2 % of the exact minimum nearly everywhere.
     EXPECT_LE(occluders.loose + torus.loose, 20) << "level-1 minima more than 2 % below the exact one";
+}
+
+TEST_F(HierarchyGlTest, EveryProbeSizeGetsItsWholePyramid) {
+    // The dispatch changes shape with the size (shaders/probe_hierarchy.comp.glsl): one cell
+    // at 2² and 4², one invocation's 8 x 8 texels at 8², shared memory up to 64², the last
+    // workgroup of a slice above. At every size each level-1 cell holds its texels' own
+    // distances between its min and max, and the reduction goes up to one cell.
+    const Scene scene = loadScene("torus");
+    GpuScene gpu(scene);
+    const gl::ShaderSources shaders;
+    ProbeBakePass bake(shaders);
+    ProbeHierarchyPass hierarchy(shaders);
+    const GpuBvh bvh(scene, gatherTriangles(scene), "test bvh");
+    for (int size = 2; size <= 256; size *= 2) {
+        ProbeSet probes = bake.makeTarget(scene, makeProbes(scene, {builtin::kTorusCenter}, true), size, 2);
+        bake.run(gpu, probes);
+        gl::Buffer probeInfo;
+        uploadProbeInfo(probes, probeInfo);
+        ProbeSilhouettePass(shaders).run(gpu, bvh, probeInfo, true, probes);
+        hierarchy.run(probes);
+        int surfaces = 0;
+        for (int layer = 0; layer < 2; ++layer)
+            for (int face = 0; face < 6; ++face) {
+                const std::vector<ProbeTexel> texels = ProbeBakePass::readSurface(probes, 0, face, layer);
+                const std::vector<glm::vec2> level1 = ProbeHierarchyPass::read(probes, 0, face, 1, layer);
+                for (int j = 0; j < size; ++j)
+                    for (int i = 0; i < size; ++i) {
+                        const ProbeTexel& t = texels[std::size_t(j * size + i)];
+                        if (std::isinf(t.distance)) continue;
+                        ++surfaces;
+                        const glm::vec2 cell = level1[std::size_t((j / 2) * (size / 2) + i / 2)];
+                        EXPECT_LE(cell.x, t.distance * (1.0f + 1e-5f)) << size << "² layer " << layer << " face " << face << " texel " << i << "," << j;
+                        EXPECT_GE(std::abs(cell.y), t.distance * (1.0f - 1e-5f)) << size << "² layer " << layer << " face " << face << " texel " << i << "," << j;
+                    }
+                checkReduction(probes, face, layer, level1);
+            }
+        EXPECT_GT(surfaces, size * size) << size << "²: the torus probe sees more than one face's worth of surface";
+    }
 }
 
 FrameCapture capture(const Scene& scene, RenderOptions o) {
