@@ -1,5 +1,5 @@
 #version 450 core
-// The min/max distance hierarchy of every stale probe face and layer, in one dispatch.
+// The min/max distance hierarchy of every stale probe face, all its layers, in one dispatch.
 //
 // Per cell of 2^l x 2^l texels (l >= 1) and layer: the range of distances from C that the
 // finest test's surface reconstruction (each texel's plane) takes anywhere inside the cell's
@@ -10,36 +10,49 @@
 // there, or the distance of a surface its sub-samples met off those planes (the hidden rule),
 // whichever is less; cells with neither hold (+inf, +inf): they never stop a ray in front of
 // the layer.
-// The max is negated where the interval in front of the layer is solid in some texel (a back
-// face right behind a front face): the walk may not skip through such a cell.
+// What a cell of slice (layer) j stores is what the walk in interval j (behind layer j - 1, in
+// front of layer j) asks of it, in one fetch: x = layer j's min, y = layer j - 1's max (0 for
+// layer 0), negated where interval j is solid in some texel (a back face right behind a front
+// face): the walk may not skip through such a cell. Layer j's own max serves interval j + 1,
+// in the next slice.
 //
 // Level 0 (one texel) is never stored: the walk's finest step reads the texel itself. Each
-// invocation bounds its 8 x 8 texels straight from the bake's output and reduces them to
-// levels 1 to 3 in registers, a workgroup of 8 x 8 reduces its 64 x 64 texels on to level 6
-// in shared memory, and the last workgroup of a slice to finish (a counter per slice) builds
-// the levels above from the level-6 cells all of them wrote. Few invocations and barriers per
-// texel: what a software rasterizer pays most for (8 x 8 texels an invocation instead of
-// 4 x 4: a fifth less time on llvmpipe); a GPU does not mind, and a 512² face still gets 4096
-// invocations.
+// invocation bounds its 8 x 8 texels straight from the bake's output, layer after layer (it
+// keeps the previous layer's level-1 maxima), and reduces them to levels 1 to 3 in registers,
+// a workgroup of 8 x 8 reduces its 64 x 64 texels on to level 6 in shared memory, and the last
+// workgroup of a face to finish (a counter per face) builds the levels above from the level-6
+// cells all of them wrote. Few invocations and barriers per texel: what a software rasterizer
+// pays most for (8 x 8 texels an invocation instead of 4 x 4: a fifth less time on llvmpipe);
+// a GPU does not mind, and a 512² face still gets 4096 invocations.
 // Layout: one atlas per slice (common/probe_trace.glsl, hierarchyCell).
 #include "common/probe_trace.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(binding = 0, rg32f) coherent uniform image2DArray uHierarchy;
-layout(std430, binding = 6) readonly buffer Slices {
-    uint slices[];  // per workgroup layer z: the probe slice 6 (k P + p) + f it builds
+layout(std430, binding = 6) readonly buffer Faces {
+    uint faces[];  // per workgroup layer z: the probe face 6 p + f it builds, every layer
 };
 layout(std430, binding = 7) coherent buffer Done {
     uint done[];  // per z: workgroups finished (zeroed before the dispatch)
 };
 uniform int uLevels;  // log2(N) + 1, level 0 included
 
-shared vec2 sCells[8][8];
+// A cell while it is reduced: (layer j's min, layer j's max, layer j - 1's max, 1 where
+// interval j is solid in some texel, else 0).
+shared vec4 sCells[8][8];
 shared bool sLast;
 
-const vec2 kNone = vec2(T_INF, 0.0);  // identity of the reduction (outside the face)
+const vec4 kNone = vec4(T_INF, 0.0, 0.0, 0.0);  // identity of the reduction (outside the face)
 
-vec2 combine(vec2 a, vec2 b) {
+vec4 combine(vec4 a, vec4 b) { return vec4(min(a.x, b.x), max(a.yzw, b.yzw)); }
+
+// The stored form of a cell; the solid flag is the sign, kept where the max is 0.
+void put(ivec2 c, int level, int slice, vec4 b) {
+    imageStore(uHierarchy, ivec3(hierarchyCell(c, level), slice), vec4(b.x, b.w > 0.0 ? -max(b.z, 1e-30) : b.z, 0.0, 0.0));
+}
+
+// The reduction of stored cells (levels above a workgroup's).
+vec2 combineStored(vec2 a, vec2 b) {
     float mx = max(abs(a.y), abs(b.y));
     return vec2(min(a.x, b.x), (a.y < 0.0 || b.y < 0.0) ? -mx : mx);
 }
@@ -95,102 +108,97 @@ vec2 ownBounds(uvec2 v, ivec2 t, mat3 face) {
     return vec2(b.x, (v.x & PROBE_TEXEL_SOLID_IN_FRONT) != 0u ? -b.y : b.y);
 }
 
-// Bounds of texel t over its pyramid: its own plane's; for an empty texel flagged beside a
+// Bounds of texel t over its pyramid, as a cell (layer j - 1's max left 0): its own plane's; for an empty texel flagged beside a
 // surface (layer 0 only: the silhouette pass flags no other), the least depth of the flagged
 // neighbours' planes over the half of it toward each. An empty texel without flags costs no
 // load beyond its own.
-vec2 texelBounds(int slice, mat3 face, ivec2 t) {
+vec4 texelBounds(int slice, mat3 face, ivec2 t) {
     uvec2 v = imageLoad(uProbeSurface, ivec3(t, slice)).xy;
-    if (!noSurfaceIn(v)) return ownBounds(v, t, face);
-    if ((v.y & PROBE_TEXEL_BESIDE_SURFACE) == 0u) return vec2(T_INF, T_INF);
+    if (!noSurfaceIn(v)) {
+        vec2 b = ownBounds(v, t, face);
+        return vec4(b.x, abs(b.y), 0.0, b.y < 0.0 ? 1.0 : 0.0);
+    }
+    if ((v.y & PROBE_TEXEL_BESIDE_SURFACE) == 0u) return vec4(T_INF, T_INF, 0.0, 0.0);
     float mn = T_INF;
     for (int k = 0; k < 4; ++k) {
         if ((v.y & (1u << (PROBE_TEXEL_BESIDE_SHIFT + uint(k)))) == 0u) continue;
         ivec2 n = t + besideStep(k);
         mn = min(mn, planeBounds(imageLoad(uProbeSurface, ivec3(n, slice)).xy, n, t, face).x);
     }
-    return vec2(min(mn, probeHiddenDepth(v.y)), T_INF);  // and where the walk's hidden rule answers
-}
-
-// Levels 1 and 2 of the 4 x 4 texels from `base`: level 1 stored, level 2 returned.
-vec2 block4(int slice, mat3 face, ivec2 base) {
-    vec2 b2 = kNone;
-    for (int c = 0; c < 4; ++c) {
-        ivec2 t = base + 2 * ivec2(c & 1, c >> 1);
-        vec2 b1 = combine(combine(texelBounds(slice, face, t), texelBounds(slice, face, t + ivec2(1, 0))),
-                          combine(texelBounds(slice, face, t + ivec2(0, 1)), texelBounds(slice, face, t + ivec2(1, 1))));
-        imageStore(uHierarchy, ivec3(hierarchyCell(t >> 1, 1), slice), vec4(b1, 0.0, 0.0));
-        b2 = combine(b2, b1);
-    }
-    return b2;
-}
-
-// Levels 1 to 3 of the 8 x 8 texels from `base`: levels 1 and 2 stored, level 3 returned.
-vec2 block8(int slice, mat3 face, ivec2 base) {
-    vec2 b3 = kNone;
-    for (int c = 0; c < 4; ++c) {
-        ivec2 t = base + 4 * ivec2(c & 1, c >> 1);
-        vec2 b2 = block4(slice, face, t);
-        imageStore(uHierarchy, ivec3(hierarchyCell(t >> 2, 2), slice), vec4(b2, 0.0, 0.0));
-        b3 = combine(b3, b2);
-    }
-    return b3;
+    return vec4(min(mn, probeHiddenDepth(v.y)), T_INF, 0.0, 0.0);  // and where the walk's hidden rule answers
 }
 
 void main() {
     uint z = gl_WorkGroupID.z;
-    int slice = int(slices[z]);
-    int f = slice % 6;
+    int p = int(faces[z]) / 6, f = int(faces[z]) % 6;
     int N = uProbeSize, top = uLevels - 1;
     ivec2 lid = ivec2(gl_LocalInvocationID.xy);
     ivec2 group = ivec2(gl_WorkGroupID.xy);
-
     mat3 face = mat3(faceM(f), faceS(f), faceT(f));
-    if (top <= 2) {
-        // A 2² or 4² probe: one cell of its top level, nothing to reduce.
-        if (lid == ivec2(0)) {
-            if (top == 1) {
-                vec2 b1 = combine(combine(texelBounds(slice, face, ivec2(0)), texelBounds(slice, face, ivec2(1, 0))),
-                                  combine(texelBounds(slice, face, ivec2(0, 1)), texelBounds(slice, face, ivec2(1))));
-                imageStore(uHierarchy, ivec3(hierarchyCell(ivec2(0), 1), slice), vec4(b1, 0.0, 0.0));
-            } else {
-                imageStore(uHierarchy, ivec3(hierarchyCell(ivec2(0), 2), slice), vec4(block4(slice, face, ivec2(0)), 0.0, 0.0));
+
+    // This invocation's block of texels: 8 x 8 from `base` (its level-3 cell), or the whole
+    // face of a 2² or 4² probe in the first invocation.
+    ivec2 cell3 = group * 8 + lid;
+    bool small = top <= 2;
+    bool holdsBlock = small ? lid == ivec2(0) : all(lessThan(cell3, ivec2(N >> 3)));
+    ivec2 base = small ? ivec2(0) : 8 * cell3;
+    int side1 = small ? N >> 1 : 4;  // level-1 cells a side in the block
+    float prevMax[16];               // the previous layer's max per level-1 cell of the block
+    for (int i = 0; i < 16; ++i) prevMax[i] = 0.0;
+
+    for (int j = 0; j < uProbeLayers; ++j) {
+        int slice = probeSlice(p, j, f);
+        // Levels 1 to 3 in registers.
+        vec4 b3 = kNone;
+        if (holdsBlock) {
+            for (int q = 0; q < 4; ++q) {
+                ivec2 c2 = ivec2(q & 1, q >> 1);  // level-2 cell in the block
+                if (2 * c2.x >= side1 || 2 * c2.y >= side1) continue;
+                vec4 b2 = kNone;
+                for (int c = 0; c < 4; ++c) {
+                    ivec2 c1 = 2 * c2 + ivec2(c & 1, c >> 1);  // level-1 cell in the block
+                    ivec2 t = base + 2 * c1;
+                    vec4 b1 = combine(combine(texelBounds(slice, face, t), texelBounds(slice, face, t + ivec2(1, 0))),
+                                      combine(texelBounds(slice, face, t + ivec2(0, 1)), texelBounds(slice, face, t + ivec2(1))));
+                    int k = 4 * c1.y + c1.x;
+                    b1.z = prevMax[k];
+                    prevMax[k] = b1.y;
+                    put((base >> 1) + c1, 1, slice, b1);
+                    b2 = combine(b2, b1);
+                }
+                if (top >= 2) put((base >> 2) + c2, 2, slice, b2);
+                b3 = combine(b3, b2);
             }
+            if (top >= 3) put(cell3, 3, slice, b3);
         }
-        return;
-    }
+        if (top <= 3) continue;
 
-    // Levels 1 to 3: this invocation's 8 x 8 texels.
-    ivec2 cell = group * 8 + lid;  // level-3 cell
-    vec2 b = kNone;
-    if (all(lessThan(cell, ivec2(N >> 3)))) {
-        b = block8(slice, face, 8 * cell);
-        imageStore(uHierarchy, ivec3(hierarchyCell(cell, 3), slice), vec4(b, 0.0, 0.0));
-    }
-    sCells[lid.y][lid.x] = b;
-
-    // Levels 4..6 in shared memory: level l has 8 >> (l - 3) cells a side in the group.
-    int groupTop = min(top, 6);
-    for (int l = 4; l <= groupTop; ++l) {
-        barrier();
-        int side = 8 >> (l - 3);
-        bool inside = all(lessThan(lid, ivec2(side)));
-        vec2 r = kNone;
-        if (inside) {
-            ivec2 q = 2 * lid;
-            r = combine(combine(sCells[q.y][q.x], sCells[q.y][q.x + 1]), combine(sCells[q.y + 1][q.x], sCells[q.y + 1][q.x + 1]));
-        }
-        barrier();
-        if (inside) {
-            sCells[lid.y][lid.x] = r;
-            ivec2 c = group * side + lid;
-            if (all(lessThan(c, ivec2(N >> l)))) imageStore(uHierarchy, ivec3(hierarchyCell(c, l), slice), vec4(r, 0.0, 0.0));
+        // Levels 4..6 in shared memory: level l has 8 >> (l - 3) cells a side in the group.
+        barrier();  // the previous layer's last reads of sCells are done
+        sCells[lid.y][lid.x] = b3;
+        int groupTop = min(top, 6);
+        for (int l = 4; l <= groupTop; ++l) {
+            barrier();
+            int side = 8 >> (l - 3);
+            bool inside = all(lessThan(lid, ivec2(side)));
+            vec4 r = kNone;
+            if (inside) {
+                ivec2 q = 2 * lid;
+                r = combine(combine(sCells[q.y][q.x], sCells[q.y][q.x + 1]), combine(sCells[q.y + 1][q.x], sCells[q.y + 1][q.x + 1]));
+            }
+            barrier();
+            if (inside) {
+                sCells[lid.y][lid.x] = r;
+                ivec2 c = group * side + lid;
+                if (all(lessThan(c, ivec2(N >> l)))) put(c, l, slice, r);
+            }
         }
     }
     if (top <= 6) return;
 
-    // Levels 7.. need every workgroup's level-6 cells: the last workgroup of the slice builds
-    // them. Its own writes and the others' are visible once the counter says all are done.
+    // Levels 7.. need every workgroup's level-6 cells: the last workgroup of the face builds
+    // them, every layer. Its own writes and the others' are visible once the counter says all
+    // are done.
     memoryBarrierImage();
     barrier();
     if (gl_LocalInvocationIndex == 0u) sLast = atomicAdd(done[z], 1u) == gl_NumWorkGroups.x * gl_NumWorkGroups.y - 1u;
@@ -199,12 +207,14 @@ void main() {
     memoryBarrierImage();
     for (int l = 7; l <= top; ++l) {
         int side = N >> l;
-        for (int i = int(gl_LocalInvocationIndex); i < side * side; i += 64) {
-            ivec2 c = ivec2(i % side, i / side), q = 2 * c;
-            vec2 r = combine(combine(imageLoad(uHierarchy, ivec3(hierarchyCell(q, l - 1), slice)).rg,
-                                     imageLoad(uHierarchy, ivec3(hierarchyCell(q + ivec2(1, 0), l - 1), slice)).rg),
-                             combine(imageLoad(uHierarchy, ivec3(hierarchyCell(q + ivec2(0, 1), l - 1), slice)).rg,
-                                     imageLoad(uHierarchy, ivec3(hierarchyCell(q + ivec2(1, 1), l - 1), slice)).rg));
+        for (int i = int(gl_LocalInvocationIndex); i < side * side * uProbeLayers; i += 64) {
+            int slice = probeSlice(p, i / (side * side), f);
+            int k = i % (side * side);
+            ivec2 c = ivec2(k % side, k / side), q = 2 * c;
+            vec2 r = combineStored(combineStored(imageLoad(uHierarchy, ivec3(hierarchyCell(q, l - 1), slice)).rg,
+                                                 imageLoad(uHierarchy, ivec3(hierarchyCell(q + ivec2(1, 0), l - 1), slice)).rg),
+                                   combineStored(imageLoad(uHierarchy, ivec3(hierarchyCell(q + ivec2(0, 1), l - 1), slice)).rg,
+                                                 imageLoad(uHierarchy, ivec3(hierarchyCell(q + ivec2(1, 1), l - 1), slice)).rg));
             imageStore(uHierarchy, ivec3(hierarchyCell(c, l), slice), vec4(r, 0.0, 0.0));
         }
         memoryBarrierImage();

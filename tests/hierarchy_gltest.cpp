@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <vector>
@@ -152,6 +153,7 @@ void checkPyramid(const Scene& scene, glm::vec3 center, PyramidCounts& counts) {
     int& solid = counts.solid;
     int& beside = counts.beside;
     int& loose = counts.loose;
+    std::array<std::vector<glm::vec2>, 6> previous;  // per face, the previous layer's texel bounds
     for (int layer = 0; layer < layers; ++layer)
         for (int face = 0; face < 6; ++face) {
             const std::vector<ProbeTexel> texels = ProbeBakePass::readSurface(probes, 0, face, layer);
@@ -212,33 +214,39 @@ void checkPyramid(const Scene& scene, glm::vec3 center, PyramidCounts& counts) {
                     EXPECT_EQ(t.solidInFront, solidTexel[k]) << "the bake's flag, " << layer << " " << face << " " << i << "," << j;
                     finer[k] = planeDepths(i, j, i, j);
                 }
-            // Level 1 holds, per 2 x 2 texels, a range around all four (conservative) that is
-            // still useful: the closed-form bound loses a little against the exact minimum.
+            // Level 1 holds, per 2 x 2 texels, what the walk in interval `layer` asks: a range
+            // from below this layer's minimum to above the previous layer's maximum (0 for layer
+            // 0), conservative and still useful: the closed-form bound loses a little against
+            // the exact minimum.
             const std::vector<glm::vec2> level1 = ProbeHierarchyPass::read(probes, 0, face, 1, layer);
             const int s1 = size / 2;
             for (int j = 0; j < s1; ++j)
                 for (int i = 0; i < s1; ++i) {
-                    float mn = INFINITY, mx = 0.0f;
+                    float mn = INFINITY, mxPrevious = 0.0f;
                     bool anySolid = false, anySurface = false;
                     for (int q = 0; q < 4; ++q) {
                         const std::size_t k = std::size_t((2 * j + q / 2) * size + 2 * i + q % 2);
                         mn = std::min(mn, finer[k].x);
-                        mx = std::max(mx, finer[k].y);
+                        if (layer > 0) mxPrevious = std::max(mxPrevious, previous[std::size_t(face)][k].y);
                         anySolid = anySolid || solidTexel[k];
                         anySurface = anySurface || !std::isinf(texels[k].distance) || besideTexel[k];
                     }
                     const glm::vec2 got = level1[std::size_t(j * s1 + i)];
                     EXPECT_EQ(got.y < 0.0f, anySolid) << layer << " " << face << " " << i << "," << j;
+                    if (layer == 0) {
+                        EXPECT_EQ(got.y, 0.0f) << "no layer before layer 0, " << face << " " << i << "," << j;
+                    }
+                    EXPECT_GE(std::abs(got.y), std::min(mxPrevious, 3e38f) * (1.0f - 1e-5f)) << layer << " " << face << " " << i << "," << j;
                     if (!anySurface) {
                         // T_INF (3e38) in the shader: never below any distance.
                         EXPECT_GE(got.x, 3e38f) << "an empty cell must not lower a minimum";
                         continue;
                     }
                     EXPECT_LE(got.x, mn * (1.0f + 1e-5f)) << layer << " " << face << " " << i << "," << j;
-                    EXPECT_GE(std::abs(got.y), std::min(mx, 3e38f) * (1.0f - 1e-5f)) << layer << " " << face << " " << i << "," << j;
                     loose += got.x < 0.98f * mn;
                 }
             checkReduction(probes, face, layer, level1);
+            previous[std::size_t(face)] = std::move(finer);
         }
 }
 
@@ -278,8 +286,8 @@ TEST_F(HierarchyGlTest, PyramidBoundsTheReconstructedSurfaceOnEveryLayer) {
 TEST_F(HierarchyGlTest, EveryProbeSizeGetsItsWholePyramid) {
     // The dispatch changes shape with the size (shaders/probe_hierarchy.comp.glsl): one cell
     // at 2² and 4², one invocation's 8 x 8 texels at 8², shared memory up to 64², the last
-    // workgroup of a slice above. At every size each level-1 cell holds its texels' own
-    // distances between its min and max, and the reduction goes up to one cell.
+    // workgroup of a face above. At every size each level-1 cell of layer 1 holds layer 0's
+    // distances below its max and its own above its min, and the reduction goes up to one cell.
     const Scene scene = loadScene("torus");
     GpuScene gpu(scene);
     const gl::ShaderSources shaders;
@@ -294,21 +302,26 @@ TEST_F(HierarchyGlTest, EveryProbeSizeGetsItsWholePyramid) {
         ProbeSilhouettePass(shaders).run(gpu, bvh, probeInfo, true, probes);
         hierarchy.run(probes);
         int surfaces = 0;
-        for (int layer = 0; layer < 2; ++layer)
-            for (int face = 0; face < 6; ++face) {
-                const std::vector<ProbeTexel> texels = ProbeBakePass::readSurface(probes, 0, face, layer);
-                const std::vector<glm::vec2> level1 = ProbeHierarchyPass::read(probes, 0, face, 1, layer);
-                for (int j = 0; j < size; ++j)
-                    for (int i = 0; i < size; ++i) {
-                        const ProbeTexel& t = texels[std::size_t(j * size + i)];
-                        if (std::isinf(t.distance)) continue;
+        for (int face = 0; face < 6; ++face) {
+            const std::vector<ProbeTexel> first = ProbeBakePass::readSurface(probes, 0, face, 0);
+            const std::vector<ProbeTexel> second = ProbeBakePass::readSurface(probes, 0, face, 1);
+            const std::vector<glm::vec2> level1[2] = {ProbeHierarchyPass::read(probes, 0, face, 1, 0),
+                                                      ProbeHierarchyPass::read(probes, 0, face, 1, 1)};
+            for (int j = 0; j < size; ++j)
+                for (int i = 0; i < size; ++i) {
+                    const std::size_t k = std::size_t(j * size + i), c = std::size_t((j / 2) * (size / 2) + i / 2);
+                    // Layer j's min below its texels, layer j - 1's max above the previous layer's.
+                    if (!std::isinf(first[k].distance)) {
                         ++surfaces;
-                        const glm::vec2 cell = level1[std::size_t((j / 2) * (size / 2) + i / 2)];
-                        EXPECT_LE(cell.x, t.distance * (1.0f + 1e-5f)) << size << "² layer " << layer << " face " << face << " texel " << i << "," << j;
-                        EXPECT_GE(std::abs(cell.y), t.distance * (1.0f - 1e-5f)) << size << "² layer " << layer << " face " << face << " texel " << i << "," << j;
+                        EXPECT_LE(level1[0][c].x, first[k].distance * (1.0f + 1e-5f)) << size << "² face " << face << " texel " << i << "," << j;
+                        EXPECT_GE(std::abs(level1[1][c].y), first[k].distance * (1.0f - 1e-5f)) << size << "² face " << face << " texel " << i << "," << j;
                     }
-                checkReduction(probes, face, layer, level1);
-            }
+                    if (!std::isinf(second[k].distance)) {
+                        EXPECT_LE(level1[1][c].x, second[k].distance * (1.0f + 1e-5f)) << size << "² face " << face << " texel " << i << "," << j;
+                    }
+                }
+            for (int layer = 0; layer < 2; ++layer) checkReduction(probes, face, layer, level1[layer]);
+        }
         EXPECT_GT(surfaces, size * size) << size << "²: the torus probe sees more than one face's worth of surface";
     }
 }

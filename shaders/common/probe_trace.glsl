@@ -778,7 +778,7 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
 
 #elif defined(CUBETRACE_HIER)
 
-layout(binding = 5, rg32f) uniform readonly image2DArray uProbeHierarchy;  // RG32F min/max per layer, atlas of levels >= 1 (hierarchyCell)
+layout(binding = 5, rg32f) uniform readonly image2DArray uProbeHierarchy;  // RG32F per layer j: (layer j's min, ±layer j - 1's max), atlas of levels >= 1 (hierarchyCell)
 uniform int uHierarchyLevels;                               // log2(N) + 1
 
 // cubetrace: the texel walk over the min/max hierarchy, Hi-Z style. In interval j a cell can
@@ -815,13 +815,10 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
             int size = 1 << lvl;
             ivec2 cell = ij >> lvl;
             ivec2 lo2 = cell * size;
+            // Layer j's min and layer j - 1's max (negated: interval j is solid somewhere in it).
             vec2 mmHi = imageLoad(uProbeHierarchy, ivec3(hierarchyCell(cell, lvl), probeSlice(probe, j, f))).rg;
             ++fetches;
-            float maxLo = -1.0;
-            if (j > 0) {
-                maxLo = abs(imageLoad(uProbeHierarchy, ivec3(hierarchyCell(cell, lvl), probeSlice(probe, j - 1, f))).g);
-                ++fetches;
-            }
+            float maxLo = abs(mmHi.y);
             bool solid = mmHi.y < 0.0;
             int axis;
             float signS, signT;

@@ -25,16 +25,17 @@ void ProbeHierarchyPass::run(ProbeSet& probes, const std::vector<std::uint32_t>*
         probes.hierarchy = gl::Texture("probes:hierarchy", {.target = GL_TEXTURE_2D_ARRAY, .format = GL_RG32F, .width = atlas.x,
                                                             .height = atlas.y, .layers = 6 * count * probes.layers});
     }
-    const std::vector<std::uint32_t> slices = probes.slices(probes.layers, faces);  // every layer of each stale face
-    if (slices.empty()) return;
-    const std::size_t bytes = slices.size() * sizeof(std::uint32_t);
-    if (slices_.size() < bytes) {
-        // Room for every slice of the set: later partial rebuilds reuse the buffers.
-        const std::size_t all = std::size_t(6 * count * probes.layers) * sizeof(std::uint32_t);
-        slices_ = gl::Buffer("probe hierarchy slices", all);
+    // Each stale face, 6 p + f (its layer-0 slice): a workgroup builds every layer of it.
+    const std::vector<std::uint32_t> stale = probes.slices(1, faces);
+    if (stale.empty()) return;
+    const std::size_t bytes = stale.size() * sizeof(std::uint32_t);
+    if (faces_.size() < bytes) {
+        // Room for every face of the set: later partial rebuilds reuse the buffers.
+        const std::size_t all = std::size_t(6 * count) * sizeof(std::uint32_t);
+        faces_ = gl::Buffer("probe hierarchy faces", all);
         done_ = gl::Buffer("probe hierarchy counters", all);
     }
-    slices_.upload(slices.data(), bytes);
+    faces_.upload(stale.data(), bytes);
     glClearNamedBufferSubData(done_.id(), GL_R32UI, 0, GLsizeiptr(bytes), GL_RED_INTEGER, GL_UNSIGNED_INT, nullptr);
     const GLuint prog = program_.id();
     glUseProgram(prog);
@@ -44,11 +45,11 @@ void ProbeHierarchyPass::run(ProbeSet& probes, const std::vector<std::uint32_t>*
     glProgramUniform1i(prog, glGetUniformLocation(prog, "uLevels"), std::bit_width(unsigned(probes.size)));
     glBindImageTexture(4, probes.surface.id(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_RG32UI);
     glBindImageTexture(0, probes.hierarchy.id(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_RG32F);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, slices_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, faces_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, done_.id());
     // A workgroup covers 64 x 64 texels of one slice (8 x 8 invocations of 8 x 8).
     const GLuint groups = GLuint(std::max(1, probes.size / 64));
-    glDispatchCompute(groups, groups, GLuint(slices.size()));
+    glDispatchCompute(groups, groups, GLuint(stale.size()));
     glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
 }
 

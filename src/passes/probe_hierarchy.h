@@ -1,7 +1,8 @@
 // The min/max distance hierarchy of the probes, built on the GPU right after the bake, in one
-// dispatch: per probe, layer and face the levels l >= 1 of (min, max) distance (RG32F, cells
-// of 2^l x 2^l texels), conservative for the finest test's surface reconstruction
-// (shaders/probe_hierarchy.comp.glsl). Level 0 is the probe texel itself.
+// dispatch: per probe, layer and face the levels l >= 1 (RG32F, cells of 2^l x 2^l texels) of
+// what the walk in the interval in front of the layer asks, in one fetch: the layer's min
+// distance and the previous layer's max, conservative for the finest test's surface
+// reconstruction (shaders/probe_hierarchy.comp.glsl). Level 0 is the probe texel itself.
 #pragma once
 
 #include <cstdint>
@@ -28,13 +29,14 @@ public:
     /// every layer: the ones just baked). Run ProbeSilhouettePass on them first: its flags say
     /// which empty texels count with their neighbours' planes.
     void run(ProbeSet& probes, const std::vector<std::uint32_t>* faces = nullptr);
-    /// Level `level` >= 1 of one face of one layer, (min, max) per cell (max negated where the
-    /// interval in front of the layer is solid), row 0 = t = 0 (for tests).
+    /// Level `level` >= 1 of one face of one layer j, per cell (layer j's min, layer j - 1's
+    /// max; 0 for layer 0), the max negated where interval j, in front of layer j, is solid;
+    /// row 0 = t = 0 (for tests).
     static std::vector<glm::vec2> read(const ProbeSet& probes, int probe, int face, int level, int layer = 0);
 
 private:
     gl::Program program_;
-    gl::Buffer slices_, done_;  ///< the dispatch's slice list and per-slice counters
+    gl::Buffer faces_, done_;  ///< the dispatch's face list and per-face counters
 };
 
 }  // namespace cubetrace
