@@ -6,8 +6,8 @@
 // pyramid. Conservative by construction (the test checks it against brute force). An empty
 // texel of layer 0 beside a surface (flagged PROBE_TEXEL_BESIDE_SURFACE by the silhouette
 // pass, probe_silhouettes.comp.glsl, which runs first) counts with the least depth its
-// flagged neighbours' planes reach inside it, the planes the walk's besideSurface rule tests
-// there, or the distance of a surface its sub-samples met off those planes (the hidden rule),
+// flagged neighbours' planes reach inside it (stored in it by that pass), the planes the
+// walk's besideSurface rule tests there, or the distance of a surface its sub-samples met off those planes (the hidden rule),
 // whichever is less; cells with neither hold (+inf, +inf): they never stop a ray in front of
 // the layer.
 // What a cell of slice (layer) j stores is what the walk in interval j (behind layer j - 1, in
@@ -57,48 +57,6 @@ vec2 combineStored(vec2 a, vec2 b) {
     return vec2(min(a.x, b.x), (a.y < 0.0 || b.y < 0.0) ? -mx : mx);
 }
 
-// Bounds of the plane of texel p (its surface texel v) over the pyramid of texel c: c = p for
-// a texel's own surface, a neighbour for the plane that may reach into an empty texel. Along
-// W(u, v) = M + u S + v T (unnormalized, |W| = sqrt(1 + u^2 + v^2)) the plane through P with
-// normal n = -m lies at depth h |W| / (W . m), h = P . m. W . m is linear in (u, v), so its
-// extremes over the texel's rectangle are at corners, and |W| has closed-form extremes:
-// min |W| / max (W . m) and max |W| / min (W . m) bound the depth from both sides without a
-// normalize (+inf where a direction of the texel sees the plane edge-on).
-// The depth does not change with the length of m: the decoded normal is used unnormalized.
-// `face` = (M, S, T) of the slice's face, looked up once per invocation.
-// For a neighbour's plane (p = c + q) only the half of texel c toward it counts: where the
-// walk's besideSurface rule looks.
-vec2 planeBounds(uvec2 v, ivec2 p, ivec2 c, mat3 face) {
-    float d = probeDistance(v.x);
-    vec3 m = -octDecodeUnnormalized(probeNormalOct(v.y));
-    float texel = 2.0 / float(uProbeSize);
-    vec2 pc = (vec2(p) + 0.5) * texel - 1.0;
-    vec2 lo = vec2(c) * texel - 1.0, hi = lo + texel;
-    ivec2 q = p - c;
-    vec2 mid = lo + 0.5 * texel;
-    lo = mix(lo, mid, greaterThan(q, ivec2(0)));
-    hi = mix(hi, mid, lessThan(q, ivec2(0)));
-    vec3 abt = m * face;  // (M . m, S . m, T . m)
-    float a = abt.x, bs = abt.y, bt = abt.z;
-    float h = d * (a + bs * pc.x + bt * pc.y) * inversesqrt(1.0 + dot(pc, pc));
-    float dotMax = a + max(bs * lo.x, bs * hi.x) + max(bt * lo.y, bt * hi.y);
-    float dotMin = a + min(bs * lo.x, bs * hi.x) + min(bt * lo.y, bt * hi.y);
-    vec2 far2 = max(lo * lo, hi * hi);
-    vec2 near2 = mix(min(lo * lo, hi * hi), vec2(0.0), lessThanEqual(lo * hi, vec2(0.0)));
-    float mn = 0.0, mx = T_INF;  // a plane quantized edge-on through C: never skipped
-    if (h > 0.0 && dotMax > 0.0) {
-        mn = h * sqrt(1.0 + near2.x + near2.y) / dotMax;
-        if (p == c) mn = min(mn, d);
-        if (dotMin > 0.0) mx = h * sqrt(1.0 + far2.x + far2.y) / dotMin;
-    } else if (h > 0.0 && p != c) {
-        mn = T_INF;  // no direction of texel c meets the neighbour's plane in front of C
-    }
-    // Round outward by a few ulps: the walk compares against these in float.
-    mn *= 1.0 - 1e-5;
-    mx = mx >= T_INF ? T_INF : mx * (1.0 + 1e-5);
-    return vec2(mn, mx);
-}
-
 bool noSurfaceIn(uvec2 v) { return isinf(probeDistance(v.x)); }
 
 // A texel's own plane's bounds, flagged solid where the bake says so; (+inf, +inf) when empty.
@@ -108,10 +66,12 @@ vec2 ownBounds(uvec2 v, ivec2 t, mat3 face) {
     return vec2(b.x, (v.x & PROBE_TEXEL_SOLID_IN_FRONT) != 0u ? -b.y : b.y);
 }
 
-// Bounds of texel t over its pyramid, as a cell (layer j - 1's max left 0): its own plane's; for an empty texel flagged beside a
-// surface (layer 0 only: the silhouette pass flags no other), the least depth of the flagged
-// neighbours' planes over the half of it toward each. An empty texel without flags costs no
-// load beyond its own.
+// Bounds of texel t over its pyramid, as a cell (layer j - 1's max left 0): its own plane's; for
+// an empty texel flagged beside a surface (layer 0 only), the least depth of the flagged
+// neighbours' planes over the half of it toward each, which the silhouette pass stored in it
+// (probeBesideDepth), or its hidden depth where that is less. One load a texel: a software
+// rasterizer runs every branch of a shader for all its lanes, so the four neighbours' planes
+// looked up here cost every texel of every layer (two fifths of the pass on llvmpipe).
 vec4 texelBounds(int slice, mat3 face, ivec2 t) {
     uvec2 v = imageLoad(uProbeSurface, ivec3(t, slice)).xy;
     if (!noSurfaceIn(v)) {
@@ -119,13 +79,7 @@ vec4 texelBounds(int slice, mat3 face, ivec2 t) {
         return vec4(b.x, abs(b.y), 0.0, b.y < 0.0 ? 1.0 : 0.0);
     }
     if ((v.y & PROBE_TEXEL_BESIDE_SURFACE) == 0u) return vec4(T_INF, T_INF, 0.0, 0.0);
-    float mn = T_INF;
-    for (int k = 0; k < 4; ++k) {
-        if ((v.y & (1u << (PROBE_TEXEL_BESIDE_SHIFT + uint(k)))) == 0u) continue;
-        ivec2 n = t + besideStep(k);
-        mn = min(mn, planeBounds(imageLoad(uProbeSurface, ivec3(n, slice)).xy, n, t, face).x);
-    }
-    return vec4(min(mn, probeHiddenDepth(v.y)), T_INF, 0.0, 0.0);  // and where the walk's hidden rule answers
+    return vec4(min(probeBesideDepth(v.x), probeHiddenDepth(v.y)), T_INF, 0.0, 0.0);  // and where the walk's hidden rule answers
 }
 
 void main() {

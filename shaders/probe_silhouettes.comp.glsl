@@ -1,6 +1,8 @@
 #version 450 core
 // The silhouettes of layer 0 on their empty side, to a quarter texel (common/probe_texel.glsl,
-// bits 2-31 of an empty texel's y). Run after the bake, on layer 0 of the faces just baked.
+// bits 2-31 of an empty texel's y, and in x the least depth of its flagged neighbours' planes
+// that the min/max hierarchy takes for it). Run after the bake, on layer 0 of the faces just
+// baked.
 //
 // The rasterizer sampled each texel at its centre: where a texel sees sky but a neighbour in
 // the face holds a surface, that surface's true edge runs somewhere between the two centres.
@@ -128,8 +130,19 @@ void sampleAt(int slice, ivec2 t, uint beside, int s, out uint bit, out float hi
     if (!onPlane) hidden = h;
 }
 
-void store(int slice, ivec2 t, uint x, uint beside, uint cover, float hidden) {
-    imageStore(uSurfaceFlags, ivec3(t, slice), uvec4(x, (beside << PROBE_TEXEL_BESIDE_SHIFT) | probeHiddenCode(hidden) | cover, 0u, 0u));
+// The least depth flagged neighbour k's plane reaches over the half of texel t toward it
+// (+inf where k is not flagged): the least over k is what the min/max hierarchy takes for the
+// texel, computed once here rather than for every texel there.
+float besideDepth(int slice, ivec2 t, uint beside, int k) {
+    if ((beside & (1u << uint(k))) == 0u) return T_INF;
+    int f = slice % 6;
+    ivec2 n = t + besideStep(k);
+    return planeBounds(imageLoad(uProbeSurface, ivec3(n, slice)).xy, n, t, mat3(faceM(f), faceS(f), faceT(f))).x;
+}
+
+void store(int slice, ivec2 t, uint beside, uint cover, float hidden, float depth) {
+    imageStore(uSurfaceFlags, ivec3(t, slice),
+               uvec4(probeBesideCode(depth), (beside << PROBE_TEXEL_BESIDE_SHIFT) | probeHiddenCode(hidden) | cover, 0u, 0u));
 }
 
 #if SILHOUETTE_STEP == 0
@@ -178,10 +191,10 @@ void main() {
         ivec2 t = base + c;
         uint slot = atomicAdd(flaggedCount, 1u);
         uint cover = 0u;
-        float hidden = T_INF;
-        if (slot < uFlaggedCapacity)
+        float hidden = T_INF, depth = T_INF;
+        if (slot < uFlaggedCapacity) {
             flagged[slot] = uvec2(uint(slice), uint(t.x) | (uint(t.y) << 16));
-        else
+        } else {
             for (int s = 0; s < 16; ++s) {
                 uint bit;
                 float h;
@@ -189,7 +202,11 @@ void main() {
                 cover |= bit;
                 hidden = min(hidden, h);
             }
-        store(slice, t, imageLoad(uProbeSurface, ivec3(t, slice)).x, beside, cover, hidden);
+            // Over the flagged neighbours only: a loop no lane of a SIMD batch is in costs a
+            // software rasterizer nothing, an if's body it runs for every lane.
+            for (uint bits = beside; bits != 0u; bits &= bits - 1u) depth = min(depth, besideDepth(slice, t, beside, findLSB(bits)));
+        }
+        store(slice, t, beside, cover, hidden, depth);
     }
 }
 #elif SILHOUETTE_STEP == 1
@@ -203,6 +220,7 @@ void main() {
 layout(local_size_x = 64) in;
 shared uint sCover[TEXELS_PER_GROUP];
 shared uint sHidden[TEXELS_PER_GROUP];  // float bits: a positive float orders as its bits
+shared uint sDepth[TEXELS_PER_GROUP];   // the same: the least of the flagged neighbours' plane depths
 void main() {
     uint local = gl_LocalInvocationID.x >> 4;
     int s = int(gl_LocalInvocationID.x & 15u);
@@ -211,6 +229,7 @@ void main() {
     if (s == 0) {
         sCover[local] = 0u;
         sHidden[local] = floatBitsToUint(T_INF);
+        sDepth[local] = floatBitsToUint(T_INF);
     }
     barrier();
     uvec2 e = valid ? flagged[entry] : uvec2(0u);
@@ -224,8 +243,12 @@ void main() {
         sampleAt(slice, t, beside, s, bit, h);
         atomicOr(sCover[local], bit);
         atomicMin(sHidden[local], floatBitsToUint(h));
+        // Sub-samples 0-3 take one flagged neighbour's plane each, in a loop that lanes with
+        // none skip (an if's body every lane of a SIMD batch would run).
+        for (uint bits = s < 4 ? beside & (1u << uint(s)) : 0u; bits != 0u; bits = 0u)
+            atomicMin(sDepth[local], floatBitsToUint(max(besideDepth(slice, t, beside, s), 0.0)));
     }
     barrier();
-    if (valid && s == 0) store(slice, t, v.x, beside, sCover[local], uintBitsToFloat(sHidden[local]));
+    if (valid && s == 0) store(slice, t, beside, sCover[local], uintBitsToFloat(sHidden[local]), uintBitsToFloat(sDepth[local]));
 }
 #endif

@@ -199,6 +199,15 @@ void checkPyramid(const Scene& scene, glm::vec3 center, PyramidCounts& counts) {
                             flags |= 1u << q;
                             finer[k].x = std::min(finer[k].x, planeDepths(n.x, n.y, i, j).x);
                         }
+                        // The silhouette pass stored the least of those planes' depths in the
+                        // texel, rounded down (probeBesideCode): below the brute-force minimum,
+                        // and the closed-form bound within 2 % of it nearly everywhere.
+                        if (flags != 0) {
+                            EXPECT_LE(t.besideDepth, finer[k].x * (1.0f + 1e-5f)) << "the stored beside depth, " << face << " " << i << "," << j;
+                            loose += t.besideDepth < 0.98f * finer[k].x;
+                        } else {
+                            EXPECT_TRUE(std::isinf(t.besideDepth)) << face << " " << i << "," << j;
+                        }
                         // And the distance of a surface its sub-samples met off those planes
                         // (checked against Embree by checkSilhouettes): the walk's hidden rule.
                         finer[k].x = std::min(finer[k].x, t.hidden);

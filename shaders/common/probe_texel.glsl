@@ -12,7 +12,10 @@
 // between) from an open surface (a panel: free space behind it).
 // A texel with no surface on its layer has no normal: there y is 0 but, on layer 0, for what
 // the silhouette pass (probe_silhouettes.comp.glsl) finds where a neighbour in the same face
-// holds a surface whose true edge may reach into this texel:
+// holds a surface whose true edge may reach into this texel (x then keeps the exponent bits
+// of +inf, so it still reads as no surface, and bits 0-22 hold the least depth the flagged
+// neighbours' planes reach over the half of the texel toward each, the bound the min/max
+// hierarchy takes for the texel: the top 23 bits of its float, rounded down; probeBesideCode):
 //   bits 2-5  one per such neighbour (+S, -S, +T, -T: bit 2 + k, besideStep(k)); the walk then
 //             looks at those neighbours' planes (common/probe_trace.glsl, besideSurface);
 //   bits 6-15  the least distance from C at which one of the sub-sample rays (those of bits
@@ -46,7 +49,8 @@ uint coverBit(ivec2 q, int row, int col) {
     return 1u << (PROBE_TEXEL_COVER_SHIFT + uint(a + 4 * b));
 }
 
-float probeDistance(uint x) { return uintBitsToFloat(x & 0x7FFFFFFFu); }
+// +inf where the exponent bits are all ones: no surface (whatever bits 0-22 hold).
+float probeDistance(uint x) { return uintBitsToFloat(min(x & 0x7FFFFFFFu, 0x7F800000u)); }
 
 // A distance h > 0 in bits 6-15 of y, rounded down: a 5-bit exponent (2^-15 .. 2^15, code 1 ..
 // 31) and a 5-bit mantissa, so the decoded distance lies within 1/32 below h (above 2^16:
@@ -59,6 +63,19 @@ uint probeHiddenCode(float h) {
     --e;                                        // h = (2 m) 2^e, 2 m in [1, 2)
     uint mantissa = e > 15 ? 31u : uint(min(floor((2.0 * m - 1.0) * 32.0), 31.0));
     return ((uint(clamp(e, -15, 15) + 16) << 5) | mantissa) << PROBE_TEXEL_HIDDEN_SHIFT;
+}
+
+// x of an empty texel flagged beside a surface: the depth d >= 0 rounded down to the top 23
+// bits of its float (code 1 for 0; 0: none, d at or past PROBE_TEXEL_NONE).
+uint probeBesideCode(float d) {
+    if (!(d < PROBE_TEXEL_NONE)) return 0x7F800000u;
+    return 0x7F800000u | max(floatBitsToUint(max(d, 0.0)) >> 8u, 1u);
+}
+
+// The depth x holds (probeBesideCode); PROBE_TEXEL_NONE when none.
+float probeBesideDepth(uint x) {
+    uint c = x & 0x7FFFFFu;
+    return c == 0u ? PROBE_TEXEL_NONE : c == 1u ? 0.0 : uintBitsToFloat(c << 8u);
 }
 
 // The distance bits 6-15 of y hold (probeHiddenCode); PROBE_TEXEL_NONE when none.

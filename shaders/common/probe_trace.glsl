@@ -150,6 +150,50 @@ vec3 texelDirection(int f, ivec2 ij) {
     return faceM(f) + sc.x * faceS(f) + sc.y * faceT(f);
 }
 
+// Bounds of the plane of texel p (its surface texel v) over the pyramid of texel c: c = p for
+// a texel's own surface, a neighbour for the plane that may reach into an empty texel (the
+// min/max hierarchy, probe_hierarchy.comp.glsl, and the silhouette pass, which stores the
+// latter in the empty texel). Along
+// W(u, v) = M + u S + v T (unnormalized, |W| = sqrt(1 + u^2 + v^2)) the plane through P with
+// normal n = -m lies at depth h |W| / (W . m), h = P . m. W . m is linear in (u, v), so its
+// extremes over the texel's rectangle are at corners, and |W| has closed-form extremes:
+// min |W| / max (W . m) and max |W| / min (W . m) bound the depth from both sides without a
+// normalize (+inf where a direction of the texel sees the plane edge-on).
+// The depth does not change with the length of m: the decoded normal is used unnormalized.
+// `face` = (M, S, T) of the texel's face (the hierarchy looks it up once per invocation).
+// For a neighbour's plane (p = c + q) only the half of texel c toward it counts: where the
+// walk's besideSurface rule looks.
+vec2 planeBounds(uvec2 v, ivec2 p, ivec2 c, mat3 face) {
+    float d = probeDistance(v.x);
+    vec3 m = -octDecodeUnnormalized(probeNormalOct(v.y));
+    float texel = 2.0 / float(uProbeSize);
+    vec2 pc = (vec2(p) + 0.5) * texel - 1.0;
+    vec2 lo = vec2(c) * texel - 1.0, hi = lo + texel;
+    ivec2 q = p - c;
+    vec2 mid = lo + 0.5 * texel;
+    lo = mix(lo, mid, greaterThan(q, ivec2(0)));
+    hi = mix(hi, mid, lessThan(q, ivec2(0)));
+    vec3 abt = m * face;  // (M . m, S . m, T . m)
+    float a = abt.x, bs = abt.y, bt = abt.z;
+    float h = d * (a + bs * pc.x + bt * pc.y) * inversesqrt(1.0 + dot(pc, pc));
+    float dotMax = a + max(bs * lo.x, bs * hi.x) + max(bt * lo.y, bt * hi.y);
+    float dotMin = a + min(bs * lo.x, bs * hi.x) + min(bt * lo.y, bt * hi.y);
+    vec2 far2 = max(lo * lo, hi * hi);
+    vec2 near2 = mix(min(lo * lo, hi * hi), vec2(0.0), lessThanEqual(lo * hi, vec2(0.0)));
+    float mn = 0.0, mx = T_INF;  // a plane quantized edge-on through C: never skipped
+    if (h > 0.0 && dotMax > 0.0) {
+        mn = h * sqrt(1.0 + near2.x + near2.y) / dotMax;
+        if (p == c) mn = min(mn, d);
+        if (dotMin > 0.0) mx = h * sqrt(1.0 + far2.x + far2.y) / dotMin;
+    } else if (h > 0.0 && p != c) {
+        mn = T_INF;  // no direction of texel c meets the neighbour's plane in front of C
+    }
+    // Round outward by a few ulps: the walk compares against these in float.
+    mn *= 1.0 - 1e-5;
+    mx = mx >= T_INF ? T_INF : mx * (1.0 + 1e-5);
+    return vec2(mn, mx);
+}
+
 // One layer of one texel: the plane through S with normal n (probe space, facing C).
 struct TexelPlane {
     bool sky;  // no surface on this layer

@@ -248,7 +248,7 @@ std::vector<ProbeTexel> ProbeBakePass::readSurface(const ProbeSet& s, int probe,
     std::vector<ProbeTexel> out(raw.size());
     for (std::size_t i = 0; i < raw.size(); ++i) {
         ProbeTexel& t = out[i];
-        t.distance = std::bit_cast<float>(raw[i].x & 0x7FFFFFFFu);
+        t.distance = std::bit_cast<float>(std::min(raw[i].x & 0x7FFFFFFFu, 0x7F800000u));  // probeDistance
         t.solidInFront = (raw[i].x & 0x80000000u) != 0;
         const std::uint32_t y = raw[i].y;
         t.backFacing = (y & 1u) != 0;
@@ -260,6 +260,8 @@ std::vector<ProbeTexel> ProbeBakePass::readSurface(const ProbeSet& s, int probe,
             t.cover = y >> 16;
             const std::uint32_t hidden = (y >> 6) & 0x3FFu;  // probeHiddenDepth
             if (hidden != 0) t.hidden = std::ldexp(1.0f + float(hidden & 31u) / 32.0f, int(hidden >> 5) - 16);
+            const std::uint32_t besideCode = raw[i].x & 0x7FFFFFu;  // probeBesideDepth
+            if (besideCode != 0) t.besideDepth = besideCode == 1 ? 0.0f : std::bit_cast<float>(besideCode << 8);
         }
     }
     return out;

@@ -110,6 +110,9 @@ struct ProbeTexel {
     /// Then too: the least distance at which a sub-sample's ray met a surface on no flagged
     /// neighbour's plane, rounded down to 10 bits (probeHiddenCode); +inf: none.
     float hidden = std::numeric_limits<float>::infinity();
+    /// And the least depth the flagged neighbours' planes reach over the half of the texel
+    /// toward each (what the min/max hierarchy takes for it), rounded down to 23 bits; +inf: none.
+    float besideDepth = std::numeric_limits<float>::infinity();
 };
 
 class ProbeBakePass {
