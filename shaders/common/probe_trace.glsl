@@ -853,9 +853,14 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
     TexelPlane endPlane = noSurface();
     int endLayer = -1;
     ivec2 endTexel = ivec2(0);
-    for (int step = 0; step < maxSteps; ++step) {
-        if (t0 > tLimit) return probeResult(PROBE_BEYOND, tLimit, noSurface(), -1, f, ij);
-        if (lvl > 0) {
+    // Two loops, the hierarchy's steps inside the texel steps: a software rasterizer runs the
+    // body of an if for every lane of a SIMD batch, so with one loop and an if per level each
+    // hierarchy step also paid for a texel step; a loop no lane is in costs it nothing.
+    int step = 0;
+    while (step < maxSteps) {
+        while (lvl > 0 && step < maxSteps) {
+            ++step;
+            if (t0 > tLimit) return probeResult(PROBE_BEYOND, tLimit, noSurface(), -1, f, ij);
             int size = 1 << lvl;
             ivec2 cell = ij >> lvl;
             ivec2 lo2 = cell * size;
@@ -908,8 +913,10 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
                 }
             }
             --lvl;
-            continue;
         }
+        if (lvl > 0) break;  // the step limit
+        ++step;
+        if (t0 > tLimit) return probeResult(PROBE_BEYOND, tLimit, noSurface(), -1, f, ij);
         // Finest level: the texel walk's step.
         int axis;
         float signS, signT;
