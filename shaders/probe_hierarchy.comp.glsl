@@ -7,9 +7,9 @@
 // texel of layer 0 beside a surface (flagged PROBE_TEXEL_BESIDE_SURFACE by the silhouette
 // pass, probe_silhouettes.comp.glsl, which runs first) counts with the least depth its
 // flagged neighbours' planes reach inside it (stored in it by that pass), the planes the
-// walk's besideSurface rule tests there, or the distance of a surface its sub-samples met off those planes (the hidden rule),
-// whichever is less; cells with neither hold (+inf, +inf): they never stop a ray in front of
-// the layer.
+// walk's besideSurface rule tests there, or the distance of a surface its sub-samples met off
+// those planes (the hidden rule), whichever is less; cells with neither hold (+inf, +inf):
+// they never stop a ray in front of the layer.
 // What a cell of slice (layer) j stores is what the walk in interval j (behind layer j - 1, in
 // front of layer j) asks of it, in one fetch: x = layer j's min, y = layer j - 1's max (0 for
 // layer 0), negated where interval j is solid in some texel (a back face right behind a front
