@@ -59,25 +59,15 @@ vec2 combineStored(vec2 a, vec2 b) {
 
 bool noSurfaceIn(uvec2 v) { return isinf(probeDistance(v.x)); }
 
-// A texel's own plane's bounds, flagged solid where the bake says so; (+inf, +inf) when empty.
-vec2 ownBounds(uvec2 v, ivec2 t, mat3 face) {
-    if (noSurfaceIn(v)) return vec2(T_INF, T_INF);
-    vec2 b = planeBounds(v, t, t, face);
-    return vec2(b.x, (v.x & PROBE_TEXEL_SOLID_IN_FRONT) != 0u ? -b.y : b.y);
-}
-
-// Bounds of texel t over its pyramid, as a cell (layer j - 1's max left 0): its own plane's; for
-// an empty texel flagged beside a surface (layer 0 only), the least depth of the flagged
+// Bounds of texel t over its pyramid, as a cell (layer j - 1's max left 0): its own plane's,
+// solid where the bake flagged the interval in front of it so; for an empty texel flagged beside a surface (layer 0 only), the least depth of the flagged
 // neighbours' planes over the half of it toward each, which the silhouette pass stored in it
 // (probeBesideDepth), or its hidden depth where that is less. One load a texel: a software
 // rasterizer runs every branch of a shader for all its lanes, so the four neighbours' planes
 // looked up here cost every texel of every layer (two fifths of the pass on llvmpipe).
 vec4 texelBounds(int slice, mat3 face, ivec2 t) {
     uvec2 v = imageLoad(uProbeSurface, ivec3(t, slice)).xy;
-    if (!noSurfaceIn(v)) {
-        vec2 b = ownBounds(v, t, face);
-        return vec4(b.x, abs(b.y), 0.0, b.y < 0.0 ? 1.0 : 0.0);
-    }
+    if (!noSurfaceIn(v)) return vec4(planeBounds(v, t, t, face), 0.0, (v.x & PROBE_TEXEL_SOLID_IN_FRONT) != 0u ? 1.0 : 0.0);
     if ((v.y & PROBE_TEXEL_BESIDE_SURFACE) == 0u) return vec4(T_INF, T_INF, 0.0, 0.0);
     return vec4(min(probeBesideDepth(v.x), probeHiddenDepth(v.y)), T_INF, 0.0, 0.0);  // and where the walk's hidden rule answers
 }

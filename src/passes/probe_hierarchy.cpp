@@ -47,7 +47,7 @@ void ProbeHierarchyPass::run(ProbeSet& probes, const std::vector<std::uint32_t>*
     glBindImageTexture(0, probes.hierarchy.id(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_RG32F);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, faces_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, done_.id());
-    // A workgroup covers 64 x 64 texels of one slice (8 x 8 invocations of 8 x 8).
+    // A workgroup covers 64 x 64 texels of one face, every layer (8 x 8 invocations of 8 x 8).
     const GLuint groups = GLuint(std::max(1, probes.size / 64));
     glDispatchCompute(groups, groups, GLuint(stale.size()));
     glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
