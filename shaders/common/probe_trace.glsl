@@ -889,10 +889,15 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
                     vec3 edge = axis == 0 ? (signS > 0.0 ? faceS(f) : -faceS(f)) : (signT > 0.0 ? faceT(f) : -faceT(f));
                     f = faceOfAxis(edge);
                     ij = texelOf(faceCoords(f, o + t0 * dir));
-                    lvl = top;  // a new face: start again at its coarsest level
+                    // A new face: one level above the cell just skipped. The cells beside the
+                    // edge are of that scale; the face's top cell, which the walk took before,
+                    // cost one fetch a level on the way down (2026-12-18: 0.4 fetches a ray).
+                    lvl = min(top, lvl + 1);
                 } else {
-                    // Climb only when the edge crossed is also the parent cell's edge.
-                    if (lvl < top && (next >> (lvl + 1)) != (cell >> 1)) ++lvl;
+                    // Climb only when the edge crossed is also the parent cell's edge, and two
+                    // levels when it is the grandparent's edge too (descents take two, below).
+                    if (lvl < top && (next >> (lvl + 1)) != (cell >> 1))
+                        lvl += lvl + 1 < top && (next >> (lvl + 2)) != (cell >> 2) ? 2 : 1;
                     ij = next;
                 }
                 continue;
@@ -912,7 +917,12 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
                     prevMode = 2;
                 }
             }
-            --lvl;
+            // Down two levels, not one: where a cell fails, its child along the ray mostly
+            // fails too (a ray near a surface fails at every level down to it), and a
+            // grandchild's bound holds wherever its grandparent's does. Fewer fetches for the
+            // same answers: planar 38.9 -> 30.5 a ray, sphere-room 17.0 -> 13.6 (with the
+            // climbs and face entries above; bench/RESULTS.md, 2026-12-18).
+            lvl = max(lvl - 2, 0);
         }
         if (lvl > 0) break;  // the step limit
         ++step;
@@ -942,7 +952,7 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
         first = false;
         t0 = t1;
         ivec2 old = ij;
-        if (stepTexel(o, dir, t0, axis, signS, signT, f, ij)) lvl = top;  // a new face: from its coarsest level
+        if (stepTexel(o, dir, t0, axis, signS, signT, f, ij)) lvl = min(top, 2);  // a new face, beside a surface
         else if (top > 0 && (ij >> 1) != (old >> 1)) lvl = 1;          // a new level-1 cell: try skipping again
     }
     if (end < 0) {
