@@ -2,7 +2,8 @@
 // that passes behind a box as seen from the probe (unknown with one layer, the wall behind with
 // more), rays that hit a wall just inside its edge against the sky (not sky), texel planes that
 // are the facets' own on a coarse smooth-shaded mesh, an answer from behind that needs a second
-// probe, and no false hit from a probe inside a closed solid.
+// probe, no false hit from a probe inside a closed solid, and a ray behind every layer that
+// leaves the box of the probes' contents (sky, not unknown).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -399,6 +400,81 @@ TEST_F(LayersGlTest, ProbeInsideAClosedSolidGivesNoFalseHit) {
             EXPECT_LT(r.unresolved, 0.2) << "the layers see past the shell";
         }
     }
+}
+
+/// A mirror sphere beside the edge of a single-sided panel in open space (no room, no floor),
+/// the probe at the origin in front of the panel: the sphere's rim sends rays past the panel's
+/// edge, where they run behind it, as the probe sees it, for good.
+Scene mirrorBesideAPanelInTheOpen() {
+    Scene s;
+    s.name = "panel-in-the-open";
+    s.materials.push_back({.name = "panel", .baseColor = glm::vec4(0.8f, 0.2f, 0.1f, 1.0f)});
+    s.materials.push_back({.name = "chrome", .mirror = true});
+    Mesh panel = makeQuad(4.0f, 4.0f);
+    panel.name = "panel";
+    panel.material = 0;
+    // makeQuad faces +Y in the XZ plane: stand it up at z = -1, facing the probe.
+    panel.worldFromObject = glm::rotate(glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 0.0f, -1.0f)), glm::radians(90.0f),
+                                        glm::vec3(1.0f, 0.0f, 0.0f));
+    s.meshes.push_back(std::move(panel));
+    Mesh sphere = makeUvSphere(0.6f, 64, 32);
+    sphere.name = "mirror";
+    sphere.material = 1;
+    sphere.worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(3.0f, 0.0f, -0.5f));
+    s.meshes.push_back(std::move(sphere));
+    s.camera = {.position = glm::vec3(6.0f, 0.0f, 3.0f), .target = glm::vec3(3.0f, 0.0f, -0.5f), .fovYDegrees = 20.0f};
+    return s;
+}
+
+TEST_F(LayersGlTest, ARayBehindEveryLayerLeavesWithTheProbesContents) {
+    // One layer holds the panel; a ray that passes its edge gets behind that layer where the
+    // probe sees the panel, and the texels alone cannot tell whether it meets something there.
+    // The probes hold nothing outside the box around what they baked (padded by a few texel
+    // footprints: 0.4 here, the box reaching z = -1.1 - 0.4), so a ray that leaves the box
+    // before it gets behind the panel leaves the scene: sky, not unknown, which every one of
+    // them was before this rule. A ray that gets behind the panel inside the box stays unknown.
+    const Scene scene = mirrorBesideAPanelInTheOpen();
+    const RenderOptions o{.width = 96, .height = 96, .probeSize = 128, .method = "cubetrace", .probes = {glm::vec3(0.0f)},
+                          .layers = 1, .unresolved = "flag"};
+    Renderer renderer(scene, o);
+    FrameCapture c;
+    renderer.render(nullptr, &c);
+    const glm::vec3 sphere(3.0f, 0.0f, -0.5f);
+    std::size_t far = 0, farSky = 0, near = 0, nearSky = 0;
+    for (const ReflectionRay& ray : reflectionRays(c)) {
+        const glm::vec3 d = ray.direction;
+        // Rays that graze the tessellated sphere's rim meet it again: not this test's.
+        const glm::vec3 oc = ray.origin - sphere;
+        const float b = glm::dot(oc, d), disc = b * b - (glm::dot(oc, oc) - 0.61f * 0.61f);
+        if (disc > 0.0f && -b + std::sqrt(disc) > 1e-3f && -b - std::sqrt(disc) > -0.1f) continue;
+        // Rays that meet the panel (x, y within 2 where z = -1) are not this test's either.
+        if (d.z >= 0.0f) continue;
+        const glm::vec3 q = ray.origin + ((-1.0f - ray.origin.z) / d.z) * d;
+        if (std::abs(q.x) <= 2.0f && std::abs(q.y) <= 2.0f) continue;
+        // Where the ray first gets behind the panel as the probe at the origin sees it: past
+        // its plane, in a direction through it (|x|, |y| < 2 |z|).
+        float zBehind = 0.0f;
+        for (float t = 0.0f; t < 40.0f && zBehind == 0.0f; t += 0.005f) {
+            const glm::vec3 p = ray.origin + t * d;
+            if (p.z < -1.0f && std::abs(p.x) < -2.0f * p.z && std::abs(p.y) < -2.0f * p.z) zBehind = p.z;
+        }
+        if (zBehind == 0.0f) continue;
+        const bool sky = c.hit[ray.pixel].w == float(RayStatus::Sky);
+        if (zBehind < -3.0f) {
+            ++far;
+            farSky += sky;
+        } else if (zBehind > -1.2f) {
+            ++near;
+            nearSky += sky;
+        }
+    }
+    ASSERT_GE(far, 20u) << "the view must send rays behind the panel past the box";
+    ASSERT_GE(near, 20u) << "and rays behind it inside the box";
+    EXPECT_GE(double(farSky), 0.95 * double(far)) << farSky << " of " << far;
+    EXPECT_EQ(nearSky, 0u) << "behind the panel inside the box, something the probe cannot see may be there";
+    // And no ray that meets the panel is let out as sky.
+    const CompareResult r = compareWithReference(scene, o);
+    EXPECT_EQ(r.missedHits, 0.0);
 }
 
 }  // namespace

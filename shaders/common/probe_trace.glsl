@@ -91,6 +91,9 @@ layout(std430, binding = 5) readonly buffer Probes {
 uniform int uProbeSize;    // face resolution N
 uniform int uProbeCount;   // P
 uniform int uProbeLayers;  // K
+// World box around every surface the probes hold (ProbeSet::contents, padded); min > max: none.
+uniform vec3 uProbeContentMin = vec3(0.0);
+uniform vec3 uProbeContentMax = vec3(-1.0);
 
 int probeSlice(int probe, int layer, int f) { return 6 * (layer * uProbeCount + probe) + f; }
 
@@ -362,6 +365,16 @@ ProbeResult probeResult(int status, float t, TexelPlane s, int layer, int f, ive
 
 // The ray leaves the scene in front of everything the probe stored: sky, unless an exact hit
 // (tLimit, e.g. the reflector itself) lies ahead on it.
+// Where the ray o + t d (world space, any origin) leaves the box of the probes' contents for
+// good: past it the probes hold nothing to cross, so a walk there ends as leaving the scene.
+// Negative when it is outside and moving away already; T_INF without a box.
+float contentExit(vec3 origin, vec3 d) {
+    if (any(greaterThan(uProbeContentMin, uProbeContentMax))) return T_INF;
+    vec3 bound = mix(uProbeContentMin, uProbeContentMax, greaterThan(d, vec3(0.0)));
+    vec3 t = (bound - origin) / d;  // an axis the ray is parallel to never bounds it
+    return min(min(d.x != 0.0 ? t.x : T_INF, d.y != 0.0 ? t.y : T_INF), d.z != 0.0 ? t.z : T_INF);
+}
+
 ProbeResult leaves(float tLimit, int f, ivec2 ij) {
     return probeResult(tLimit < T_INF ? PROBE_BEYOND : PROBE_SKY, tLimit < T_INF ? tLimit : T_INF, noSurface(), -1, f, ij);
 }
@@ -834,6 +847,7 @@ uniform int uHierarchyLevels;                               // log2(N) + 1
 // cubetrace-dda. Same answers, far fewer fetches.
 ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uint fetches) {
     vec3 o = origin - probes[probe].center.xyz;
+    float tOut = contentExit(origin, dir);  // nothing to cross past it
     int N = uProbeSize;
     int top = uHierarchyLevels - 1;
     vec3 p0 = dot(o, o) > 0.0 ? o : dir;
@@ -861,6 +875,7 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
         while (lvl > 0 && step < maxSteps) {
             ++step;
             if (t0 > tLimit) return probeResult(PROBE_BEYOND, tLimit, noSurface(), -1, f, ij);
+            if (t0 >= tOut) return leaves(tLimit, f, ij);
             int size = 1 << lvl;
             ivec2 cell = ij >> lvl;
             ivec2 lo2 = cell * size;
@@ -872,10 +887,13 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
             int axis;
             float signS, signT;
             float tc1 = cellExit(o, dir, f, lo2, size, t0, axis, signS, signT);
-            float r0 = rayDistance(o, dir, t0), r1 = rayDistance(o, dir, tc1);
-            bool clearBelow = j == 0 || rayMinDistance(o, dir, t0, tc1) > maxLo;
+            // Only the passage up to tOut counts: past it there is nothing to cross.
+            float tc = min(tc1, tOut);
+            float r0 = rayDistance(o, dir, t0), r1 = rayDistance(o, dir, tc);
+            bool clearBelow = j == 0 || rayMinDistance(o, dir, t0, tc) > maxLo;
             if (!solid && clearBelow && max(r0, r1) < mmHi.x) {
                 // Wholly inside interval j everywhere in the cell: skip it.
+                if (tc1 > tOut) return leaves(tLimit, f, ij);
                 prevFace = f;
                 prevTexel = clamp(texelOf(faceCoords(f, o + tc1 * dir)), lo2, lo2 + size - 1);
                 prevMode = 1;
@@ -927,6 +945,7 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
         if (lvl > 0) break;  // the step limit
         ++step;
         if (t0 > tLimit) return probeResult(PROBE_BEYOND, tLimit, noSurface(), -1, f, ij);
+        if (t0 >= tOut) return leaves(tLimit, f, ij);
         // Finest level: the texel walk's step.
         int axis;
         float signS, signT;
@@ -935,8 +954,8 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
         int hitLayer;
         TexelPlane hitPlane;
         ivec2 hitTexel;
-        int r = walkTexel(probe, f, ij, o, dir, t0, t1, first, prevMode, prevFace, prevTexel, j, lo, hi, tHit, hitLayer, hitPlane,
-                          hitTexel, fetches);
+        int r = walkTexel(probe, f, ij, o, dir, t0, min(t1, tOut), first, prevMode, prevFace, prevTexel, j, lo, hi, tHit, hitLayer,
+                          hitPlane, hitTexel, fetches);
         if (r >= 0) {
             end = r;
             endT = tHit;
@@ -945,6 +964,7 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
             endTexel = hitTexel;
             break;
         }
+        if (t1 >= tOut && tOut < T_INF) return leaves(tLimit, f, ij);  // out of the contents' box
         if (t1 >= T_INF) return walkEnds(tLimit, j, hi, lo, f, ij);
         prevMode = 0;
         prevFace = f;
@@ -968,6 +988,7 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
 // too), applying the texel step in each over the exact t interval the ray spends in it.
 ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uint fetches) {
     vec3 o = origin - probes[probe].center.xyz;
+    float tOut = contentExit(origin, dir);  // nothing to cross past it
     int N = uProbeSize;
     vec3 p0 = dot(o, o) > 0.0 ? o : dir;
     int f = faceOf(p0);
@@ -991,12 +1012,13 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
         float signS, signT;
         float t1 = cellExit(o, dir, f, ij, 1, t0, axis, signS, signT);
         if (t0 > tLimit) return probeResult(PROBE_BEYOND, tLimit, noSurface(), -1, f, ij);
+        if (t0 >= tOut) return leaves(tLimit, f, ij);
         float tHit;
         int hitLayer;
         TexelPlane hitPlane;
         ivec2 hitTexel;
-        int r = walkTexel(probe, f, ij, o, dir, t0, t1, first, 0, prevFace, prevTexel, j, lo, hi, tHit, hitLayer, hitPlane, hitTexel,
-                          fetches);
+        int r = walkTexel(probe, f, ij, o, dir, t0, min(t1, tOut), first, 0, prevFace, prevTexel, j, lo, hi, tHit, hitLayer, hitPlane,
+                          hitTexel, fetches);
         if (r >= 0) {
             end = r;
             endT = tHit;
@@ -1005,6 +1027,7 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
             endTexel = hitTexel;
             break;
         }
+        if (t1 >= tOut && tOut < T_INF) return leaves(tLimit, f, ij);  // out of the contents' box
         if (t1 >= T_INF) return walkEnds(tLimit, j, hi, lo, f, ij);
         first = false;
         t0 = t1;

@@ -110,6 +110,14 @@ void CubetraceMethod::bindInputs(const FrameInputs& in) {
     glProgramUniform1i(program, glGetUniformLocation(program, "uProbeSize"), probes.size);
     glProgramUniform1i(program, glGetUniformLocation(program, "uProbeLayers"), probes.layers);
     glProgramUniform1i(program, glGetUniformLocation(program, "uMirrorRoot"), bvh_.root(1));
+    // The box the probes' surfaces lie in, padded by four texel footprints at the far plane
+    // (2 far / N each): a texel's plane, which the walks cross, may stand off its surface by
+    // about a footprint. Empty (min > max): no box, walks end only at the last texel.
+    const float pad = 8.0f * probes.far / float(probes.size);
+    const glm::vec3 contentMin = probes.contents.empty() ? glm::vec3(0.0f) : probes.contents.min - pad;
+    const glm::vec3 contentMax = probes.contents.empty() ? glm::vec3(-1.0f) : probes.contents.max + pad;
+    glProgramUniform3fv(program, glGetUniformLocation(program, "uProbeContentMin"), 1, &contentMin.x);
+    glProgramUniform3fv(program, glGetUniformLocation(program, "uProbeContentMax"), 1, &contentMax.x);
     const bool bound = selfBound_.kind != SelfTestBound::Kind::None;
     glProgramUniform1i(program, glGetUniformLocation(program, "uSelfBoundMesh"), bound ? GLint(selfBound_.mesh) : -1);
     glProgramUniform1i(program, glGetUniformLocation(program, "uSelfBoundKind"), selfBound_.kind == SelfTestBound::Kind::Flat ? 2 : 1);

@@ -164,6 +164,12 @@ void ProbeBakePass::run(const GpuScene& scene, ProbeSet& s, const std::vector<st
             masks[i].push_back(excluded ? 0u : cubeFacesReached(scene.meshBounds(m), p.center) & stale[i]);
         }
     }
+    // What the probes hold lies in the meshes drawn now and, for faces not baked again, in the
+    // box of the bakes before.
+    if (!faces) s.contents = Bounds{};
+    for (std::size_t i = 0; i < s.probes.size(); ++i)
+        for (std::size_t m = 0; m < masks[i].size(); ++m)
+            if (masks[i][m] != 0) s.contents.extend(scene.meshBounds(m));
     std::vector<gl::Object<gl::traits::Query>> queries;
     for (std::size_t i = 0; i < s.probes.size(); ++i) queries.emplace_back("probe bake samples", GL_ANY_SAMPLES_PASSED);
     for (int k = 0; k < s.layers; ++k) {

@@ -60,6 +60,10 @@ struct ProbeSet {
     int layers = 1;  ///< depth layers per texel: the first `layers` surfaces along its direction
     std::vector<Probe> probes;
     float near = 0.0f, far = 0.0f;
+    /// World box around every mesh a bake drew into some face (ProbeBakePass::run; a bake of
+    /// some faces only extends it): the probes hold nothing outside it, so a walk ends a ray
+    /// that leaves it (contentExit in shaders/common/probe_trace.glsl). Empty before a bake.
+    Bounds contents;
     /// RGBA16F cube map array (6 P K faces): radiance of each layer's surface, shaded with the
     /// normal toward C on layer 0 and the mesh's own (outward) normal deeper down, where rays
     /// arrive from the surface's far side; a = material index.
