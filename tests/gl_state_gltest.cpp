@@ -46,6 +46,13 @@ std::vector<std::pair<std::string, long long>> snapshot() {
     integer("DEPTH_WRITEMASK", GL_DEPTH_WRITEMASK);
     integers4("COLOR_WRITEMASK", GL_COLOR_WRITEMASK);
     integer("CULL_FACE_MODE", GL_CULL_FACE_MODE);
+    integer("STENCIL_FUNC", GL_STENCIL_FUNC);
+    integer("STENCIL_REF", GL_STENCIL_REF);
+    integer("STENCIL_VALUE_MASK", GL_STENCIL_VALUE_MASK);
+    integer("STENCIL_WRITEMASK", GL_STENCIL_WRITEMASK);
+    integer("STENCIL_PASS_DEPTH_PASS", GL_STENCIL_PASS_DEPTH_PASS);
+    integer("STENCIL_BACK_FUNC", GL_STENCIL_BACK_FUNC);
+    integer("STENCIL_BACK_FAIL", GL_STENCIL_BACK_FAIL);
     integer("FRONT_FACE", GL_FRONT_FACE);
     integer("CLIP_DEPTH_MODE", GL_CLIP_DEPTH_MODE);
     integer("PACK_ALIGNMENT", GL_PACK_ALIGNMENT);
@@ -132,6 +139,11 @@ struct HostState {
         glCullFace(GL_FRONT);
         glFrontFace(GL_CW);
         glEnable(GL_STENCIL_TEST);
+        glStencilFunc(GL_NOTEQUAL, 3, 0x0F);
+        glStencilMask(0x0E);
+        glStencilOp(GL_INCR, GL_DECR, GL_INVERT);
+        glStencilFuncSeparate(GL_BACK, GL_LESS, 5, 0x33);
+        glStencilOpSeparate(GL_BACK, GL_ZERO, GL_KEEP, GL_REPLACE);
         glEnable(GL_FRAMEBUFFER_SRGB);
         glDisable(GL_TEXTURE_CUBE_MAP_SEAMLESS);
         glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
@@ -166,6 +178,9 @@ struct HostState {
         glCullFace(GL_BACK);
         glFrontFace(GL_CCW);
         glDisable(GL_STENCIL_TEST);
+        glStencilFunc(GL_ALWAYS, 0, ~0u);
+        glStencilMask(~0u);
+        glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
         glDisable(GL_FRAMEBUFFER_SRGB);
         glClipControl(GL_LOWER_LEFT, GL_NEGATIVE_ONE_TO_ONE);
         glPixelStorei(GL_PACK_ALIGNMENT, 4);

@@ -56,6 +56,14 @@ StateGuard::StateGuard() {
     clipDepth_ = integer(GL_CLIP_DEPTH_MODE);
     glGetBooleanv(GL_DEPTH_WRITEMASK, &depthMask_);
     glGetBooleanv(GL_COLOR_WRITEMASK, colorMask_);
+    stencil_[0] = {integer(GL_STENCIL_FUNC),       integer(GL_STENCIL_REF),
+                   integer(GL_STENCIL_VALUE_MASK), integer(GL_STENCIL_WRITEMASK),
+                   integer(GL_STENCIL_FAIL),       integer(GL_STENCIL_PASS_DEPTH_FAIL),
+                   integer(GL_STENCIL_PASS_DEPTH_PASS)};
+    stencil_[1] = {integer(GL_STENCIL_BACK_FUNC),       integer(GL_STENCIL_BACK_REF),
+                   integer(GL_STENCIL_BACK_VALUE_MASK), integer(GL_STENCIL_BACK_WRITEMASK),
+                   integer(GL_STENCIL_BACK_FAIL),       integer(GL_STENCIL_BACK_PASS_DEPTH_FAIL),
+                   integer(GL_STENCIL_BACK_PASS_DEPTH_PASS)};
     glGetDoublev(GL_DEPTH_RANGE, depthRange_);
     packAlignment_ = integer(GL_PACK_ALIGNMENT);
     unpackAlignment_ = integer(GL_UNPACK_ALIGNMENT);
@@ -93,6 +101,9 @@ StateGuard::StateGuard() {
     glDepthFunc(GL_LESS);
     glDepthMask(GL_TRUE);
     glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    glStencilFunc(GL_ALWAYS, 0, ~0u);
+    glStencilMask(~0u);
+    glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
     glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
     glFrontFace(GL_CCW);
     glCullFace(GL_BACK);
@@ -126,6 +137,13 @@ StateGuard::~StateGuard() {
     glClipControl(GLenum(clipOrigin_), GLenum(clipDepth_));
     glDepthMask(depthMask_);
     glColorMask(colorMask_[0], colorMask_[1], colorMask_[2], colorMask_[3]);
+    for (int f = 0; f < 2; ++f) {
+        const Stencil& st = stencil_[std::size_t(f)];
+        const GLenum face = f == 0 ? GL_FRONT : GL_BACK;
+        glStencilFuncSeparate(face, GLenum(st.func), st.ref, GLuint(st.valueMask));
+        glStencilMaskSeparate(face, GLuint(st.writeMask));
+        glStencilOpSeparate(face, GLenum(st.fail), GLenum(st.depthFail), GLenum(st.pass));
+    }
     glDepthRange(depthRange_[0], depthRange_[1]);
     glPixelStorei(GL_PACK_ALIGNMENT, packAlignment_);
     glPixelStorei(GL_UNPACK_ALIGNMENT, unpackAlignment_);

@@ -52,6 +52,12 @@ private:
     GLint viewport_[4] = {}, scissor_[4] = {};
     GLint depthFunc_ = 0, cullFace_ = 0, frontFace_ = 0, polygonMode_[2] = {}, clipOrigin_ = 0, clipDepth_ = 0;
     GLboolean depthMask_ = GL_TRUE, colorMask_[4] = {};
+    /// Per face (0: front, 1: back): stencil function, reference, value mask, write mask, and
+    /// the fail, depth-fail and pass operations.
+    struct Stencil {
+        GLint func, ref, valueMask, writeMask, fail, depthFail, pass;
+    };
+    std::array<Stencil, 2> stencil_{};
     GLdouble depthRange_[2] = {};
     GLint packAlignment_ = 4, unpackAlignment_ = 4, packRowLength_ = 0, unpackRowLength_ = 0, unpackImageHeight_ = 0;
     GLint arrayBuffer_ = 0, dispatchIndirect_ = 0, drawIndirect_ = 0, pixelPack_ = 0, pixelUnpack_ = 0;

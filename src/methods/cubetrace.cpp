@@ -54,6 +54,7 @@ CubetraceMethod::CubetraceMethod(const gl::ShaderSources& shaders, const Scene& 
     } else {
         fragment_ = gl::buildProgram(shaders, {.label = label, .stages = {"fullscreen.vert.glsl", "cubetrace.frag.glsl"},
                                                .defines = defines});
+        mask_ = gl::buildProgram(shaders, {.label = label + " mirror mask", .stages = {"fullscreen.vert.glsl", "mirror_mask.frag.glsl"}});
     }
     if (refinesProbes()) silhouettes_.emplace(shaders);
     glSamplerParameteri(radianceSampler_.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
@@ -149,9 +150,26 @@ void CubetraceMethod::trace(const FrameInputs& in, ReflectionTarget& target) {
     if (!options_.computePath) {
         glBindFramebuffer(GL_FRAMEBUFFER, target.framebuffer.id());
         glViewport(0, 0, target.width, target.height);
-        glUseProgram(fragment_.id());
         glBindVertexArray(emptyVao_.id());
+        // The mirror mask into the stencil, then the tracing shader on the masked pixels only.
+        // A full-screen pass that discards off the mirrors still runs, in a software rasterizer,
+        // the shader's straight-line code for every pixel (about 10 ms at 256 x 256 on llvmpipe);
+        // the stencil test rejects those pixels before any shader runs.
+        glEnable(GL_STENCIL_TEST);
+        glStencilMask(0xFF);
+        glClearNamedFramebufferfi(target.framebuffer.id(), GL_DEPTH_STENCIL, 0, 1.0f, 0);
+        glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+        glStencilFunc(GL_ALWAYS, 1, 0xFF);
+        glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
+        glUseProgram(mask_.id());
         glDrawArrays(GL_TRIANGLES, 0, 3);
+        glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+        glStencilFunc(GL_EQUAL, 1, 0xFF);
+        glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
+        glUseProgram(fragment_.id());
+        glDrawArrays(GL_TRIANGLES, 0, 3);
+        glStencilFunc(GL_ALWAYS, 0, 0xFF);
+        glDisable(GL_STENCIL_TEST);
         glBindFramebuffer(GL_FRAMEBUFFER, 0);
     } else {
         const std::size_t bytes = (4 + std::size_t(target.width) * std::size_t(target.height)) * sizeof(std::uint32_t);

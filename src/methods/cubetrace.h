@@ -55,7 +55,7 @@ private:
     void bindInputs(const FrameInputs& inputs);
 
     CubetraceOptions options_;
-    gl::Program fragment_, compact_, dispatch_, compute_;
+    gl::Program fragment_, mask_, compact_, dispatch_, compute_;
     gl::VertexArray emptyVao_;
     gl::Sampler radianceSampler_;
     std::optional<ProbeSilhouettePass> silhouettes_;  ///< for the walks that refinesProbes()
