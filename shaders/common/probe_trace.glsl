@@ -363,8 +363,6 @@ ProbeResult probeResult(int status, float t, TexelPlane s, int layer, int f, ive
     return r;
 }
 
-// The ray leaves the scene in front of everything the probe stored: sky, unless an exact hit
-// (tLimit, e.g. the reflector itself) lies ahead on it.
 // Where the ray o + t d (world space, any origin) leaves the box of the probes' contents for
 // good: past it the probes hold nothing to cross, so a walk there ends as leaving the scene.
 // Negative when it is outside and moving away already; T_INF without a box.
@@ -375,6 +373,8 @@ float contentExit(vec3 origin, vec3 d) {
     return min(min(d.x != 0.0 ? t.x : T_INF, d.y != 0.0 ? t.y : T_INF), d.z != 0.0 ? t.z : T_INF);
 }
 
+// The ray leaves the scene in front of everything the probe stored: sky, unless an exact hit
+// (tLimit, e.g. the reflector itself) lies ahead on it.
 ProbeResult leaves(float tLimit, int f, ivec2 ij) {
     return probeResult(tLimit < T_INF ? PROBE_BEYOND : PROBE_SKY, tLimit < T_INF ? tLimit : T_INF, noSurface(), -1, f, ij);
 }

@@ -168,7 +168,8 @@ void CubetraceMethod::trace(const FrameInputs& in, ReflectionTarget& target) {
         glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
         glUseProgram(fragment_.id());
         glDrawArrays(GL_TRIANGLES, 0, 3);
-        glStencilFunc(GL_ALWAYS, 0, 0xFF);
+        glStencilFunc(GL_ALWAYS, 0, ~0u);  // back to what gl::StateGuard sets
+        glStencilMask(~0u);
         glDisable(GL_STENCIL_TEST);
         glBindFramebuffer(GL_FRAMEBUFFER, 0);
     } else {
