@@ -1,7 +1,10 @@
-// Probe bake: true distances, cube face orientation, and mirrors left out of probes inside them.
+// Probe bake: true distances, cube face orientation, mirrors left out of probes inside them, and
+// the box around what the bakes drew.
 #include <gtest/gtest.h>
 
 #include <cmath>
+
+#include <glm/gtc/matrix_transform.hpp>
 
 #include "passes/cube_math.h"
 #include "passes/gpu_scene.h"
@@ -104,6 +107,47 @@ TEST_F(ProbeGlTest, MirrorContainingTheProbeIsLeftOut) {
     // (8, 8) of 16² looks half a texel (1/16 in face coordinates) off the axis in s and t.
     const std::vector<float> d = ProbeBakePass::readDistance(probes, 0, 0);
     EXPECT_NEAR(d[8 * 16 + 8], 3.0f * std::sqrt(1.0f + 2.0f / 256.0f), 1e-3f);
+}
+
+TEST_F(ProbeGlTest, TheSetsContentsBoxHoldsEveryMeshItsBakesDrew) {
+    // The walks end a ray that leaves ProbeSet::contents as leaving the scene, so the box must
+    // hold whatever any face still stores: a bake of some faces only widens it, a full bake
+    // makes it anew. Two boxes either side of the probe, each seen in one face only.
+    Scene scene;
+    scene.name = "two-boxes";
+    scene.materials.push_back({.name = "box", .baseColor = glm::vec4(0.8f)});
+    for (const float x : {-1.0f, 1.0f}) {
+        Mesh box = makeBox(glm::vec3(0.25f));
+        box.name = x < 0.0f ? "left" : "right";
+        box.material = 0;
+        box.worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(x, 0.0f, 0.0f));
+        scene.meshes.push_back(box);
+    }
+    const std::size_t right = 1;
+    GpuScene gpu(scene);
+    ProbeBakePass bake{gl::ShaderSources()};
+    ProbeSet probes = bake.makeTarget(scene, makeProbes(scene, {glm::vec3(0.0f)}), 16);
+    EXPECT_TRUE(probes.contents.empty()) << "nothing baked yet";
+    const auto is = [](const Bounds& b, glm::vec3 lo, glm::vec3 hi) {
+        return glm::all(glm::lessThan(glm::abs(b.min - lo), glm::vec3(1e-4f))) && glm::all(glm::lessThan(glm::abs(b.max - hi), glm::vec3(1e-4f)));
+    };
+    bake.run(gpu, probes);
+    EXPECT_TRUE(is(probes.contents, glm::vec3(-1.25f, -0.25f, -0.25f), glm::vec3(1.25f, 0.25f, 0.25f)));
+    // The right box moves out: only the faces its old or new bounds reach (+X) are baked
+    // again, and the box grows to take it in while keeping the left box, still in face -X.
+    const Bounds before = gpu.meshBounds(right);
+    scene.meshes[right].worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(5.0f, 0.0f, 0.0f));
+    ASSERT_TRUE(gpu.updateMesh(right));
+    const std::vector<std::uint32_t> stale{cubeFacesReached(before, glm::vec3(0.0f)) | cubeFacesReached(gpu.meshBounds(right), glm::vec3(0.0f))};
+    ASSERT_EQ(stale[0], 1u) << "face +X alone";
+    bake.run(gpu, probes, &stale);
+    EXPECT_TRUE(is(probes.contents, glm::vec3(-1.25f, -0.25f, -0.25f), glm::vec3(5.25f, 0.25f, 0.25f)))
+        << probes.contents.min.x << " .. " << probes.contents.max.x;
+    // Back, and a full bake: the two boxes' box again.
+    scene.meshes[right].worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(1.0f, 0.0f, 0.0f));
+    ASSERT_TRUE(gpu.updateMesh(right));
+    bake.run(gpu, probes);
+    EXPECT_TRUE(is(probes.contents, glm::vec3(-1.25f, -0.25f, -0.25f), glm::vec3(1.25f, 0.25f, 0.25f)));
 }
 
 /// Bytes of one texel of level 0 as the driver stores it, from the component sizes it reports.
