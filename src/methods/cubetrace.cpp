@@ -155,9 +155,10 @@ void CubetraceMethod::trace(const FrameInputs& in, ReflectionTarget& target) {
         // A full-screen pass that discards off the mirrors still runs, in a software rasterizer,
         // the shader's straight-line code for every pixel (about 10 ms at 256 x 256 on llvmpipe);
         // the stencil test rejects those pixels before any shader runs.
+        // The stencil write mask is gl::StateGuard's (every bit), for the clear and REPLACE.
         glEnable(GL_STENCIL_TEST);
-        glStencilMask(0xFF);
-        glClearNamedFramebufferfi(target.framebuffer.id(), GL_DEPTH_STENCIL, 0, 1.0f, 0);
+        const GLint zero = 0;
+        glClearNamedFramebufferiv(target.framebuffer.id(), GL_STENCIL, 0, &zero);
         glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
         glStencilFunc(GL_ALWAYS, 1, 0xFF);
         glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
@@ -169,7 +170,6 @@ void CubetraceMethod::trace(const FrameInputs& in, ReflectionTarget& target) {
         glUseProgram(fragment_.id());
         glDrawArrays(GL_TRIANGLES, 0, 3);
         glStencilFunc(GL_ALWAYS, 0, ~0u);  // back to what gl::StateGuard sets
-        glStencilMask(~0u);
         glDisable(GL_STENCIL_TEST);
         glBindFramebuffer(GL_FRAMEBUFFER, 0);
     } else {

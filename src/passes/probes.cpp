@@ -154,7 +154,9 @@ void ProbeBakePass::run(const GpuScene& scene, ProbeSet& s, const std::vector<st
     const GLint centerLoc = glGetUniformLocation(prog, "uProbeCenter"), indexLoc = glGetUniformLocation(prog, "uProbeIndex");
     const GLint layerLoc = glGetUniformLocation(prog, "uLayer");
     // Per probe and mesh, the faces to bake that the mesh's bounds reach (none for a mesh it
-    // leaves out): each layer's pass draws a mesh only into those.
+    // leaves out): each layer's pass draws a mesh only into those. What the probes hold lies in
+    // the meshes drawn now and, for faces not baked again, in the box of the bakes before.
+    if (!faces) s.contents = Bounds{};
     std::vector<std::vector<std::uint32_t>> masks(s.probes.size());
     for (std::size_t i = 0; i < s.probes.size(); ++i) {
         if (!active[i]) continue;
@@ -162,14 +164,9 @@ void ProbeBakePass::run(const GpuScene& scene, ProbeSet& s, const std::vector<st
         for (std::size_t m = 0; m < scene.scene().meshes.size(); ++m) {
             const bool excluded = std::find(p.excludedMeshes.begin(), p.excludedMeshes.end(), m) != p.excludedMeshes.end();
             masks[i].push_back(excluded ? 0u : cubeFacesReached(scene.meshBounds(m), p.center) & stale[i]);
+            if (masks[i].back() != 0) s.contents.extend(scene.meshBounds(m));
         }
     }
-    // What the probes hold lies in the meshes drawn now and, for faces not baked again, in the
-    // box of the bakes before.
-    if (!faces) s.contents = Bounds{};
-    for (std::size_t i = 0; i < s.probes.size(); ++i)
-        for (std::size_t m = 0; m < masks[i].size(); ++m)
-            if (masks[i][m] != 0) s.contents.extend(scene.meshBounds(m));
     std::vector<gl::Object<gl::traits::Query>> queries;
     for (std::size_t i = 0; i < s.probes.size(); ++i) queries.emplace_back("probe bake samples", GL_ANY_SAMPLES_PASSED);
     for (int k = 0; k < s.layers; ++k) {

@@ -15,8 +15,8 @@ ReflectionTarget makeReflectionTarget(int width, int height) {
     glNamedFramebufferTexture(t.framebuffer.id(), GL_COLOR_ATTACHMENT1, t.hit.id(), 0);
     t.info = gl::Texture("reflection:info", {.format = GL_RGBA32UI, .width = width, .height = height});
     glNamedFramebufferTexture(t.framebuffer.id(), GL_COLOR_ATTACHMENT2, t.info.id(), 0);
-    t.depthStencil = gl::Texture("reflection:depth-stencil", {.format = GL_DEPTH24_STENCIL8, .width = width, .height = height});
-    glNamedFramebufferTexture(t.framebuffer.id(), GL_DEPTH_STENCIL_ATTACHMENT, t.depthStencil.id(), 0);
+    t.stencil = gl::Texture("reflection:stencil", {.format = GL_STENCIL_INDEX8, .width = width, .height = height});
+    glNamedFramebufferTexture(t.framebuffer.id(), GL_STENCIL_ATTACHMENT, t.stencil.id(), 0);
     const GLenum buffers[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
     glNamedFramebufferDrawBuffers(t.framebuffer.id(), 3, buffers);
     CT_CHECK(glCheckNamedFramebufferStatus(t.framebuffer.id(), GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE)

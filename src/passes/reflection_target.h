@@ -25,9 +25,9 @@ struct ReflectionTarget {
     /// that count them: ReflectionMethod::countsBytes), w = 0. Layout of y in
     /// shaders/common/rays.glsl (packRayInfo).
     gl::Texture info;
-    /// DEPTH24_STENCIL8 (the depth and stencil attachment): a method's own use, e.g. a mask of
-    /// the pixels its fragment pass shades (stencil 1), set before the pass each frame.
-    gl::Texture depthStencil;
+    /// STENCIL_INDEX8 (the stencil attachment): a method's own use, e.g. a mask of the pixels
+    /// its fragment pass shades (stencil 1), set before the pass each frame.
+    gl::Texture stencil;
     gl::Framebuffer framebuffer;
 };
 
