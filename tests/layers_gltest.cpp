@@ -2,7 +2,8 @@
 // that passes behind a box as seen from the probe (unknown with one layer, the wall behind with
 // more), rays that hit a wall just inside its edge against the sky (not sky), texel planes that
 // are the facets' own on a coarse smooth-shaded mesh, an answer from behind that needs a second
-// probe, no false hit from a probe inside a closed solid, and a ray behind every layer that
+// probe, a hit at a silhouette that two probes confirm, no false hit from a probe inside a closed
+// solid, and a ray behind every layer that
 // leaves the box of the probes' contents (sky, not unknown).
 #include <gtest/gtest.h>
 
@@ -18,6 +19,7 @@
 #include "passes/gpu_scene.h"
 #include "passes/probes.h"
 #include "passes/reflection_target.h"
+#include "reference/embree_tracer.h"
 #include "reference/rays.h"
 #include "scene/mesh_builder.h"
 #include "testsupport/gl_fixture.h"
@@ -313,6 +315,8 @@ TEST_F(LayersGlTest, AHitFromBehindStandsOnlyWhenASecondProbeGivesIt) {
     EXPECT_EQ(fallback.correct, fallback.rays);
 }
 
+constexpr glm::vec3 kFarBall(2.2f, 0.0f, 1.8f);
+
 /// A mirror sphere of radius 0.5 at the origin and a diffuse `ball` centred at (x, 0, 0) beside
 /// it, seen by a camera that looks at the gap between them.
 Scene ballBesideAMirror(Mesh ball, float x) {
@@ -328,6 +332,65 @@ Scene ballBesideAMirror(Mesh ball, float x) {
     s.meshes = {std::move(mirror), std::move(ball)};
     s.camera = {.position = glm::vec3(1.2f, 0.3f, 2.5f), .target = glm::vec3(0.3f, 0.0f, 0.0f), .fovYDegrees = 25.0f};
     return s;
+}
+
+/// A mirror sphere of radius 0.5 at the origin reflecting a diffuse ball of radius 1 some 2.8 m
+/// away, toward the camera's right, in a room.
+Scene aBallFarFromAMirror() {
+    Scene s = ballBesideAMirror(makeUvSphere(1.0f, 96, 48), 0.0f);
+    s.meshes[1].worldFromObject = glm::translate(glm::mat4(1.0f), kFarBall);
+    s.materials.push_back({.name = "wall", .baseColor = glm::vec4(0.3f, 0.5f, 0.8f, 1.0f)});
+    for (Mesh m : makeRoom(kRoomHalf)) {  // the ball's outline against a wall, not the sky
+        m.material = 2;
+        s.meshes.push_back(std::move(m));
+    }
+    s.camera = {.position = glm::vec3(0.0f, 0.2f, 3.0f), .target = glm::vec3(0.0f), .fovYDegrees = 22.0f};
+    return s;
+}
+
+/// Per-pixel hits (xyz, w = RayStatus) of a render of `scene` with `probes` alone, unresolved
+/// flagged.
+std::vector<glm::vec4> hitsWithProbes(const Scene& scene, std::vector<glm::vec3> probes, FrameCapture* capture = nullptr) {
+    const RenderOptions o{.width = 96, .height = 96, .probeSize = 128, .method = "cubetrace", .probes = std::move(probes),
+                          .unresolved = "flag"};
+    Renderer renderer(scene, o);
+    FrameCapture c;
+    renderer.render(nullptr, &c);
+    if (capture) *capture = c;
+    return c.hit;
+}
+
+TEST_F(LayersGlTest, AHitAtASilhouetteStandsWhenASecondProbePutsItAtTheSameDistance) {
+    // Two probes near the ball (one between it and the mirror, one above it), 128² texels. The reflected
+    // rays that graze the ball's outline as a probe sees it, or enter the ball across a texel
+    // edge, meet a hit that probe cannot confirm alone (a silhouette, a solid's entry:
+    // ProbeResult::candidate). Each probe alone leaves them unknown; where both put the hit at
+    // the same distance (1 %), each placing it within 1 % of the segment, it stands
+    // (reflection_path.glsl). Without the rule no such ray is answered.
+    const Scene s = aBallFarFromAMirror();
+    const glm::vec3 a = kFarBall + glm::vec3(-1.3f, 0.0f, -0.3f), b = kFarBall + glm::vec3(-0.3f, 1.25f, -0.5f);
+    FrameCapture c;
+    const std::vector<glm::vec4> both = hitsWithProbes(s, {a, b}, &c);
+    const std::vector<glm::vec4> onlyA = hitsWithProbes(s, {a}), onlyB = hitsWithProbes(s, {b});
+    const std::vector<ReflectionRay> rays = reflectionRays(c);
+    const std::vector<ReferenceHit> ref = ReferenceTracer(s).trace(rays, {.maxBounces = 3});
+    std::size_t unknownAlone = 0, confirmed = 0, correct = 0;
+    for (std::size_t i = 0; i < rays.size(); ++i) {
+        const std::size_t px = rays[i].pixel;
+        const float unresolved = float(RayStatus::Unresolved);
+        if (onlyA[px].w != unresolved || onlyB[px].w != unresolved) continue;
+        ++unknownAlone;
+        if (both[px].w != float(RayStatus::Hit)) continue;
+        ++confirmed;
+        const float segment = glm::length(ref[i].position - ref[i].origin);
+        correct += ref[i].status == RayStatus::Hit && glm::length(glm::vec3(both[px]) - ref[i].position) <= 0.01f * segment;
+    }
+    // Measured (2026-12-22): of 5444 rays, 13 neither probe answers alone; both together answer
+    // 6 of them, all within 1 % of the reference (11 without the footprint condition, which
+    // keeps coarse probes out of the rule), none without the rule.
+    ASSERT_GE(unknownAlone, 8u) << "the view must have rays neither probe answers alone";
+    EXPECT_GE(confirmed, 3u) << confirmed << " of " << unknownAlone;
+    EXPECT_GE(double(correct), 0.9 * double(confirmed)) << correct << " of " << confirmed;
 }
 
 TEST_F(LayersGlTest, AHitTheTexelsCannotPlaceWithinOnePercentOfItsSegmentIsUnknown) {

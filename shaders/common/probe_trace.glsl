@@ -117,6 +117,8 @@ struct ProbeResult {
     ivec2 texel;   // the texel whose surface was hit
     bool nearest;  // a layer-0 hit that the sub-samples of an empty texel beside it decided:
                    // its texel's radiance alone, not filtered with the empty texel's (probeRadiance)
+    bool candidate;  // PROBE_UNKNOWN with a hit this probe alone cannot confirm (t, normal, layer,
+                     // face, texel are that hit's): a second probe's that agrees confirms it (tracePath)
 };
 
 // Face f's basis, by selects instead of a dynamically indexed constant array (which a SIMD
@@ -360,6 +362,7 @@ ProbeResult probeResult(int status, float t, TexelPlane s, int layer, int f, ive
     r.face = f;
     r.texel = ij;
     r.nearest = false;
+    r.candidate = false;
     return r;
 }
 
@@ -665,7 +668,17 @@ int walkTexel(int probe, int f, ivec2 ij, vec3 o, vec3 d, float t0, float t1, bo
                               t0, hitPlane, hitLayer, fetches))
             return PROBE_HIT_TO_CHECK;  // at t0 = tHit
     }
-    if (!usable(j, lo, hi)) return PROBE_UNKNOWN;
+    if (!usable(j, lo, hi)) {
+        // Into a solid interval across the boundary: the ray met the surface on the side it came
+        // from (in front of it when moving away from C, behind it when coming back), or passed
+        // beside that surface's silhouette, which the texel centres do not place. The former is
+        // the candidate hit (walkEndsAt).
+        if (probeWhy == PROBE_WHY_SOLID && !first && j != jPrev) {
+            hitLayer = j > jPrev ? j - 1 : j;
+            hitPlane = j > jPrev ? lo : hi;
+        }
+        return PROBE_UNKNOWN;
+    }
     int layer;
     float t = crossingIn(j, lo, hi, ownLo, ownHi, o, d, t0, t1, layer);
     if (!first && prevMode != 2 && j != jPrev) {
@@ -730,6 +743,10 @@ ProbeResult walkEndsAt(int probe, int r, float tHit, TexelPlane hitPlane, int hi
     if (r == PROBE_HIT && tHit > tLimit) return probeResult(PROBE_BEYOND, tLimit, hitPlane, hitLayer, f, ij);
     ProbeResult res = probeResult(r, tHit, hitPlane, hitLayer, f, hitTexel);
     res.nearest = nearest && r == PROBE_HIT;
+    // A hit at a silhouette, one the planes place no better than PROBE_HIT_PRECISION, or the entry
+    // of a solid interval: what the probe would answer if its texels were finer.
+    res.candidate = r == PROBE_UNKNOWN && hitLayer >= 0 && tHit > 0.0 && tHit <= tLimit &&
+                    (probeWhy == PROBE_WHY_SILHOUETTE || probeWhy == PROBE_WHY_PRECISION || probeWhy == PROBE_WHY_SOLID);
     return res;
 }
 

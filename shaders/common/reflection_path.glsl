@@ -161,6 +161,7 @@ PathResult tracePath(vec3 origin, vec3 dir, bool skipSelfTest, bool leavesBehind
         BvhSurface mirrorSurface = BvhSurface(vec3(0.0), vec3(0.0), vec3(0.0), vec2(0.0), 0u, 0u);
         bool mirrorRead = false;
         uint nearestWhy = PROBE_WHY_NONE;  // why the nearest probe did not answer
+        float candidateT = 0.0;            // the first candidate hit's t (0: none yet)
         for (int k = 0; k < count; ++k) {
             int next = -1;
             float best = T_INF;
@@ -194,6 +195,20 @@ PathResult tracePath(vec3 origin, vec3 dir, bool skipSelfTest, bool leavesBehind
                 answered = next;
                 break;
             }
+#ifndef PROBE_NO_AGREEMENT
+            // A hit no probe can confirm alone (a silhouette, a solid's entry: ProbeResult's
+            // candidate) stands where a second probe, from elsewhere, puts one at the same t.
+            float footprint = 2.0 / float(uProbeSize) * distance(origin + pr.t * dir, probes[next].center.xyz);
+            if (pr.candidate && footprint <= 1.0 * PROBE_HIT_PRECISION * pr.t && !(metFromBehind(meshNormal(pr), dir) && !(leavesBehind && pr.mirror))) {
+                if (candidateT > 0.0 && abs(pr.t - candidateT) <= PROBE_HIT_PRECISION * pr.t) {
+                    pr.status = PROBE_HIT;
+                    pr.nearest = true;  // its own texel's radiance: a silhouette's is not filtered across it
+                    answered = next;
+                    break;
+                }
+                if (candidateT <= 0.0) candidateT = pr.t;
+            }
+#endif
         }
         res.probe = answered;
         res.layer = pr.status == PROBE_HIT ? pr.layer : -1;
