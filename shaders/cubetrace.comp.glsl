@@ -22,8 +22,9 @@ void main() {
     ivec2 px = ivec2(rayPixels[i] & 0xFFFFu, rayPixels[i] >> 16);
     vec4 n = texelFetch(uNormal, px, 0);
     vec3 origin, dir;
-    reflectionRay(texelFetch(uPosition, px, 0).xyz, n.xyz, camera.eye.xyz, origin, dir);
-    PathResult r = tracePath(origin, dir, selfTestSkippable(px, n, dir), n.w > 1.5);
+    vec3 p = texelFetch(uPosition, px, 0).xyz;
+    reflectionRay(p, n.xyz, camera.eye.xyz, origin, dir);
+    PathResult r = tracePath(origin, dir, selfTestSkippable(px, p, n, dir), n.w > 1.5);
     imageStore(uColor, px, vec4(r.color, 1.0));
     imageStore(uHit, px, vec4(r.hit, r.status));
     imageStore(uInfo, px, pathInfo(r));

@@ -17,8 +17,9 @@ void main() {
     vec4 n = texelFetch(uNormal, px, 0);
     if (n.w < 0.5) discard;  // not a mirror pixel (the mask leaves none): left as cleared
     vec3 origin, dir;
-    reflectionRay(texelFetch(uPosition, px, 0).xyz, n.xyz, camera.eye.xyz, origin, dir);
-    PathResult r = tracePath(origin, dir, selfTestSkippable(px, n, dir), n.w > 1.5);
+    vec3 p = texelFetch(uPosition, px, 0).xyz;
+    reflectionRay(p, n.xyz, camera.eye.xyz, origin, dir);
+    PathResult r = tracePath(origin, dir, selfTestSkippable(px, p, n, dir), n.w > 1.5);
     outColor = vec4(r.color, 1.0);
     outHit = vec4(r.hit, r.status);
     outInfo = pathInfo(r);

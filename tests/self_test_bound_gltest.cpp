@@ -1,7 +1,11 @@
-// The self-test bound (src/methods/self_test_bound.h): which mirrors it covers, and that
-// skipping the exact self-test where it applies changes no answer while it cuts the bytes a
-// ray reads.
+// The self-test bound (src/methods/self_test_bound.h): which mirrors it covers, that the cells'
+// thresholds hold against brute-force ray casts, and that skipping the exact self-test where it
+// applies changes no answer while it cuts the bytes a ray reads.
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <cubetrace/renderer.h>
@@ -9,6 +13,7 @@
 
 #include "methods/method.h"
 #include "methods/self_test_bound.h"
+#include "passes/gpu_scene.h"
 #include "scene/builtin_scenes.h"
 #include "scene/mesh_builder.h"
 #include "testsupport/gl_fixture.h"
@@ -22,16 +27,17 @@ Scene oneMesh(Mesh mesh) {
     return s;
 }
 
-TEST(SelfTestBound, CoversConvexAndFlatMirrorsOnly) {
+TEST(SelfTestBound, CoversConvexAndFlatMirrorsWholeAndTheRestByCells) {
     const SelfTestBound sphere = selfTestBound(oneMesh(makeUvSphere(1.0f, 32, 16)), {0});
     EXPECT_EQ(sphere.kind, SelfTestBound::Kind::Convex);
     // Smooth normals of a 32 x 16 sphere lie within a few degrees of their faces' normals.
     EXPECT_GT(sphere.margin, 0.0f);
     EXPECT_LT(sphere.margin, 0.3f);
     EXPECT_EQ(selfTestBound(oneMesh(makeQuad(2.0f, 1.0f)), {0}).kind, SelfTestBound::Kind::Flat);
-    EXPECT_EQ(selfTestBound(oneMesh(makeTorus(1.2f, 0.45f, 24, 12)), {0}).kind, SelfTestBound::Kind::None);
+    // A torus is not convex: cells, of which the outer half's allow a skip.
+    EXPECT_EQ(selfTestBound(oneMesh(makeTorus(1.2f, 0.45f, 24, 12)), {0}).kind, SelfTestBound::Kind::Cells);
     // Turned inside out (normals inward): the mesh lies in front of its faces, a ray leaving
-    // it inward meets it again.
+    // it inward meets it again, and from every face it is seen straight up: no cell skips.
     Mesh inward = makeUvSphere(1.0f, 32, 16);
     for (glm::vec3& n : inward.normals) n = -n;
     EXPECT_EQ(selfTestBound(oneMesh(inward), {0}).kind, SelfTestBound::Kind::None);
@@ -43,16 +49,103 @@ TEST(SelfTestBound, CoversConvexAndFlatMirrorsOnly) {
     EXPECT_EQ(again.kind, SelfTestBound::Kind::Convex);
     EXPECT_EQ(again.margin, selfTestBound(moved, {0}).margin);
     EXPECT_NE(again.margin, sphere.margin);
-    // A concave mirror moved stays without a bound, from the last one's kind as well.
+    // A concave mirror moved gets cells made anew, where it now is.
     Scene torus = oneMesh(makeTorus(1.2f, 0.45f, 24, 12));
     const SelfTestBound concave = selfTestBound(torus, {0});
     torus.meshes[0].worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(0, 1, 0));
-    EXPECT_EQ(selfTestBound(torus, {0}, &concave).kind, SelfTestBound::Kind::None);
-    // Two mirrors: one may reflect in the other.
+    const SelfTestBound movedCells = selfTestBound(torus, {0}, &concave);
+    EXPECT_EQ(movedCells.kind, SelfTestBound::Kind::Cells);
+    EXPECT_LT(glm::length(movedCells.cellsMin - (concave.cellsMin + glm::vec3(0, 1, 0))), 1e-5f);
+    // Two mirrors: one may reflect in the other, so cells.
     Scene two = oneMesh(makeUvSphere(1.0f, 32, 16));
     two.meshes.push_back(makeQuad(2.0f, 1.0f));
-    EXPECT_EQ(selfTestBound(two, {0, 1}).kind, SelfTestBound::Kind::None);
+    EXPECT_EQ(selfTestBound(two, {0, 1}).kind, SelfTestBound::Kind::Cells);
     EXPECT_EQ(selfTestBound(two, {}).kind, SelfTestBound::Kind::None);
+}
+
+/// Möller-Trumbore: t of the ray's hit on the triangle, or -1.
+float rayTriangle(glm::vec3 o, glm::vec3 d, glm::vec3 a, glm::vec3 b, glm::vec3 c) {
+    const glm::vec3 e1 = b - a, e2 = c - a, q = glm::cross(d, e2);
+    const float det = glm::dot(e1, q);
+    if (std::abs(det) < 1e-12f) return -1.0f;
+    const glm::vec3 s = o - a;
+    const float u = glm::dot(s, q) / det;
+    const glm::vec3 r = glm::cross(s, e1);
+    const float v = glm::dot(d, r) / det;
+    if (u < 0.0f || v < 0.0f || u + v > 1.0f) return -1.0f;
+    return glm::dot(e2, r) / det;
+}
+
+struct CellsCheck {
+    std::size_t rays = 0, hits = 0;
+};
+
+/// Rays from points inside every mirror triangle (interpolated normal, as the G-buffer has it),
+/// in directions the point's cell lets skip the self-test, against every mirror triangle.
+CellsCheck castFromTheCells(const Scene& scene, const std::vector<std::size_t>& mirrors, const SelfTestBound& bound) {
+    struct Tri {
+        glm::vec3 v[3], n[3];
+    };
+    std::vector<Tri> tris;
+    for (const std::size_t m : mirrors) {
+        const std::vector<WorldVertex> w = worldVertices(scene.meshes[m]);
+        const std::vector<std::uint32_t>& idx = scene.meshes[m].indices;
+        for (std::size_t t = 0; t + 2 < idx.size(); t += 3)
+            tris.push_back({{w[idx[t]].position, w[idx[t + 1]].position, w[idx[t + 2]].position},
+                            {w[idx[t]].normal, w[idx[t + 1]].normal, w[idx[t + 2]].normal}});
+    }
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+    CellsCheck out;
+    for (const Tri& t : tris) {
+        for (const glm::vec2 bary : {glm::vec2(1.0f / 3.0f), glm::vec2(0.1f, 0.1f), glm::vec2(0.8f, 0.1f), glm::vec2(0.1f, 0.8f)}) {
+            const glm::vec3 w(1.0f - bary.x - bary.y, bary.x, bary.y);
+            const glm::vec3 p = w.x * t.v[0] + w.y * t.v[1] + w.z * t.v[2];
+            const glm::vec3 n = glm::normalize(w.x * t.n[0] + w.y * t.n[1] + w.z * t.n[2]);
+            const glm::ivec3 c = glm::clamp(glm::ivec3(glm::floor((p - bound.cellsMin) / bound.cellSize)), glm::ivec3(0), bound.cellCount - 1);
+            const float limit = bound.cells[(std::size_t(c.z) * std::size_t(bound.cellCount.y) + std::size_t(c.y)) *
+                                                std::size_t(bound.cellCount.x) + std::size_t(c.x)];
+            if (limit >= 1.0f) continue;
+            const glm::vec3 s = glm::normalize(glm::cross(n, std::abs(n.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0)));
+            const glm::vec3 u = glm::cross(n, s);
+            for (int k = 0; k < 16; ++k) {
+                // Directions with dot(d, n) just above the limit (the likeliest to meet a
+                // mirror) and spread over the rest of the cap.
+                const float z = k < 8 ? limit + (1.0f - limit) * 0.002f * float(k + 1) : limit + (1.0f - limit) * unit(rng);
+                const float phi = 6.2831853f * unit(rng), r = std::sqrt(std::max(0.0f, 1.0f - z * z));
+                const glm::vec3 d = glm::normalize(z * n + r * (std::cos(phi) * s + std::sin(phi) * u));
+                ++out.rays;
+                for (const Tri& other : tris) {
+                    const float h = rayTriangle(p, d, other.v[0], other.v[1], other.v[2]);
+                    if (h > 1e-4f) {
+                        ++out.hits;
+                        break;
+                    }
+                }
+            }
+        }
+    }
+    return out;
+}
+
+TEST(SelfTestBound, NoRayACellLetsSkipMeetsAMirror) {
+    // A torus (its outer half convex, its inside a saddle), two convex parts side by side, and a
+    // bowl-like freeform panel: from points inside every triangle, in directions their cells
+    // allow, no ray meets any mirror.
+    Scene torus = oneMesh(makeTorus(1.2f, 0.45f, 24, 12));
+    Scene pair = oneMesh(makeUvSphere(0.5f, 24, 12));
+    pair.meshes.push_back(makeUvSphere(0.4f, 24, 12));
+    pair.meshes[1].worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(1.2f, 0.3f, 0.0f));
+    Scene panel = oneMesh(makeFreeformPanel({.columns = 24, .rows = 16, .bendX = 0.2f, .bendY = 0.15f}));
+    for (const auto& [name, scene] : {std::pair{"torus", &torus}, std::pair{"pair", &pair}, std::pair{"panel", &panel}}) {
+        std::vector<std::size_t> mirrors(scene->meshes.size());
+        for (std::size_t i = 0; i < mirrors.size(); ++i) mirrors[i] = i;
+        const SelfTestBound bound = selfTestBound(*scene, mirrors);
+        ASSERT_EQ(bound.kind, SelfTestBound::Kind::Cells) << name;
+        const CellsCheck check = castFromTheCells(*scene, mirrors, bound);
+        EXPECT_GT(check.rays, 2000u) << name << ": the cells must let a good share of the surface skip";
+        EXPECT_EQ(check.hits, 0u) << name << ": " << check.hits << " of " << check.rays << " rays met a mirror";
+    }
 }
 
 class SelfTestBoundGlTest : public test::GlTest, public ::testing::WithParamInterface<std::string> {};
@@ -102,14 +195,19 @@ TEST_P(SelfTestBoundGlTest, SkippingTheSelfTestChangesNoAnswer) {
     } else {
         EXPECT_LT(with, without);
         // On a finely tessellated mirror most of a ray's bytes were the self-test's walk into
-        // the mirrors' BVH (planar's two-triangle mirror cost one node).
-        if (scene.meshes[bound.mesh].triangleCount() > 1000) {
+        // the mirrors' BVH (planar's two-triangle mirror cost one node). Cells skip where
+        // the mirror is seen from outside and convex: the torus's outer half (2487 -> 1579
+        // bytes a ray at this size, 2026-12-22), the panel's front.
+        if (bound.kind != SelfTestBound::Kind::Cells && scene.meshes[bound.mesh].triangleCount() > 1000) {
             EXPECT_LT(with, 0.5 * without) << with << " against " << without;
+        }
+        if (bound.kind == SelfTestBound::Kind::Cells) {
+            EXPECT_LT(with, 0.8 * without) << with << " against " << without;
         }
     }
 }
 
-INSTANTIATE_TEST_SUITE_P(BuiltinScenes, SelfTestBoundGlTest, ::testing::Values("sphere-room", "torus", "occluders", "planar"),
+INSTANTIATE_TEST_SUITE_P(BuiltinScenes, SelfTestBoundGlTest, ::testing::Values("sphere-room", "torus", "panel", "occluders", "planar"),
                          [](const auto& info) {
                              std::string name = info.param;
                              for (char& ch : name)

@@ -29,16 +29,33 @@
 uniform int uBounces;      // mirror surfaces a path may reflect off, the G-buffer's included
 uniform int uMirrorRoot;   // root of the mirrors' BVH in the shared BVH buffers (-1: none)
 // The self-test bound (src/methods/self_test_bound.h): the scene's one mirror mesh when it is
-// convex (kind 1) or flat (kind 2), -1 otherwise; the margin dot(dir, n) must exceed.
+// convex (kind 1) or flat (kind 2), -1 otherwise; the margin dot(dir, n) must exceed. Kind 3:
+// a grid of cells over the mirrors, each with the dot(dir, n) a ray leaving a mirror point in
+// it must exceed (uSelfCells, cell (x, y, z) at (z Y + y) X + x).
 uniform int uSelfBoundMesh = -1;
 uniform int uSelfBoundKind = 0;
 uniform float uSelfBoundMargin = 2.0;
+uniform vec3 uSelfCellsMin = vec3(0.0);
+uniform float uSelfCellSize = 1.0;
+uniform ivec3 uSelfCellCount = ivec3(0);
+layout(std430, binding = 7) readonly buffer SelfCells {
+    float selfCells[];
+};
 layout(binding = 7) uniform usampler2D uGBufferIds;  // x = mesh + 1
+// Bytes selfTestSkippable read (a cell: 4), counted with the ray's (tracePath).
+uint selfBoundBytes = 0u;
 
-// Whether the first segment, leaving the G-buffer's mirror at pixel px (normal n, w as the
-// G-buffer writes it) in direction dir, provably meets no mirror: the exact self-test is
-// skipped. Convex: only from the mesh's own outer side (a normal not turned around).
-bool selfTestSkippable(ivec2 px, vec4 n, vec3 dir) {
+// Whether the first segment, leaving the G-buffer's mirror at pixel px (position p, normal n, w
+// as the G-buffer writes it) in direction dir, provably meets no mirror: the exact self-test
+// is skipped. Convex and cells: only from the mesh's own outer side (a normal not turned
+// around).
+bool selfTestSkippable(ivec2 px, vec3 p, vec4 n, vec3 dir) {
+    if (uSelfBoundKind == 3) {
+        if (n.w > 1.5) return false;
+        ivec3 c = clamp(ivec3(floor((p - uSelfCellsMin) / uSelfCellSize)), ivec3(0), uSelfCellCount - 1);
+        selfBoundBytes = 4u;
+        return dot(dir, n.xyz) > selfCells[(c.z * uSelfCellCount.y + c.y) * uSelfCellCount.x + c.x];
+    }
     if (uSelfBoundMesh < 0 || int(texelFetch(uGBufferIds, px, 0).x) - 1 != uSelfBoundMesh) return false;
     if (uSelfBoundKind == 1 && n.w > 1.5) return false;
     return dot(dir, n.xyz) > uSelfBoundMargin;
@@ -129,7 +146,7 @@ PathResult tracePath(vec3 origin, vec3 dir, bool skipSelfTest, bool leavesBehind
     res.hit = vec3(0.0);
     res.status = STATUS_UNRESOLVED;
     res.fetches = 0u;
-    res.bvhBytes = 0u;
+    res.bvhBytes = selfBoundBytes;
     res.probe = -1;
     res.layer = -1;
     res.bounces = 0;

@@ -11,6 +11,7 @@ namespace cubetrace {
 namespace {
 // Storage buffer bindings of reflection_path.glsl / probe_trace.glsl / cubetrace*.comp.glsl.
 constexpr unsigned kSsboProbes = 5;
+constexpr unsigned kSsboSelfCells = 7;  // shaders/common/reflection_path.glsl, SelfCells
 constexpr unsigned kSsboRayList = 6;
 
 // The mirrors a reflected ray is tested against exactly: all of them. Even a convex mirror
@@ -67,6 +68,15 @@ void CubetraceMethod::prepare(const Scene& scene) {
     bvh_ = GpuBvh(scene, {gatherTriangles(scene), gatherTriangles(scene, mirrors)}, std::string(name()) + " bvh");
     textures_ = SurfaceTextures(scene);
     selfBound_ = options_.selfExact && options_.selfTestBound ? selfTestBound(scene, mirrors) : SelfTestBound{};
+    uploadSelfCells();
+}
+
+void CubetraceMethod::uploadSelfCells() {
+    // Always a buffer at the binding, one unread cell without a grid.
+    const float none = kSelfTestNoSkip;
+    const bool cells = selfBound_.kind == SelfTestBound::Kind::Cells;
+    selfCells_ = gl::Buffer(std::string(name()) + " self-test cells", cells ? selfBound_.cells.size() * sizeof(float) : sizeof(float),
+                            cells ? static_cast<const void*>(selfBound_.cells.data()) : &none);
 }
 
 void CubetraceMethod::meshesChanged(const Scene& scene, const std::vector<std::size_t>& meshes) {
@@ -79,7 +89,10 @@ void CubetraceMethod::meshesChanged(const Scene& scene, const std::vector<std::s
     bvh_.rebuild(scene, {gatherTriangles(scene), mirrorMoved ? gatherTriangles(scene, mirrors) : BvhBuildInput{}},
                  {true, mirrorMoved});
     // Convexity and flatness survive affine moves, the margin (angles) may not: again.
-    if (mirrorMoved && options_.selfExact && options_.selfTestBound) selfBound_ = selfTestBound(scene, mirrors, &selfBound_);
+    if (mirrorMoved && options_.selfExact && options_.selfTestBound) {
+        selfBound_ = selfTestBound(scene, mirrors, &selfBound_);
+        uploadSelfCells();
+    }
 }
 
 std::string_view CubetraceMethod::name() const {
@@ -121,8 +134,13 @@ void CubetraceMethod::bindInputs(const FrameInputs& in) {
     glProgramUniform3fv(program, glGetUniformLocation(program, "uProbeContentMax"), 1, &contentMax.x);
     const bool bound = selfBound_.kind != SelfTestBound::Kind::None;
     glProgramUniform1i(program, glGetUniformLocation(program, "uSelfBoundMesh"), bound ? GLint(selfBound_.mesh) : -1);
-    glProgramUniform1i(program, glGetUniformLocation(program, "uSelfBoundKind"), selfBound_.kind == SelfTestBound::Kind::Flat ? 2 : 1);
+    const int kind = selfBound_.kind == SelfTestBound::Kind::Flat ? 2 : selfBound_.kind == SelfTestBound::Kind::Cells ? 3 : 1;
+    glProgramUniform1i(program, glGetUniformLocation(program, "uSelfBoundKind"), kind);
     glProgramUniform1f(program, glGetUniformLocation(program, "uSelfBoundMargin"), selfBound_.margin);
+    glProgramUniform3fv(program, glGetUniformLocation(program, "uSelfCellsMin"), 1, &selfBound_.cellsMin.x);
+    glProgramUniform1f(program, glGetUniformLocation(program, "uSelfCellSize"), selfBound_.cellSize);
+    glProgramUniform3iv(program, glGetUniformLocation(program, "uSelfCellCount"), 1, &selfBound_.cellCount.x);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kSsboSelfCells, selfCells_.id());
     if (options_.walk == ProbeWalk::Hierarchical) {
         CT_CHECK(bool(probes.hierarchy)) << "the probe hierarchy was not built";
         // Bytes per ray count kProbeTexelBytes per fetch, hierarchy fetches included; its

@@ -53,6 +53,7 @@ public:
 
 private:
     void bindInputs(const FrameInputs& inputs);
+    void uploadSelfCells();  // selfBound_'s cells into selfCells_
 
     CubetraceOptions options_;
     gl::Program fragment_, mask_, compact_, dispatch_, compute_;
@@ -63,6 +64,7 @@ private:
     SelfTestBound selfBound_;
     SurfaceTextures textures_;
     gl::Buffer probeInfo_, rayList_;
+    gl::Buffer selfCells_;  ///< SelfTestBound::cells at kSsboSelfCells (one unread cell without)
 };
 
 }  // namespace cubetrace

@@ -3,17 +3,224 @@
 #include <algorithm>
 #include <cmath>
 
+#include <cstring>
+#include <thread>
+#include <unordered_map>
+
+#include "methods/bvh.h"
 #include "passes/gpu_scene.h"
 
 namespace cubetrace {
+namespace {
 
-SelfTestBound selfTestBound(const Scene& scene, const std::vector<std::size_t>& mirrors, const SelfTestBound* previous) {
+/// One mirror triangle as the cells see it: corners, vertex ids (equal positions share one),
+/// the face normal oriented like its vertex normals, and the largest chord to those.
+struct CellTriangle {
+    glm::vec3 v[3];
+    std::uint32_t id[3];
+    glm::vec3 normal;
+    float margin = 0.0f;
+    glm::vec3 lo, hi;
+    bool degenerate = false;
+};
+
+float boxDistance(glm::vec3 aLo, glm::vec3 aHi, glm::vec3 bLo, glm::vec3 bHi) {
+    return glm::length(glm::max(glm::vec3(0.0f), glm::max(aLo - bHi, bLo - aHi)));
+}
+
+/// The most the box [lo, hi] rises above T's plane.
+float boxHeight(const CellTriangle& t, glm::vec3 lo, glm::vec3 hi) {
+    const glm::vec3 corner = glm::mix(lo, hi, glm::vec3(glm::greaterThan(t.normal, glm::vec3(0.0f))));
+    return glm::dot(t.normal, corner - t.v[0]);
+}
+
+/// Bound on the sine of the elevation above T's front at which a point of U is seen from a
+/// point of T (self_test_bound.h); `tolerance` is "on the plane" / "touching".
+float elevationBound(const CellTriangle& t, const CellTriangle& u, float tolerance) {
+    float h[3];
+    for (int k = 0; k < 3; ++k) h[k] = glm::dot(t.normal, u.v[k] - t.v[0]);
+    const float top = std::max(h[0], std::max(h[1], h[2]));
+    if (top <= tolerance) return 0.0f;
+    const float d = boxDistance(t.lo, t.hi, u.lo, u.hi);
+    if (d > tolerance) return std::min(1.0f, top / d);
+    // Touching: only a neighbour across a shared edge has a bound, the sine of its fold.
+    int shared = 0, free = -1;
+    for (int k = 0; k < 3; ++k) {
+        const bool s = u.id[k] == t.id[0] || u.id[k] == t.id[1] || u.id[k] == t.id[2];
+        shared += s;
+        if (!s) free = k;
+    }
+    if (shared != 2) return 1.0f;
+    const glm::vec3 a = u.v[(free + 1) % 3], b = u.v[(free + 2) % 3], w = u.v[free];
+    const glm::vec3 e = glm::normalize(b - a);
+    const glm::vec3 foot = a + glm::dot(w - a, e) * e;
+    const glm::vec3 up = w - foot;
+    // T's own corner off the edge: U's far corner on its side (in T's plane) is a fold past a
+    // right angle, which can look down on all of T.
+    glm::vec3 across(0.0f);
+    for (int k = 0; k < 3; ++k)
+        if (t.id[k] != u.id[(free + 1) % 3] && t.id[k] != u.id[(free + 2) % 3]) across = t.v[k] - foot;
+    const glm::vec3 flat = up - glm::dot(up, t.normal) * t.normal;
+    if (glm::dot(flat, across) >= 0.0f) return 1.0f;
+    const float len = glm::length(up);
+    return len > 0.0f ? std::min(1.0f, glm::dot(t.normal, up) / len) : 1.0f;
+}
+
+using PositionIds = std::unordered_map<std::uint64_t, std::vector<std::pair<glm::vec3, std::uint32_t>>>;
+
+/// One id per distinct position (a mesh's seams and two meshes' shared corners repeat them).
+std::uint32_t positionId(PositionIds& ids, std::uint32_t& next, glm::vec3 p) {
+    std::uint32_t bits[3];
+    std::memcpy(bits, &p, sizeof bits);
+    const std::uint64_t key = (std::uint64_t(bits[0]) * 73856093u) ^ (std::uint64_t(bits[1]) * 19349663u) ^ (std::uint64_t(bits[2]) * 83492791u);
+    auto& bucket = ids[key];
+    for (const auto& [q, id] : bucket)
+        if (q == p) return id;
+    bucket.emplace_back(p, next);
+    return next++;
+}
+
+/// Kind::Cells (self_test_bound.h), or None where no cell allows a skip.
+SelfTestBound cellsBound(const Scene& scene, const std::vector<std::size_t>& mirrors) {
+    const BvhBuildInput input = gatherTriangles(scene, mirrors);
+    const std::size_t n = input.triangles.size();
+    if (n == 0 || n > kSelfTestCellsMaxTriangles) return {};
+    std::unordered_map<std::size_t, std::vector<WorldVertex>> world;
+    for (const std::size_t m : mirrors) world.emplace(m, worldVertices(scene.meshes[m]));
+    PositionIds ids;
+    std::uint32_t nextId = 0;
+    std::vector<CellTriangle> tris(n);
+    glm::vec3 lo(INFINITY), hi(-INFINITY);
+    for (std::size_t i = 0; i < n; ++i) {
+        const BvhInputTriangle& in = input.triangles[i];
+        const Mesh& mesh = scene.meshes[in.mesh];
+        const std::vector<WorldVertex>& wv = world.at(in.mesh);
+        CellTriangle& t = tris[i];
+        t.v[0] = in.v0;
+        t.v[1] = in.v1;
+        t.v[2] = in.v2;
+        glm::vec3 normalSum(0.0f);
+        for (int k = 0; k < 3; ++k) {
+            t.id[k] = positionId(ids, nextId, t.v[k]);
+            normalSum += wv[mesh.indices[3 * std::size_t(in.prim) + std::size_t(k)]].normal;
+        }
+        t.lo = glm::min(t.v[0], glm::min(t.v[1], t.v[2]));
+        t.hi = glm::max(t.v[0], glm::max(t.v[1], t.v[2]));
+        lo = glm::min(lo, t.lo);
+        hi = glm::max(hi, t.hi);
+        glm::vec3 f = glm::cross(t.v[1] - t.v[0], t.v[2] - t.v[0]);
+        const float area2 = glm::length(f);
+        t.degenerate = !(area2 > 0.0f);
+        if (t.degenerate) continue;  // no plane; makes no pixel of its own
+        f /= area2;
+        if (glm::dot(f, normalSum) < 0.0f) f = -f;
+        t.normal = f;
+        for (int k = 0; k < 3; ++k)
+            t.margin = std::max(t.margin, glm::length(wv[mesh.indices[3 * std::size_t(in.prim) + std::size_t(k)]].normal - f));
+    }
+    const float extent = std::max(glm::length(hi - lo), 1e-30f);
+    const float tolerance = 1e-5f * extent;  // float rounding of the corners, as the convex test's
+    const FlatBvh bvh = buildBvh(input);
+
+    // e_T + margin_T per triangle, by a pruned walk over the BVH, on every core (a 20k-triangle
+    // panel visits about 1000 nodes a triangle: every box near its tangent plane may rise above it).
+    std::vector<float> limit(n, kSelfTestNoSkip);
+    auto walk = [&](std::size_t begin, std::size_t end) {
+        std::vector<std::int32_t> stack;
+        std::vector<float> bounds;  // per stack entry, its node's bound
+        for (std::size_t i = begin; i < end; ++i) {
+            const CellTriangle& t = tris[i];
+            if (t.degenerate || t.margin >= 1.0f) continue;
+            // A node's bound: how high its box may be seen from T (1 where it touches T's box).
+            auto nodeBound = [&](const BvhNode& node) {
+                const float top = boxHeight(t, node.boundsMin, node.boundsMax);
+                if (top <= tolerance) return 0.0f;
+                const float d = boxDistance(t.lo, t.hi, node.boundsMin, node.boundsMax);
+                return d > tolerance ? std::min(1.0f, top / d) : 1.0f;
+            };
+            float e = 0.0f;
+            stack.assign(1, 0);
+            bounds.assign(1, nodeBound(bvh.nodes[0]));
+            while (!stack.empty() && e + t.margin < 1.0f) {
+                const std::int32_t index = stack.back();
+                const float bound = bounds.back();
+                stack.pop_back();
+                bounds.pop_back();
+                if (bound <= e) continue;  // nothing there is seen higher than what is known
+                const BvhNode& node = bvh.nodes[std::size_t(index)];
+                if (node.count == 0) {
+                    // The child that may be seen higher last, so it is walked first: the highest
+                    // bound found early prunes the rest.
+                    std::int32_t a = index + 1, b = node.first;
+                    float ba = nodeBound(bvh.nodes[std::size_t(a)]), bb = nodeBound(bvh.nodes[std::size_t(b)]);
+                    if (ba > bb) {
+                        std::swap(a, b);
+                        std::swap(ba, bb);
+                    }
+                    stack.push_back(a);
+                    bounds.push_back(ba);
+                    stack.push_back(b);
+                    bounds.push_back(bb);
+                    continue;
+                }
+                for (std::int32_t k = 0; k < node.count; ++k) {
+                    const std::uint32_t j = bvh.triangleOrder[std::size_t(node.first + k)];
+                    if (j != i && !tris[j].degenerate) e = std::max(e, elevationBound(t, tris[j], tolerance));
+                }
+            }
+            // A little beyond: the shader's dot product rounds too.
+            if (e + t.margin < 1.0f) limit[i] = e + t.margin + 1e-4f;
+        }
+    };
+    const std::size_t threads = std::clamp<std::size_t>(std::thread::hardware_concurrency(), 1, 64);
+    const std::size_t chunk = (n + threads - 1) / threads;
+    std::vector<std::thread> pool;
+    for (std::size_t begin = chunk; begin < n; begin += chunk) pool.emplace_back(walk, begin, std::min(n, begin + chunk));
+    walk(0, std::min(n, chunk));
+    for (std::thread& th : pool) th.join();
+
+    SelfTestBound out;
+    out.kind = SelfTestBound::Kind::Cells;
+    const glm::vec3 pad(4.0f * tolerance);
+    out.cellsMin = lo - pad;
+    const glm::vec3 size = hi - lo + 2.0f * pad;
+    out.cellSize = std::max(size.x, std::max(size.y, size.z)) / float(kSelfTestCellsPerSide);
+    out.cellCount = glm::clamp(glm::ivec3(glm::ceil(size / out.cellSize)), glm::ivec3(1), glm::ivec3(kSelfTestCellsPerSide));
+    out.cells.assign(std::size_t(out.cellCount.x) * std::size_t(out.cellCount.y) * std::size_t(out.cellCount.z), -1.0f);
+    bool any = false;
+    for (std::size_t i = 0; i < n; ++i) {
+        const CellTriangle& t = tris[i];
+        if (t.degenerate) continue;
+        // Every cell the triangle's box touches (padded: the G-buffer's interpolated point
+        // may round off the triangle), so whatever cell a point of it lands in holds it.
+        const glm::ivec3 c0 = glm::clamp(glm::ivec3(glm::floor((t.lo - pad - out.cellsMin) / out.cellSize)), glm::ivec3(0), out.cellCount - 1);
+        const glm::ivec3 c1 = glm::clamp(glm::ivec3(glm::floor((t.hi + pad - out.cellsMin) / out.cellSize)), glm::ivec3(0), out.cellCount - 1);
+        for (int z = c0.z; z <= c1.z; ++z)
+            for (int y = c0.y; y <= c1.y; ++y)
+                for (int x = c0.x; x <= c1.x; ++x) {
+                    float& cell = out.cells[(std::size_t(z) * std::size_t(out.cellCount.y) + std::size_t(y)) * std::size_t(out.cellCount.x) + std::size_t(x)];
+                    cell = std::max(cell, limit[i]);
+                }
+    }
+    for (float& cell : out.cells) {
+        if (cell < 0.0f) cell = kSelfTestNoSkip;  // no mirror there: never read
+        any = any || cell < 1.0f;
+    }
+    return any ? out : SelfTestBound{};
+}
+
+/// Kind::Convex or Kind::Flat for one mirror mesh, else None.
+SelfTestBound wholeMeshBound(const Scene& scene, const std::vector<std::size_t>& mirrors, const SelfTestBound* previous) {
     if (mirrors.size() != 1) return {};
     const std::size_t id = mirrors.front();
     const Mesh& mesh = scene.meshes[id];
     const std::size_t triangles = mesh.triangleCount();
     if (triangles == 0 || double(triangles) * double(mesh.positions.size()) > kSelfTestBoundMaxWork) return {};
-    SelfTestBound out{.mesh = id, .positions = mesh.positions, .normals = mesh.normals, .indices = mesh.indices};
+    SelfTestBound out;
+    out.mesh = id;
+    out.positions = mesh.positions;
+    out.normals = mesh.normals;
+    out.indices = mesh.indices;
     // World space exactly as the G-buffer and the BVH see the mesh.
     const std::vector<WorldVertex> world = worldVertices(mesh);
     // Face planes, oriented like the vertex normals, and the largest chord between a face
@@ -38,7 +245,8 @@ SelfTestBound selfTestBound(const Scene& scene, const std::vector<std::size_t>& 
     // object-space mesh, found convex or not, wherever it moved.
     if (previous && previous->mesh == id && previous->positions == mesh.positions && previous->normals == mesh.normals &&
         previous->indices == mesh.indices) {
-        out.kind = previous->kind;
+        // Cells are the mirrors' together, made anew: the whole-mesh test found nothing.
+        out.kind = previous->kind == SelfTestBound::Kind::Cells ? SelfTestBound::Kind::None : previous->kind;
         return out;
     }
     glm::vec3 lo(INFINITY), hi(-INFINITY);
@@ -59,6 +267,20 @@ SelfTestBound selfTestBound(const Scene& scene, const std::vector<std::size_t>& 
         }
     out.kind = flat ? SelfTestBound::Kind::Flat : convex ? SelfTestBound::Kind::Convex : SelfTestBound::Kind::None;
     return out;
+}
+
+}  // namespace
+
+SelfTestBound selfTestBound(const Scene& scene, const std::vector<std::size_t>& mirrors, const SelfTestBound* previous) {
+    SelfTestBound whole = wholeMeshBound(scene, mirrors, previous);
+    if (whole.kind != SelfTestBound::Kind::None) return whole;
+    SelfTestBound cells = cellsBound(scene, mirrors);
+    // The one mesh's geometry, so that the next call after a move skips the whole-mesh test.
+    cells.mesh = whole.mesh;
+    cells.positions = std::move(whole.positions);
+    cells.normals = std::move(whole.normals);
+    cells.indices = std::move(whole.indices);
+    return cells;
 }
 
 }  // namespace cubetrace

@@ -11,6 +11,19 @@
 // when it was), not the face's: `margin` is the largest chord between a vertex normal and
 // the face normals around it, so dot(dir, n) > margin puts the ray in the face's front
 // half-space (|dir| = 1), whatever point of the face it leaves from.
+//
+// Any other mirrors (several meshes, a concave one) get a grid of cells over their bounds
+// (Kind::Cells). Per mirror triangle T, e_T bounds the sine of the elevation above T's plane
+// (front side) at which anything of the mirrors is seen from a point of T: a ray leaving T with
+// dot(dir, face normal) > e_T meets no mirror. Per triangle U, with H the most its corners rise
+// above T's plane: nothing (0) where H <= 0; H / d where the boxes of T and U lie d > 0 apart
+// (a point of U is no higher than H and no nearer than d); the fold's sine for a neighbour
+// that shares an edge (U rises from the edge at that angle, T lies on the other side); 1
+// (anything) otherwise. A BVH over the mirrors' triangles prunes what lies below T's plane or
+// too low for its distance. A cell holds the largest e_T + margin_T of the triangles whose
+// boxes touch it: a ray from a G-buffer mirror point in the cell, its normal not turned, meets
+// no mirror where dot(dir, n) exceeds it. Convex and saddle-free parts of a mesh (a torus's
+// outer half, separate convex parts) skip; concave ones do not.
 #pragma once
 
 #include <cstddef>
@@ -22,7 +35,7 @@
 namespace cubetrace {
 
 struct SelfTestBound {
-    enum class Kind { None, Convex, Flat };
+    enum class Kind { None, Convex, Flat, Cells };
     Kind kind = Kind::None;
     std::size_t mesh = 0;  ///< the scene's one mirror mesh (kind != None)
     float margin = 2.0f;   ///< skip where dot(dir, n) > margin (n the G-buffer normal)
@@ -31,14 +44,29 @@ struct SelfTestBound {
     /// margin (a viewer dragging a concave mirror does not redo the exhaustive test).
     std::vector<glm::vec3> positions, normals;
     std::vector<std::uint32_t> indices;
+    /// Kind::Cells: cell (x, y, z) spans cellsMin + cellSize * [x, x + 1) x ... and holds, at
+    /// cells[(z * cellCount.y + y) * cellCount.x + x], the least dot(dir, n) past which a ray
+    /// leaving a mirror point in it meets no mirror; kNoSkip where some triangle there allows none.
+    glm::vec3 cellsMin{0.0f};
+    float cellSize = 0.0f;
+    glm::ivec3 cellCount{0};
+    std::vector<float> cells;
 };
 
-/// The bound for a scene whose mirrors are `mirrors` (mesh indices): None unless there is
-/// exactly one, convex or flat. The test is exhaustive (every vertex against every face
-/// plane, early out on the first one in front), so meshes past kSelfTestBoundMaxWork
-/// vertex-plane pairs get None rather than a long load; `previous` (the last bound) saves it
-/// when only the mesh's transform changed.
+/// A cell threshold no unit dot product exceeds.
+inline constexpr float kSelfTestNoSkip = 2.0f;
+/// Cells along the mirrors' longest extent (Kind::Cells).
+inline constexpr int kSelfTestCellsPerSide = 64;
+
+/// The bound for a scene whose mirrors are `mirrors` (mesh indices): Convex or Flat where there
+/// is exactly one and it is, else Cells (None without mirrors, or where no cell allows a skip).
+/// The convexity test is exhaustive (every vertex against every face plane, early out on the
+/// first one in front), so a mesh past kSelfTestBoundMaxWork vertex-plane pairs goes straight
+/// to the cells; `previous` (the last bound) saves it when only the mesh's transform changed.
+/// The cells are made anew every time (a mirror moved relative to another changes them); more
+/// than kSelfTestCellsMaxTriangles mirror triangles get None.
 SelfTestBound selfTestBound(const Scene& scene, const std::vector<std::size_t>& mirrors, const SelfTestBound* previous = nullptr);
 inline constexpr double kSelfTestBoundMaxWork = 4.0e8;
+inline constexpr std::size_t kSelfTestCellsMaxTriangles = 2'000'000;
 
 }  // namespace cubetrace
