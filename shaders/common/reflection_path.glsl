@@ -215,8 +215,11 @@ PathResult tracePath(vec3 origin, vec3 dir, bool skipSelfTest, bool leavesBehind
 #ifndef PROBE_NO_AGREEMENT
             // A hit no probe can confirm alone (a silhouette, a solid's entry: ProbeResult's
             // candidate) stands where a second probe, from elsewhere, puts one at the same t.
+            // Only where the probe's texel footprint there is within PROBE_HIT_PRECISION of the
+            // segment: coarser probes' candidates were as often wrong as right.
             float footprint = 2.0 / float(uProbeSize) * distance(origin + pr.t * dir, probes[next].center.xyz);
-            if (pr.candidate && footprint <= 1.0 * PROBE_HIT_PRECISION * pr.t && !(metFromBehind(meshNormal(pr), dir) && !(leavesBehind && pr.mirror))) {
+            bool behind = metFromBehind(meshNormal(pr), dir) && !(leavesBehind && pr.mirror);
+            if (pr.candidate && footprint <= PROBE_HIT_PRECISION * pr.t && !behind) {
                 if (candidateT > 0.0 && abs(pr.t - candidateT) <= PROBE_HIT_PRECISION * pr.t) {
                     pr.status = PROBE_HIT;
                     pr.nearest = true;  // its own texel's radiance: a silhouette's is not filtered across it
