@@ -348,11 +348,12 @@ Scene aBallFarFromAMirror() {
     return s;
 }
 
-/// Per-pixel hits (xyz, w = RayStatus) of a render of `scene` with `probes` alone, unresolved
-/// flagged.
-std::vector<glm::vec4> hitsWithProbes(const Scene& scene, std::vector<glm::vec3> probes, FrameCapture* capture = nullptr) {
+/// Per-pixel hits (xyz, w = RayStatus) of a render of `scene` with `probes`, unresolved rays
+/// flagged (the probes alone) or as `unresolved` says.
+std::vector<glm::vec4> hitsWithProbes(const Scene& scene, std::vector<glm::vec3> probes, FrameCapture* capture = nullptr,
+                                      const std::string& unresolved = "flag") {
     const RenderOptions o{.width = 96, .height = 96, .probeSize = 128, .method = "cubetrace", .probes = std::move(probes),
-                          .unresolved = "flag"};
+                          .unresolved = unresolved};
     Renderer renderer(scene, o);
     FrameCapture c;
     renderer.render(nullptr, &c);
@@ -366,20 +367,24 @@ TEST_F(LayersGlTest, AHitAtASilhouetteStandsWhenASecondProbePutsItAtTheSameDista
     // edge, meet a hit that probe cannot confirm alone (a silhouette, a solid's entry:
     // ProbeResult::candidate). Each probe alone leaves them unknown; where both put the hit at
     // the same distance (1 %), each placing it within 1 % of the segment, it stands
-    // (reflection_path.glsl). Without the rule no such ray is answered.
+    // (reflection_path.glsl). Without the rule no such ray is answered. With the exact fallback
+    // (the default) the fallback answers them instead: it is right more often.
     const Scene s = aBallFarFromAMirror();
     const glm::vec3 a = kFarBall + glm::vec3(-1.3f, 0.0f, -0.3f), b = kFarBall + glm::vec3(-0.3f, 1.25f, -0.5f);
     FrameCapture c;
     const std::vector<glm::vec4> both = hitsWithProbes(s, {a, b}, &c);
     const std::vector<glm::vec4> onlyA = hitsWithProbes(s, {a}), onlyB = hitsWithProbes(s, {b});
+    FrameCapture withFallback;
+    hitsWithProbes(s, {a, b}, &withFallback, "exact");
     const std::vector<ReflectionRay> rays = reflectionRays(c);
     const std::vector<ReferenceHit> ref = ReferenceTracer(s).trace(rays, {.maxBounces = 3});
-    std::size_t unknownAlone = 0, confirmed = 0, correct = 0;
+    std::size_t unknownAlone = 0, confirmed = 0, correct = 0, toTheFallback = 0;
     for (std::size_t i = 0; i < rays.size(); ++i) {
         const std::size_t px = rays[i].pixel;
         const float unresolved = float(RayStatus::Unresolved);
         if (onlyA[px].w != unresolved || onlyB[px].w != unresolved) continue;
         ++unknownAlone;
+        toTheFallback += unpackRayInfo(withFallback.info[px].y).fallback;
         if (both[px].w != float(RayStatus::Hit)) continue;
         ++confirmed;
         const float segment = glm::length(ref[i].position - ref[i].origin);
@@ -390,6 +395,7 @@ TEST_F(LayersGlTest, AHitAtASilhouetteStandsWhenASecondProbePutsItAtTheSameDista
     // keeps coarse probes out of the rule), none without the rule.
     ASSERT_GE(unknownAlone, 8u) << "the view must have rays neither probe answers alone";
     EXPECT_GE(confirmed, 3u) << confirmed << " of " << unknownAlone;
+    EXPECT_EQ(toTheFallback, unknownAlone);
     EXPECT_GE(double(correct), 0.9 * double(confirmed)) << correct << " of " << confirmed;
 }
 

@@ -708,6 +708,10 @@ int walkTexel(int probe, int f, ivec2 ij, vec3 o, vec3 d, float t0, float t1, bo
         int rb = besideSurface(probe, f, ij, hi, o, d, t0, layer >= 0 ? t : t1, tb, pb, nb, fetches);
         if (rb == PROBE_UNKNOWN) {
             probeWhy = PROBE_WHY_BESIDE;
+            tHit = tb;  // the crossing the sub-samples do not decide: a candidate (walkEndsAt)
+            hitLayer = 0;
+            hitPlane = pb;
+            hitTexel = nb;
             return PROBE_UNKNOWN;
         }
         // The hidden rule: a sub-sample met a surface no texel centre holds at this distance
@@ -743,10 +747,12 @@ ProbeResult walkEndsAt(int probe, int r, float tHit, TexelPlane hitPlane, int hi
     if (r == PROBE_HIT && tHit > tLimit) return probeResult(PROBE_BEYOND, tLimit, hitPlane, hitLayer, f, ij);
     ProbeResult res = probeResult(r, tHit, hitPlane, hitLayer, f, hitTexel);
     res.nearest = nearest && r == PROBE_HIT;
-    // A hit at a silhouette, one the planes place no better than PROBE_HIT_PRECISION, or the entry
-    // of a solid interval: what the probe would answer if its texels were finer.
+    // A hit at a silhouette, one the planes place no better than PROBE_HIT_PRECISION, the entry of
+    // a solid interval, or a neighbour's surface beside an edge against the sky that the
+    // sub-samples do not decide: what the probe would answer if its texels were finer.
     res.candidate = r == PROBE_UNKNOWN && hitLayer >= 0 && tHit > 0.0 && tHit <= tLimit &&
-                    (probeWhy == PROBE_WHY_SILHOUETTE || probeWhy == PROBE_WHY_PRECISION || probeWhy == PROBE_WHY_SOLID);
+                    (probeWhy == PROBE_WHY_SILHOUETTE || probeWhy == PROBE_WHY_PRECISION || probeWhy == PROBE_WHY_SOLID ||
+                     probeWhy == PROBE_WHY_BESIDE);
     return res;
 }
 

@@ -212,9 +212,13 @@ PathResult tracePath(vec3 origin, vec3 dir, bool skipSelfTest, bool leavesBehind
                 answered = next;
                 break;
             }
-#ifndef PROBE_NO_AGREEMENT
-            // A hit no probe can confirm alone (a silhouette, a solid's entry: ProbeResult's
-            // candidate) stands where a second probe, from elsewhere, puts one at the same t.
+#if UNRESOLVED_POLICY != 2 && !defined(PROBE_NO_AGREEMENT)
+            // A hit no probe can confirm alone (a silhouette, a solid's entry, an edge against the
+            // sky: ProbeResult's candidate) stands where a second probe, from elsewhere, puts one
+            // at the same t. Only where no exact fallback follows: two views agreeing are right
+            // more often than not (probes alone, hit accuracy up on every scene), but less often
+            // than the fallback, which answers those rays exactly (with the rule before it, the
+            // default hit accuracy fell on torus 0.99980 -> 0.99976 and dense 0.99958 -> 0.99940).
             // Only where the probe's texel footprint there is within PROBE_HIT_PRECISION of the
             // segment: coarser probes' candidates were as often wrong as right.
             float footprint = 2.0 / float(uProbeSize) * distance(origin + pr.t * dir, probes[next].center.xyz);
