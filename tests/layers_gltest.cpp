@@ -3,8 +3,8 @@
 // more), rays that hit a wall just inside its edge against the sky (not sky), texel planes that
 // are the facets' own on a coarse smooth-shaded mesh, an answer from behind that needs a second
 // probe, a hit at a silhouette that two probes confirm, no false hit from a probe inside a closed
-// solid, and a ray behind every layer that
-// leaves the box of the probes' contents (sky, not unknown).
+// solid, and a ray behind every layer that leaves the box of the probes' contents (sky, not
+// unknown).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -315,8 +315,6 @@ TEST_F(LayersGlTest, AHitFromBehindStandsOnlyWhenASecondProbeGivesIt) {
     EXPECT_EQ(fallback.correct, fallback.rays);
 }
 
-constexpr glm::vec3 kFarBall(2.2f, 0.0f, 1.8f);
-
 /// A mirror sphere of radius 0.5 at the origin and a diffuse `ball` centred at (x, 0, 0) beside
 /// it, seen by a camera that looks at the gap between them.
 Scene ballBesideAMirror(Mesh ball, float x) {
@@ -334,8 +332,10 @@ Scene ballBesideAMirror(Mesh ball, float x) {
     return s;
 }
 
-/// A mirror sphere of radius 0.5 at the origin reflecting a diffuse ball of radius 1 some 2.8 m
-/// away, toward the camera's right, in a room.
+constexpr glm::vec3 kFarBall(2.2f, 0.0f, 1.8f);
+
+/// A mirror sphere of radius 0.5 at the origin reflecting a diffuse ball of radius 1 at
+/// kFarBall, some 2.8 m away toward the camera's right, in a room.
 Scene aBallFarFromAMirror() {
     Scene s = ballBesideAMirror(makeUvSphere(1.0f, 96, 48), 0.0f);
     s.meshes[1].worldFromObject = glm::translate(glm::mat4(1.0f), kFarBall);
@@ -362,9 +362,9 @@ std::vector<glm::vec4> hitsWithProbes(const Scene& scene, std::vector<glm::vec3>
 }
 
 TEST_F(LayersGlTest, AHitAtASilhouetteStandsWhenASecondProbePutsItAtTheSameDistance) {
-    // Two probes near the ball (one between it and the mirror, one above it), 128² texels. The reflected
-    // rays that graze the ball's outline as a probe sees it, or enter the ball across a texel
-    // edge, meet a hit that probe cannot confirm alone (a silhouette, a solid's entry:
+    // Two probes near the ball (one between it and the mirror, one above it), 128² texels. The
+    // reflected rays that graze the ball's outline as a probe sees it, or enter the ball across
+    // a texel edge, meet a hit that probe cannot confirm alone (a silhouette, a solid's entry:
     // ProbeResult::candidate). Each probe alone leaves them unknown; where both put the hit at
     // the same distance (1 %), each placing it within 1 % of the segment, it stands
     // (reflection_path.glsl). Without the rule no such ray is answered. With the exact fallback
@@ -392,7 +392,8 @@ TEST_F(LayersGlTest, AHitAtASilhouetteStandsWhenASecondProbePutsItAtTheSameDista
     }
     // Measured (2026-12-22): of 5444 rays, 13 neither probe answers alone; both together answer
     // 6 of them, all within 1 % of the reference (11 without the footprint condition, which
-    // keeps coarse probes out of the rule), none without the rule.
+    // keeps coarse probes out of the rule), none without the rule; with the default policy the
+    // fallback answers all 13.
     ASSERT_GE(unknownAlone, 8u) << "the view must have rays neither probe answers alone";
     EXPECT_GE(confirmed, 3u) << confirmed << " of " << unknownAlone;
     EXPECT_EQ(toTheFallback, unknownAlone);
