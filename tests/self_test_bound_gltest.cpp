@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <random>
+#include <tuple>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -49,13 +50,14 @@ TEST(SelfTestBound, CoversConvexAndFlatMirrorsWholeAndTheRestByCells) {
     EXPECT_EQ(again.kind, SelfTestBound::Kind::Convex);
     EXPECT_EQ(again.margin, selfTestBound(moved, {0}).margin);
     EXPECT_NE(again.margin, sphere.margin);
-    // A concave mirror moved gets cells made anew, where it now is.
+    // A concave mirror shifted keeps its cells, and a point of it maps back to where it was.
     Scene torus = oneMesh(makeTorus(1.2f, 0.45f, 24, 12));
     const SelfTestBound concave = selfTestBound(torus, {0});
     torus.meshes[0].worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(0, 1, 0));
     const SelfTestBound movedCells = selfTestBound(torus, {0}, &concave);
     EXPECT_EQ(movedCells.kind, SelfTestBound::Kind::Cells);
-    EXPECT_LT(glm::length(movedCells.cellsMin - (concave.cellsMin + glm::vec3(0, 1, 0))), 1e-5f);
+    EXPECT_EQ(movedCells.cells, concave.cells);
+    EXPECT_LT(glm::length(glm::vec3(movedCells.cellsFromWorld * glm::vec4(1.2f, 1.0f, 0.0f, 1.0f)) - glm::vec3(1.2f, 0.0f, 0.0f)), 1e-5f);
     // Two mirrors: one may reflect in the other, so cells.
     Scene two = oneMesh(makeUvSphere(1.0f, 32, 16));
     two.meshes.push_back(makeQuad(2.0f, 1.0f));
@@ -102,7 +104,8 @@ CellsCheck castFromTheCells(const Scene& scene, const std::vector<std::size_t>& 
             const glm::vec3 w(1.0f - bary.x - bary.y, bary.x, bary.y);
             const glm::vec3 p = w.x * t.v[0] + w.y * t.v[1] + w.z * t.v[2];
             const glm::vec3 n = glm::normalize(w.x * t.n[0] + w.y * t.n[1] + w.z * t.n[2]);
-            const glm::ivec3 c = glm::clamp(glm::ivec3(glm::floor((p - bound.cellsMin) / bound.cellSize)), glm::ivec3(0), bound.cellCount - 1);
+            const glm::vec3 q(bound.cellsFromWorld * glm::vec4(p, 1.0f));
+            const glm::ivec3 c = glm::clamp(glm::ivec3(glm::floor((q - bound.cellsMin) / bound.cellSize)), glm::ivec3(0), bound.cellCount - 1);
             const float limit = bound.cells[(std::size_t(c.z) * std::size_t(bound.cellCount.y) + std::size_t(c.y)) *
                                                 std::size_t(bound.cellCount.x) + std::size_t(c.x)];
             if (limit >= 1.0f) continue;
@@ -137,10 +140,25 @@ TEST(SelfTestBound, NoRayACellLetsSkipMeetsAMirror) {
     pair.meshes.push_back(makeUvSphere(0.4f, 24, 12));
     pair.meshes[1].worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(1.2f, 0.3f, 0.0f));
     Scene panel = oneMesh(makeFreeformPanel({.columns = 24, .rows = 16, .bendX = 0.2f, .bendY = 0.15f}));
-    for (const auto& [name, scene] : {std::pair{"torus", &torus}, std::pair{"pair", &pair}, std::pair{"panel", &panel}}) {
+    // The torus turned, scaled uniformly and shifted after its cells were made: they are kept,
+    // and hold through the mapping back (SelfTestBound::cellsFromWorld).
+    const SelfTestBound torusCells = selfTestBound(torus, {0});
+    Scene moved = torus;
+    moved.meshes[0].worldFromObject = glm::scale(glm::rotate(glm::translate(glm::mat4(1.0f), glm::vec3(0.5f, -1.0f, 2.0f)), 0.7f,
+                                                             glm::normalize(glm::vec3(1.0f, 2.0f, 0.5f))),
+                                                 glm::vec3(1.5f));
+    const SelfTestBound kept = selfTestBound(moved, {0}, &torusCells);
+    EXPECT_EQ(kept.cells, torusCells.cells);
+    EXPECT_NE(kept.cellsFromWorld, glm::mat4(1.0f));
+    // Stretched along one axis the angles change: made anew.
+    Scene stretched = torus;
+    stretched.meshes[0].worldFromObject = glm::scale(glm::mat4(1.0f), glm::vec3(1.0f, 2.0f, 1.0f));
+    EXPECT_EQ(selfTestBound(stretched, {0}, &torusCells).cellsFromWorld, glm::mat4(1.0f));
+    for (const auto& [name, scene, previous] : {std::tuple{"torus", &torus, (const SelfTestBound*)nullptr}, std::tuple{"pair", &pair, (const SelfTestBound*)nullptr},
+                                                std::tuple{"panel", &panel, (const SelfTestBound*)nullptr}, std::tuple{"moved torus", &moved, &torusCells}}) {
         std::vector<std::size_t> mirrors(scene->meshes.size());
         for (std::size_t i = 0; i < mirrors.size(); ++i) mirrors[i] = i;
-        const SelfTestBound bound = selfTestBound(*scene, mirrors);
+        const SelfTestBound bound = selfTestBound(*scene, mirrors, previous);
         ASSERT_EQ(bound.kind, SelfTestBound::Kind::Cells) << name;
         const CellsCheck check = castFromTheCells(*scene, mirrors, bound);
         EXPECT_GT(check.rays, 2000u) << name << ": the cells must let a good share of the surface skip";
@@ -214,6 +232,46 @@ INSTANTIATE_TEST_SUITE_P(BuiltinScenes, SelfTestBoundGlTest, ::testing::Values("
                                  if (ch == '-') ch = '_';
                              return name;
                          });
+
+TEST_F(SelfTestBoundGlTest, AConcaveMirrorMovedKeepsItsAnswers) {
+    // The torus turned and shifted after the first frame (the viewer dragging it): its cells are
+    // kept and mapped (SelfTestBound::cellsFromWorld), and every answer is the one without the
+    // bound, as it was before the move.
+    Scene with = loadScene("torus"), without = with;
+    const std::size_t torus = [&] {
+        for (std::size_t i = 0; i < with.meshes.size(); ++i)
+            if (with.isMirror(with.meshes[i])) return i;
+        return std::size_t(0);
+    }();
+    RenderOptions o{.width = 64, .height = 64, .probeSize = 64, .method = "cubetrace", .unresolved = "flag"};
+    Renderer a(with, o);
+    o.selfTestBound = false;
+    Renderer b(without, o);
+    a.renderFrame();
+    b.renderFrame();
+    for (Scene* s : {&with, &without}) {
+        glm::mat4& m = s->meshes[torus].worldFromObject;
+        m = glm::rotate(glm::translate(glm::mat4(1.0f), glm::vec3(0.1f, 0.05f, -0.1f)), 0.2f, glm::vec3(0.0f, 1.0f, 0.0f)) * m;
+    }
+    a.meshesChanged({torus});
+    b.meshesChanged({torus});
+    FrameCapture ca, cb;
+    a.renderFrame(nullptr, &ca);
+    b.renderFrame(nullptr, &cb);
+    std::size_t rays = 0;
+    double bytesWith = 0.0, bytesWithout = 0.0;
+    for (std::size_t i = 0; i < ca.normal.size(); ++i) {
+        if (ca.normal[i].w < 0.5f) continue;
+        ++rays;
+        EXPECT_EQ(ca.reflection[i], cb.reflection[i]) << i;
+        EXPECT_EQ(ca.hit[i], cb.hit[i]) << i;
+        EXPECT_EQ(ca.info[i].y, cb.info[i].y) << i;
+        bytesWith += ca.info[i].z;
+        bytesWithout += cb.info[i].z;
+    }
+    EXPECT_GT(rays, 100u);
+    EXPECT_LT(bytesWith, 0.8 * bytesWithout) << "the moved torus's outer half still skips";
+}
 
 TEST_F(SelfTestBoundGlTest, FromInsideAConvexMirrorNothingIsSkipped) {
     // The camera inside the mirror sphere sees its inside: the normals turned toward the eye,

@@ -38,6 +38,7 @@ uniform float uSelfBoundMargin = 2.0;
 uniform vec3 uSelfCellsMin = vec3(0.0);
 uniform float uSelfCellSize = 1.0;
 uniform ivec3 uSelfCellCount = ivec3(0);
+uniform mat4 uSelfCellsFromWorld = mat4(1.0);  // SelfTestBound::cellsFromWorld
 layout(std430, binding = 7) readonly buffer SelfCells {
     float selfCells[];
 };
@@ -52,7 +53,8 @@ uint selfBoundBytes = 0u;
 bool selfTestSkippable(ivec2 px, vec3 p, vec4 n, vec3 dir) {
     if (uSelfBoundKind == 3) {
         if (n.w > 1.5) return false;
-        ivec3 c = clamp(ivec3(floor((p - uSelfCellsMin) / uSelfCellSize)), ivec3(0), uSelfCellCount - 1);
+        vec3 q = (uSelfCellsFromWorld * vec4(p, 1.0)).xyz;
+        ivec3 c = clamp(ivec3(floor((q - uSelfCellsMin) / uSelfCellSize)), ivec3(0), uSelfCellCount - 1);
         selfBoundBytes = 4u;
         return dot(dir, n.xyz) > selfCells[(c.z * uSelfCellCount.y + c.y) * uSelfCellCount.x + c.x];
     }

@@ -90,8 +90,10 @@ void CubetraceMethod::meshesChanged(const Scene& scene, const std::vector<std::s
                  {true, mirrorMoved});
     // Convexity and flatness survive affine moves, the margin (angles) may not: again.
     if (mirrorMoved && options_.selfExact && options_.selfTestBound) {
-        selfBound_ = selfTestBound(scene, mirrors, &selfBound_);
-        uploadSelfCells();
+        SelfTestBound moved = selfTestBound(scene, mirrors, &selfBound_);
+        const bool sameCells = moved.cells == selfBound_.cells;  // kept: only the mapping changed
+        selfBound_ = std::move(moved);
+        if (!sameCells) uploadSelfCells();
     }
 }
 
@@ -140,6 +142,7 @@ void CubetraceMethod::bindInputs(const FrameInputs& in) {
     glProgramUniform3fv(program, glGetUniformLocation(program, "uSelfCellsMin"), 1, &selfBound_.cellsMin.x);
     glProgramUniform1f(program, glGetUniformLocation(program, "uSelfCellSize"), selfBound_.cellSize);
     glProgramUniform3iv(program, glGetUniformLocation(program, "uSelfCellCount"), 1, &selfBound_.cellCount.x);
+    glProgramUniformMatrix4fv(program, glGetUniformLocation(program, "uSelfCellsFromWorld"), 1, GL_FALSE, &selfBound_.cellsFromWorld[0][0]);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kSsboSelfCells, selfCells_.id());
     if (options_.walk == ProbeWalk::Hierarchical) {
         CT_CHECK(bool(probes.hierarchy)) << "the probe hierarchy was not built";

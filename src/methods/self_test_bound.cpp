@@ -269,12 +269,35 @@ SelfTestBound wholeMeshBound(const Scene& scene, const std::vector<std::size_t>&
     return out;
 }
 
+/// Whether m is a rotation, a uniform scale and a shift: every angle stays.
+bool isSimilarity(const glm::mat4& m) {
+    const glm::mat3 l(m);
+    const float a = glm::dot(l[0], l[0]), b = glm::dot(l[1], l[1]), c = glm::dot(l[2], l[2]);
+    const float tolerance = 1e-5f * std::max(a, std::max(b, c));
+    return glm::determinant(l) > 0.0f && std::abs(a - b) <= tolerance && std::abs(a - c) <= tolerance &&
+           std::abs(glm::dot(l[0], l[1])) <= tolerance && std::abs(glm::dot(l[0], l[2])) <= tolerance &&
+           std::abs(glm::dot(l[1], l[2])) <= tolerance;
+}
+
 }  // namespace
 
 SelfTestBound selfTestBound(const Scene& scene, const std::vector<std::size_t>& mirrors, const SelfTestBound* previous) {
     SelfTestBound whole = wholeMeshBound(scene, mirrors, previous);
     if (whole.kind != SelfTestBound::Kind::None) return whole;
+    // One mirror mesh, the same geometry, moved by a similarity since its cells were made: they
+    // hold where its points now map back to (the viewer dragging a concave mirror keeps them).
+    if (previous && previous->kind == SelfTestBound::Kind::Cells && mirrors.size() == 1 && previous->mesh == whole.mesh &&
+        previous->positions == whole.positions && previous->normals == whole.normals && previous->indices == whole.indices) {
+        const glm::mat4& placed = scene.meshes[whole.mesh].worldFromObject;
+        const glm::mat4 cellsFromWorld = previous->cellsWorldFromObject * glm::inverse(placed);
+        if (isSimilarity(cellsFromWorld)) {
+            SelfTestBound kept = *previous;
+            kept.cellsFromWorld = cellsFromWorld;
+            return kept;
+        }
+    }
     SelfTestBound cells = cellsBound(scene, mirrors);
+    if (mirrors.size() == 1) cells.cellsWorldFromObject = scene.meshes[mirrors.front()].worldFromObject;
     // The one mesh's geometry, so that the next call after a move skips the whole-mesh test.
     cells.mesh = whole.mesh;
     cells.positions = std::move(whole.positions);

@@ -51,6 +51,12 @@ struct SelfTestBound {
     float cellSize = 0.0f;
     glm::ivec3 cellCount{0};
     std::vector<float> cells;
+    /// Where a world point lies in the world the cells were made in: identity, but for one mirror
+    /// mesh moved since by a rotation, a uniform scale and a shift (which keep every angle the
+    /// cells hold), whose cells are kept, not made anew; `cellsWorldFromObject` is its placement
+    /// when they were made.
+    glm::mat4 cellsFromWorld{1.0f};
+    glm::mat4 cellsWorldFromObject{1.0f};
 };
 
 /// A cell threshold no unit dot product exceeds.
@@ -63,8 +69,9 @@ inline constexpr int kSelfTestCellsPerSide = 64;
 /// The convexity test is exhaustive (every vertex against every face plane, early out on the
 /// first one in front), so a mesh past kSelfTestBoundMaxWork vertex-plane pairs goes straight
 /// to the cells; `previous` (the last bound) saves it when only the mesh's transform changed.
-/// The cells are made anew every time (a mirror moved relative to another changes them); more
-/// than kSelfTestCellsMaxTriangles mirror triangles get None.
+/// The cells are made anew (a mirror moved relative to another changes them), except for one
+/// mirror mesh moved rigidly or scaled uniformly (SelfTestBound::cellsFromWorld); more than
+/// kSelfTestCellsMaxTriangles mirror triangles get None.
 SelfTestBound selfTestBound(const Scene& scene, const std::vector<std::size_t>& mirrors, const SelfTestBound* previous = nullptr);
 inline constexpr double kSelfTestBoundMaxWork = 4.0e8;
 inline constexpr std::size_t kSelfTestCellsMaxTriangles = 2'000'000;
