@@ -175,12 +175,9 @@ FrameCapture capture(const Scene& scene, RenderOptions o) {
     return c;
 }
 
-// Same colour, hit, status and fetches per pixel with and without the bound; returns the mean
-// bytes per mirror ray of both.
-std::pair<double, double> compareWithAndWithout(const Scene& scene, RenderOptions o) {
-    const FrameCapture with = capture(scene, o);
-    o.selfTestBound = false;
-    const FrameCapture without = capture(scene, o);
+// Same colour, hit, status and fetches per mirror pixel in two frames, one with the bound and one
+// without; returns the mean bytes per mirror ray of both.
+std::pair<double, double> sameAnswers(const FrameCapture& with, const FrameCapture& without) {
     std::size_t rays = 0;
     double bytesWith = 0.0, bytesWithout = 0.0;
     for (std::size_t i = 0; i < with.normal.size(); ++i) {
@@ -195,6 +192,12 @@ std::pair<double, double> compareWithAndWithout(const Scene& scene, RenderOption
     }
     EXPECT_GT(rays, 100u);
     return {bytesWith / double(rays), bytesWithout / double(rays)};
+}
+
+std::pair<double, double> compareWithAndWithout(const Scene& scene, RenderOptions o) {
+    const FrameCapture with = capture(scene, o);
+    o.selfTestBound = false;
+    return sameAnswers(with, capture(scene, o));
 }
 
 TEST_P(SelfTestBoundGlTest, SkippingTheSelfTestChangesNoAnswer) {
@@ -258,18 +261,7 @@ TEST_F(SelfTestBoundGlTest, AConcaveMirrorMovedKeepsItsAnswers) {
     FrameCapture ca, cb;
     a.renderFrame(nullptr, &ca);
     b.renderFrame(nullptr, &cb);
-    std::size_t rays = 0;
-    double bytesWith = 0.0, bytesWithout = 0.0;
-    for (std::size_t i = 0; i < ca.normal.size(); ++i) {
-        if (ca.normal[i].w < 0.5f) continue;
-        ++rays;
-        EXPECT_EQ(ca.reflection[i], cb.reflection[i]) << i;
-        EXPECT_EQ(ca.hit[i], cb.hit[i]) << i;
-        EXPECT_EQ(ca.info[i].y, cb.info[i].y) << i;
-        bytesWith += ca.info[i].z;
-        bytesWithout += cb.info[i].z;
-    }
-    EXPECT_GT(rays, 100u);
+    const auto [bytesWith, bytesWithout] = sameAnswers(ca, cb);
     EXPECT_LT(bytesWith, 0.8 * bytesWithout) << "the moved torus's outer half still skips";
 }
 
