@@ -150,6 +150,17 @@ TEST(SelfTestBound, NoRayACellLetsSkipMeetsAMirror) {
     const SelfTestBound kept = selfTestBound(moved, {0}, &torusCells);
     EXPECT_EQ(kept.cells, torusCells.cells);
     EXPECT_NE(kept.cellsFromWorld, glm::mat4(1.0f));
+    // Its vertices changed in place, at the same placement: made anew.
+    Scene edited = torus;
+    for (glm::vec3& v : edited.meshes[0].positions) v.y *= 2.0f;
+    EXPECT_NE(selfTestBound(edited, {0}, &torusCells).cellsMin, torusCells.cellsMin);
+    // So too past the whole-mesh test's work limit, which keeps no copy of the mesh to compare.
+    Scene fine = oneMesh(makeTorus(1.2f, 0.45f, 256, 80));
+    ASSERT_GT(double(fine.meshes[0].triangleCount()) * double(fine.meshes[0].positions.size()), kSelfTestBoundMaxWork);
+    const SelfTestBound fineCells = selfTestBound(fine, {0});
+    ASSERT_EQ(fineCells.kind, SelfTestBound::Kind::Cells);
+    for (glm::vec3& v : fine.meshes[0].positions) v.y *= 2.0f;
+    EXPECT_NE(selfTestBound(fine, {0}, &fineCells).cellsMin, fineCells.cellsMin);
     // Stretched along one axis the angles change: made anew.
     Scene stretched = torus;
     stretched.meshes[0].worldFromObject = glm::scale(glm::mat4(1.0f), glm::vec3(1.0f, 2.0f, 1.0f));

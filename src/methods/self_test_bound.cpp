@@ -284,12 +284,13 @@ bool isSimilarity(const glm::mat4& m) {
 SelfTestBound selfTestBound(const Scene& scene, const std::vector<std::size_t>& mirrors, const SelfTestBound* previous) {
     SelfTestBound whole = wholeMeshBound(scene, mirrors, previous);
     if (whole.kind != SelfTestBound::Kind::None) return whole;
-    // One mirror mesh, the same geometry, moved by a similarity since its cells were made: they
+    // One mirror mesh, the same geometry (compared with the mesh itself: the whole-mesh test
+    // keeps none past its work limit), moved by a similarity since its cells were made: they
     // hold where its points now map back to (the viewer dragging a concave mirror keeps them).
-    if (previous && previous->kind == SelfTestBound::Kind::Cells && mirrors.size() == 1 && previous->mesh == whole.mesh &&
-        previous->positions == whole.positions && previous->normals == whole.normals && previous->indices == whole.indices) {
-        const glm::mat4& placed = scene.meshes[whole.mesh].worldFromObject;
-        const glm::mat4 cellsFromWorld = previous->cellsWorldFromObject * glm::inverse(placed);
+    const Mesh* one = mirrors.size() == 1 ? &scene.meshes[mirrors.front()] : nullptr;
+    if (one && previous && previous->kind == SelfTestBound::Kind::Cells && previous->mesh == mirrors.front() &&
+        previous->positions == one->positions && previous->normals == one->normals && previous->indices == one->indices) {
+        const glm::mat4 cellsFromWorld = previous->cellsWorldFromObject * glm::inverse(one->worldFromObject);
         if (isSimilarity(cellsFromWorld)) {
             SelfTestBound kept = *previous;
             kept.cellsFromWorld = cellsFromWorld;
@@ -297,12 +298,14 @@ SelfTestBound selfTestBound(const Scene& scene, const std::vector<std::size_t>& 
         }
     }
     SelfTestBound cells = cellsBound(scene, mirrors);
-    if (mirrors.size() == 1) cells.cellsWorldFromObject = scene.meshes[mirrors.front()].worldFromObject;
-    // The one mesh's geometry, so that the next call after a move skips the whole-mesh test.
-    cells.mesh = whole.mesh;
-    cells.positions = std::move(whole.positions);
-    cells.normals = std::move(whole.normals);
-    cells.indices = std::move(whole.indices);
+    if (one) {
+        // The mesh's geometry and placement, for the next call after a move.
+        cells.mesh = mirrors.front();
+        cells.positions = one->positions;
+        cells.normals = one->normals;
+        cells.indices = one->indices;
+        cells.cellsWorldFromObject = one->worldFromObject;
+    }
     return cells;
 }
 
