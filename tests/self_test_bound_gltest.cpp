@@ -104,10 +104,7 @@ CellsCheck castFromTheCells(const Scene& scene, const std::vector<std::size_t>& 
             const glm::vec3 w(1.0f - bary.x - bary.y, bary.x, bary.y);
             const glm::vec3 p = w.x * t.v[0] + w.y * t.v[1] + w.z * t.v[2];
             const glm::vec3 n = glm::normalize(w.x * t.n[0] + w.y * t.n[1] + w.z * t.n[2]);
-            const glm::vec3 q(bound.cellsFromWorld * glm::vec4(p, 1.0f));
-            const glm::ivec3 c = glm::clamp(glm::ivec3(glm::floor((q - bound.cellsMin) / bound.cellSize)), glm::ivec3(0), bound.cellCount - 1);
-            const float limit = bound.cells[(std::size_t(c.z) * std::size_t(bound.cellCount.y) + std::size_t(c.y)) *
-                                                std::size_t(bound.cellCount.x) + std::size_t(c.x)];
+            const float limit = selfTestCellAt(bound, p);
             if (limit >= 1.0f) continue;
             const glm::vec3 s = glm::normalize(glm::cross(n, std::abs(n.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0)));
             const glm::vec3 u = glm::cross(n, s);

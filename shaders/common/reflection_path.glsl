@@ -223,16 +223,18 @@ PathResult tracePath(vec3 origin, vec3 dir, bool skipSelfTest, bool leavesBehind
             // default hit accuracy fell on torus 0.99980 -> 0.99976 and dense 0.99958 -> 0.99940).
             // Only where the probe's texel footprint there is within PROBE_HIT_PRECISION of the
             // segment: coarser probes' candidates were as often wrong as right.
-            float footprint = 2.0 / float(uProbeSize) * distance(origin + pr.t * dir, probes[next].center.xyz);
-            bool behind = metFromBehind(meshNormal(pr), dir) && !(leavesBehind && pr.mirror);
-            if (pr.candidate && footprint <= PROBE_HIT_PRECISION * pr.t && !behind) {
-                if (candidateT > 0.0 && abs(pr.t - candidateT) <= PROBE_HIT_PRECISION * pr.t) {
-                    pr.status = PROBE_HIT;
-                    pr.nearest = true;  // its own texel's radiance: a silhouette's is not filtered across it
-                    answered = next;
-                    break;
+            if (pr.candidate) {
+                float footprint = 2.0 / float(uProbeSize) * distance(origin + pr.t * dir, probes[next].center.xyz);
+                bool behind = metFromBehind(meshNormal(pr), dir) && !(leavesBehind && pr.mirror);
+                if (footprint <= PROBE_HIT_PRECISION * pr.t && !behind) {
+                    if (candidateT > 0.0 && abs(pr.t - candidateT) <= PROBE_HIT_PRECISION * pr.t) {
+                        pr.status = PROBE_HIT;
+                        pr.nearest = true;  // its own texel's radiance: a silhouette's is not filtered across it
+                        answered = next;
+                        break;
+                    }
+                    if (candidateT <= 0.0) candidateT = pr.t;
                 }
-                if (candidateT <= 0.0) candidateT = pr.t;
             }
 #endif
         }

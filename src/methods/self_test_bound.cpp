@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <cstring>
 #include <thread>
 #include <unordered_map>
@@ -23,6 +22,20 @@ struct CellTriangle {
     glm::vec3 lo, hi;
     bool degenerate = false;
 };
+
+/// A triangle's unit face normal, oriented like its vertex normals, and the largest chord
+/// between it and them (how far the G-buffer's interpolated normal may stray from it); false for
+/// a degenerate triangle (no plane, no pixel of its own).
+bool orientedFace(const WorldVertex& a, const WorldVertex& b, const WorldVertex& c, glm::vec3& normal, float& chord) {
+    glm::vec3 f = glm::cross(b.position - a.position, c.position - a.position);
+    const float area2 = glm::length(f);
+    if (!(area2 > 0.0f)) return false;
+    f /= area2;
+    if (glm::dot(f, a.normal + b.normal + c.normal) < 0.0f) f = -f;
+    normal = f;
+    chord = std::max(glm::length(a.normal - f), std::max(glm::length(b.normal - f), glm::length(c.normal - f)));
+    return true;
+}
 
 float boxDistance(glm::vec3 aLo, glm::vec3 aHi, glm::vec3 bLo, glm::vec3 bHi) {
     return glm::length(glm::max(glm::vec3(0.0f), glm::max(aLo - bHi, bLo - aHi)));
@@ -99,24 +112,13 @@ SelfTestBound cellsBound(const Scene& scene, const std::vector<std::size_t>& mir
         t.v[0] = in.v0;
         t.v[1] = in.v1;
         t.v[2] = in.v2;
-        glm::vec3 normalSum(0.0f);
-        for (int k = 0; k < 3; ++k) {
-            t.id[k] = positionId(ids, nextId, t.v[k]);
-            normalSum += wv[mesh.indices[3 * std::size_t(in.prim) + std::size_t(k)]].normal;
-        }
+        for (int k = 0; k < 3; ++k) t.id[k] = positionId(ids, nextId, t.v[k]);
         t.lo = glm::min(t.v[0], glm::min(t.v[1], t.v[2]));
         t.hi = glm::max(t.v[0], glm::max(t.v[1], t.v[2]));
         lo = glm::min(lo, t.lo);
         hi = glm::max(hi, t.hi);
-        glm::vec3 f = glm::cross(t.v[1] - t.v[0], t.v[2] - t.v[0]);
-        const float area2 = glm::length(f);
-        t.degenerate = !(area2 > 0.0f);
-        if (t.degenerate) continue;  // no plane; makes no pixel of its own
-        f /= area2;
-        if (glm::dot(f, normalSum) < 0.0f) f = -f;
-        t.normal = f;
-        for (int k = 0; k < 3; ++k)
-            t.margin = std::max(t.margin, glm::length(wv[mesh.indices[3 * std::size_t(in.prim) + std::size_t(k)]].normal - f));
+        const std::size_t first = 3 * std::size_t(in.prim);
+        t.degenerate = !orientedFace(wv[mesh.indices[first]], wv[mesh.indices[first + 1]], wv[mesh.indices[first + 2]], t.normal, t.margin);
     }
     const float extent = std::max(glm::length(hi - lo), 1e-30f);
     const float tolerance = 1e-5f * extent;  // float rounding of the corners, as the convex test's
@@ -198,7 +200,7 @@ SelfTestBound cellsBound(const Scene& scene, const std::vector<std::size_t>& mir
         for (int z = c0.z; z <= c1.z; ++z)
             for (int y = c0.y; y <= c1.y; ++y)
                 for (int x = c0.x; x <= c1.x; ++x) {
-                    float& cell = out.cells[(std::size_t(z) * std::size_t(out.cellCount.y) + std::size_t(y)) * std::size_t(out.cellCount.x) + std::size_t(x)];
+                    float& cell = out.cells[selfTestCellIndex(out, glm::ivec3(x, y, z))];
                     cell = std::max(cell, limit[i]);
                 }
     }
@@ -217,10 +219,6 @@ SelfTestBound wholeMeshBound(const Scene& scene, const std::vector<std::size_t>&
     const std::size_t triangles = mesh.triangleCount();
     if (triangles == 0 || double(triangles) * double(mesh.positions.size()) > kSelfTestBoundMaxWork) return {};
     SelfTestBound out;
-    out.mesh = id;
-    out.positions = mesh.positions;
-    out.normals = mesh.normals;
-    out.indices = mesh.indices;
     // World space exactly as the G-buffer and the BVH see the mesh.
     const std::vector<WorldVertex> world = worldVertices(mesh);
     // Face planes, oriented like the vertex normals, and the largest chord between a face
@@ -230,14 +228,12 @@ SelfTestBound wholeMeshBound(const Scene& scene, const std::vector<std::size_t>&
     planes.reserve(triangles);
     float chord = 0.0f;
     for (std::size_t t = 0; t < triangles; ++t) {
-        const std::uint32_t a = mesh.indices[3 * t], b = mesh.indices[3 * t + 1], c = mesh.indices[3 * t + 2];
-        glm::vec3 f = glm::cross(world[b].position - world[a].position, world[c].position - world[a].position);
-        const float area2 = glm::length(f);
-        if (!(area2 > 0.0f)) continue;  // degenerate: no plane, no pixel of its own
-        f /= area2;
-        if (glm::dot(f, world[a].normal + world[b].normal + world[c].normal) < 0.0f) f = -f;
-        for (std::uint32_t v : {a, b, c}) chord = std::max(chord, glm::length(world[v].normal - f));
-        planes.emplace_back(f, -glm::dot(f, world[a].position));
+        const WorldVertex& a = world[mesh.indices[3 * t]];
+        glm::vec3 f;
+        float faceChord;
+        if (!orientedFace(a, world[mesh.indices[3 * t + 1]], world[mesh.indices[3 * t + 2]], f, faceChord)) continue;
+        chord = std::max(chord, faceChord);
+        planes.emplace_back(f, -glm::dot(f, a.position));
     }
     // A little beyond the chord: the shader's dot product rounds too.
     out.margin = chord + 1e-4f;
@@ -281,15 +277,25 @@ bool isSimilarity(const glm::mat4& m) {
 
 }  // namespace
 
+std::size_t selfTestCellIndex(const SelfTestBound& bound, glm::ivec3 cell) {
+    return (std::size_t(cell.z) * std::size_t(bound.cellCount.y) + std::size_t(cell.y)) * std::size_t(bound.cellCount.x) +
+           std::size_t(cell.x);
+}
+
+float selfTestCellAt(const SelfTestBound& bound, glm::vec3 worldPoint) {
+    const glm::vec3 q(bound.cellsFromWorld * glm::vec4(worldPoint, 1.0f));
+    return bound.cells[selfTestCellIndex(bound, glm::clamp(glm::ivec3(glm::floor((q - bound.cellsMin) / bound.cellSize)), glm::ivec3(0),
+                                                           bound.cellCount - 1))];
+}
+
 SelfTestBound selfTestBound(const Scene& scene, const std::vector<std::size_t>& mirrors, const SelfTestBound* previous) {
-    SelfTestBound whole = wholeMeshBound(scene, mirrors, previous);
-    if (whole.kind != SelfTestBound::Kind::None) return whole;
-    // One mirror mesh, the same geometry (compared with the mesh itself: the whole-mesh test
-    // keeps none past its work limit), moved by a similarity since its cells were made: they
-    // hold where its points now map back to (the viewer dragging a concave mirror keeps them).
     const Mesh* one = mirrors.size() == 1 ? &scene.meshes[mirrors.front()] : nullptr;
-    if (one && previous && previous->kind == SelfTestBound::Kind::Cells && previous->mesh == mirrors.front() &&
-        previous->positions == one->positions && previous->normals == one->normals && previous->indices == one->indices) {
+    SelfTestBound out = wholeMeshBound(scene, mirrors, previous);
+    // One mirror mesh, the same geometry (compared with the mesh itself: the whole-mesh test
+    // skips meshes past its work limit), moved by a similarity since its cells were made: they
+    // hold where its points now map back to (the viewer dragging a concave mirror keeps them).
+    if (out.kind == SelfTestBound::Kind::None && one && previous && previous->kind == SelfTestBound::Kind::Cells &&
+        previous->mesh == mirrors.front() && previous->positions == one->positions && previous->normals == one->normals && previous->indices == one->indices) {
         const glm::mat4 cellsFromWorld = previous->cellsWorldFromObject * glm::inverse(one->worldFromObject);
         if (isSimilarity(cellsFromWorld)) {
             SelfTestBound kept = *previous;
@@ -297,16 +303,16 @@ SelfTestBound selfTestBound(const Scene& scene, const std::vector<std::size_t>& 
             return kept;
         }
     }
-    SelfTestBound cells = cellsBound(scene, mirrors);
+    if (out.kind == SelfTestBound::Kind::None) out = cellsBound(scene, mirrors);
     if (one) {
         // The mesh's geometry and placement, for the next call after a move.
-        cells.mesh = mirrors.front();
-        cells.positions = one->positions;
-        cells.normals = one->normals;
-        cells.indices = one->indices;
-        cells.cellsWorldFromObject = one->worldFromObject;
+        out.mesh = mirrors.front();
+        out.positions = one->positions;
+        out.normals = one->normals;
+        out.indices = one->indices;
+        out.cellsWorldFromObject = one->worldFromObject;
     }
-    return cells;
+    return out;
 }
 
 }  // namespace cubetrace

@@ -59,6 +59,12 @@ struct SelfTestBound {
     glm::mat4 cellsWorldFromObject{1.0f};
 };
 
+/// Where cell (x, y, z) of a Kind::Cells bound lies in SelfTestBound::cells.
+std::size_t selfTestCellIndex(const SelfTestBound& bound, glm::ivec3 cell);
+/// The threshold of the cell a world point lies in (through cellsFromWorld, clamped to the
+/// grid), as shaders/common/reflection_path.glsl looks it up.
+float selfTestCellAt(const SelfTestBound& bound, glm::vec3 worldPoint);
+
 /// A cell threshold no unit dot product exceeds.
 inline constexpr float kSelfTestNoSkip = 2.0f;
 /// Cells along the mirrors' longest extent (Kind::Cells).
