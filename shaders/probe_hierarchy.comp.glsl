@@ -16,6 +16,10 @@
 // face): the walk may not skip through such a cell. Layer j's own max serves interval j + 1,
 // in the next slice.
 //
+// Each cell also holds layer j's plane bound (common/probe_trace.glsl, combinePlanes): where
+// every surface of the layer in the cell has the same packed normal, the least offset of their
+// planes along it, which lets the walk skip a flat surface it grazes.
+//
 // Level 0 (one texel) is never stored: the walk's finest step reads the texel itself. Each
 // invocation bounds its 8 x 8 texels straight from the bake's output, layer after layer (it
 // keeps the previous layer's level-1 maxima), and reduces them to levels 1 to 3 in registers,
@@ -28,7 +32,7 @@
 #include "common/probe_trace.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
-layout(binding = 0, rg32f) coherent uniform image2DArray uHierarchy;
+layout(binding = 0, rgba32ui) coherent uniform uimage2DArray uHierarchy;
 layout(std430, binding = 6) readonly buffer Faces {
     uint faces[];  // per workgroup layer z: the probe face 6 p + f it builds, every layer
 };
@@ -40,21 +44,26 @@ uniform int uLevels;  // log2(N) + 1, level 0 included
 // A cell while it is reduced: (layer j's min, layer j's max, layer j - 1's max, 1 where
 // interval j is solid in some texel, else 0).
 shared vec4 sCells[8][8];
+shared uvec2 sPlanes[8][8];  // and its plane bound (combinePlanes)
 shared bool sLast;
 
 const vec4 kNone = vec4(T_INF, 0.0, 0.0, 0.0);  // identity of the reduction (outside the face)
+const uvec2 kAnyPlane = uvec2(PROBE_PLANE_ANY, 0u);
 
 vec4 combine(vec4 a, vec4 b) { return vec4(min(a.x, b.x), max(a.yzw, b.yzw)); }
 
 // The stored form of a cell; the solid flag is the sign, kept where the max is 0.
-void put(ivec2 c, int level, int slice, vec4 b) {
-    imageStore(uHierarchy, ivec3(hierarchyCell(c, level), slice), vec4(b.x, b.w > 0.0 ? -max(b.z, 1e-30) : b.z, 0.0, 0.0));
+void put(ivec2 c, int level, int slice, vec4 b, uvec2 plane) {
+    vec2 mm = vec2(b.x, b.w > 0.0 ? -max(b.z, 1e-30) : b.z);
+    imageStore(uHierarchy, ivec3(hierarchyCell(c, level), slice), uvec4(floatBitsToUint(mm), plane.y, plane.x));
 }
 
 // The reduction of stored cells (levels above a workgroup's).
-vec2 combineStored(vec2 a, vec2 b) {
-    float mx = max(abs(a.y), abs(b.y));
-    return vec2(min(a.x, b.x), (a.y < 0.0 || b.y < 0.0) ? -mx : mx);
+uvec4 combineStored(uvec4 a, uvec4 b) {
+    vec2 fa = uintBitsToFloat(a.xy), fb = uintBitsToFloat(b.xy);
+    float mx = max(abs(fa.y), abs(fb.y));
+    vec2 mm = vec2(min(fa.x, fb.x), (fa.y < 0.0 || fb.y < 0.0) ? -mx : mx);
+    return uvec4(floatBitsToUint(mm), combinePlanes(a.wz, b.wz).yx);
 }
 
 bool noSurfaceIn(uvec2 v) { return isinf(probeDistance(v.x)); }
@@ -65,10 +74,24 @@ bool noSurfaceIn(uvec2 v) { return isinf(probeDistance(v.x)); }
 // (probeBesideDepth), or its hidden depth where that is less. One load a texel: a software
 // rasterizer runs every branch of a shader for all its lanes, so the four neighbours' planes
 // looked up here cost every texel of every layer (two fifths of the pass on llvmpipe).
-vec4 texelBounds(int slice, mat3 face, ivec2 t) {
+// Its plane bound: its plane's offset along its normal (the walk's finest test places the
+// plane at the texel's centre direction, fetchLayer: the same plane within float rounding),
+// rounded down by 1e-5 of its distance; none for a plane through C or behind it seen edge-on,
+// or an empty texel flagged beside a surface.
+vec4 texelBounds(int slice, mat3 face, ivec2 t, out uvec2 plane) {
     uvec2 v = imageLoad(uProbeSurface, ivec3(t, slice)).xy;
-    if (!noSurfaceIn(v)) return vec4(planeBounds(v, t, t, face), 0.0, (v.x & PROBE_TEXEL_SOLID_IN_FRONT) != 0u ? 1.0 : 0.0);
-    if ((v.y & PROBE_TEXEL_BESIDE_SURFACE) == 0u) return vec4(T_INF, T_INF, 0.0, 0.0);
+    if (!noSurfaceIn(v)) {
+        float offset;
+        vec2 bounds = planeBounds(v, t, t, face, offset);
+        offset -= 1e-5 * probeDistance(v.x);
+        plane = offset > 0.0 ? uvec2((v.y & ~3u) | 1u, floatBitsToUint(offset)) : uvec2(PROBE_PLANE_NONE, 0u);
+        return vec4(bounds, 0.0, (v.x & PROBE_TEXEL_SOLID_IN_FRONT) != 0u ? 1.0 : 0.0);
+    }
+    if ((v.y & PROBE_TEXEL_BESIDE_SURFACE) == 0u) {
+        plane = kAnyPlane;
+        return vec4(T_INF, T_INF, 0.0, 0.0);
+    }
+    plane = uvec2(PROBE_PLANE_NONE, 0u);
     return vec4(min(probeBesideDepth(v.x), probeHiddenDepth(v.y)), T_INF, 0.0, 0.0);  // and where the walk's hidden rule answers
 }
 
@@ -94,47 +117,58 @@ void main() {
         int slice = probeSlice(p, j, f);
         // Levels 1 to 3 in registers.
         vec4 b3 = kNone;
+        uvec2 p3 = kAnyPlane;
         if (holdsBlock) {
             for (int q = 0; q < 4; ++q) {
                 ivec2 c2 = ivec2(q & 1, q >> 1);  // level-2 cell in the block
                 if (2 * c2.x >= side1 || 2 * c2.y >= side1) continue;
                 vec4 b2 = kNone;
+                uvec2 p2 = kAnyPlane;
                 for (int c = 0; c < 4; ++c) {
                     ivec2 c1 = 2 * c2 + ivec2(c & 1, c >> 1);  // level-1 cell in the block
                     ivec2 t = base + 2 * c1;
-                    vec4 b1 = combine(combine(texelBounds(slice, face, t), texelBounds(slice, face, t + ivec2(1, 0))),
-                                      combine(texelBounds(slice, face, t + ivec2(0, 1)), texelBounds(slice, face, t + ivec2(1))));
+                    uvec2 q0, q1, q2, q3;
+                    vec4 b1 = combine(combine(texelBounds(slice, face, t, q0), texelBounds(slice, face, t + ivec2(1, 0), q1)),
+                                      combine(texelBounds(slice, face, t + ivec2(0, 1), q2), texelBounds(slice, face, t + ivec2(1), q3)));
+                    uvec2 p1 = combinePlanes(combinePlanes(q0, q1), combinePlanes(q2, q3));
                     int k = 4 * c1.y + c1.x;
                     b1.z = prevMax[k];
                     prevMax[k] = b1.y;
-                    put((base >> 1) + c1, 1, slice, b1);
+                    put((base >> 1) + c1, 1, slice, b1, p1);
                     b2 = combine(b2, b1);
+                    p2 = combinePlanes(p2, p1);
                 }
-                if (top >= 2) put((base >> 2) + c2, 2, slice, b2);
+                if (top >= 2) put((base >> 2) + c2, 2, slice, b2, p2);
                 b3 = combine(b3, b2);
+                p3 = combinePlanes(p3, p2);
             }
-            if (top >= 3) put(cell3, 3, slice, b3);
+            if (top >= 3) put(cell3, 3, slice, b3, p3);
         }
         if (top <= 3) continue;
 
         // Levels 4..6 in shared memory: level l has 8 >> (l - 3) cells a side in the group.
         barrier();  // the previous layer's last reads of sCells are done
         sCells[lid.y][lid.x] = b3;
+        sPlanes[lid.y][lid.x] = p3;
         int groupTop = min(top, 6);
         for (int l = 4; l <= groupTop; ++l) {
             barrier();
             int side = 8 >> (l - 3);
             bool inside = all(lessThan(lid, ivec2(side)));
             vec4 r = kNone;
+            uvec2 rp = kAnyPlane;
             if (inside) {
                 ivec2 q = 2 * lid;
                 r = combine(combine(sCells[q.y][q.x], sCells[q.y][q.x + 1]), combine(sCells[q.y + 1][q.x], sCells[q.y + 1][q.x + 1]));
+                rp = combinePlanes(combinePlanes(sPlanes[q.y][q.x], sPlanes[q.y][q.x + 1]),
+                                   combinePlanes(sPlanes[q.y + 1][q.x], sPlanes[q.y + 1][q.x + 1]));
             }
             barrier();
             if (inside) {
                 sCells[lid.y][lid.x] = r;
+                sPlanes[lid.y][lid.x] = rp;
                 ivec2 c = group * side + lid;
-                if (all(lessThan(c, ivec2(N >> l)))) put(c, l, slice, r);
+                if (all(lessThan(c, ivec2(N >> l)))) put(c, l, slice, r, rp);
             }
         }
     }
@@ -155,11 +189,11 @@ void main() {
             int slice = probeSlice(p, i / (side * side), f);
             int k = i % (side * side);
             ivec2 c = ivec2(k % side, k / side), q = 2 * c;
-            vec2 r = combineStored(combineStored(imageLoad(uHierarchy, ivec3(hierarchyCell(q, l - 1), slice)).rg,
-                                                 imageLoad(uHierarchy, ivec3(hierarchyCell(q + ivec2(1, 0), l - 1), slice)).rg),
-                                   combineStored(imageLoad(uHierarchy, ivec3(hierarchyCell(q + ivec2(0, 1), l - 1), slice)).rg,
-                                                 imageLoad(uHierarchy, ivec3(hierarchyCell(q + ivec2(1, 1), l - 1), slice)).rg));
-            imageStore(uHierarchy, ivec3(hierarchyCell(c, l), slice), vec4(r, 0.0, 0.0));
+            uvec4 r = combineStored(combineStored(imageLoad(uHierarchy, ivec3(hierarchyCell(q, l - 1), slice)),
+                                                  imageLoad(uHierarchy, ivec3(hierarchyCell(q + ivec2(1, 0), l - 1), slice))),
+                                    combineStored(imageLoad(uHierarchy, ivec3(hierarchyCell(q + ivec2(0, 1), l - 1), slice)),
+                                                  imageLoad(uHierarchy, ivec3(hierarchyCell(q + ivec2(1, 1), l - 1), slice))));
+            imageStore(uHierarchy, ivec3(hierarchyCell(c, l), slice), r);
         }
         memoryBarrierImage();
         barrier();

@@ -182,7 +182,9 @@ FrameCapture capture(const Scene& scene, const RenderOptions& options) {
 
 TEST_F(CubetraceGlTest, WithoutTheBvhBytesAreTheProbeTexelsFetched) {
     // --self probe --unresolved flag: no BVH is read, so a ray's bytes are its probe fetches
-    // times the texel size, on every walk and both paths.
+    // times the texel size, on every walk and both paths; the hierarchical walk's hierarchy
+    // fetches read a cell twice a texel's size (kProbeHierarchyTexelBytes), and it makes at
+    // least one (every walk starts at the top) and never more than all of its fetches.
     const Scene scene = loadScene("occluders");
     for (const char* method : {"cubetrace", "cubetrace-dda", "cubetrace-linear"})
         for (const char* path : {"fragment", "compute"}) {
@@ -195,7 +197,14 @@ TEST_F(CubetraceGlTest, WithoutTheBvhBytesAreTheProbeTexelsFetched) {
                 if (c.normal[i].w < 0.5f) continue;
                 ++rays;
                 ASSERT_GT(c.info[i].x, 0u) << "pixel " << i;
-                ASSERT_EQ(c.info[i].z, kProbeTexelBytes * c.info[i].x) << "pixel " << i;
+                if (std::string(method) != "cubetrace") {
+                    ASSERT_EQ(c.info[i].z, kProbeTexelBytes * c.info[i].x) << "pixel " << i;
+                    continue;
+                }
+                const std::uint32_t extra = kProbeHierarchyTexelBytes - kProbeTexelBytes;
+                ASSERT_GE(c.info[i].z, kProbeTexelBytes * c.info[i].x + extra) << "pixel " << i;
+                ASSERT_LE(c.info[i].z, kProbeHierarchyTexelBytes * c.info[i].x) << "pixel " << i;
+                ASSERT_EQ((c.info[i].z - kProbeTexelBytes * c.info[i].x) % extra, 0u) << "pixel " << i;
             }
             EXPECT_GT(rays, 100u);
         }
@@ -204,9 +213,10 @@ TEST_F(CubetraceGlTest, WithoutTheBvhBytesAreTheProbeTexelsFetched) {
 TEST_F(CubetraceGlTest, SelfTestAndExactFallbackAddTheirBvhBytes) {
     // One single-layer probe cannot see behind the pillars: many rays fall back. The same frame
     // with --unresolved flag stops those rays where the fallback starts and leaves the others
-    // as they were, so the fallback's own bytes are the difference.
+    // as they were, so the fallback's own bytes are the difference. The texel walk: its probe
+    // bytes are its fetches times the texel size exactly (the hierarchy's cells are larger).
     const Scene scene = loadScene("occluders");
-    RenderOptions exact{.width = 32, .height = 32, .probeSize = 32, .method = "cubetrace",
+    RenderOptions exact{.width = 32, .height = 32, .probeSize = 32, .method = "cubetrace-dda",
                         .probes = {builtin::kEllipsoidCenter}, .layers = 1};
     // Every segment tests the mirrors' BVH (the convex ellipsoid would let the first skip it).
     exact.selfTestBound = false;

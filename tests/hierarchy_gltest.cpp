@@ -7,7 +7,11 @@
 #include <array>
 #include <bit>
 #include <cmath>
+#include <cstring>
+#include <optional>
 #include <vector>
+
+#include <glm/gtc/matrix_transform.hpp>
 
 #include <cubetrace/compare.h>
 
@@ -19,6 +23,7 @@
 #include "passes/probes.h"
 #include "reference/embree_tracer.h"
 #include "scene/builtin_scenes.h"
+#include "scene/mesh_builder.h"
 #include "testsupport/gl_fixture.h"
 #include "testsupport/test_scenes.h"
 
@@ -29,6 +34,7 @@ class HierarchyGlTest : public test::GlTest {};
 
 struct PyramidCounts {
     int deeper = 0, solid = 0, beside = 0, loose = 0;
+    int planes = 0;  // level-1 cells with a plane bound
     int covered = 0, coverWrong = 0;  // the silhouette pass's sub-samples
     int hidden = 0, hiddenWrong = 0;  // and the surfaces they met off the neighbours' planes
 };
@@ -114,20 +120,37 @@ void checkSilhouettes(const Scene& scene, const ProbeSet& probes, glm::vec3 cent
 }
 
 /// Every cell above level 1 holds the min and max of its four children, flagged solid when any
-/// is, up to one cell for the face.
-void checkReduction(const ProbeSet& probes, int face, int layer, std::vector<glm::vec2> child) {
+/// is, and their one plane where they all have it (or no surface), with the least offset; up to
+/// one cell for the face.
+void checkReduction(const ProbeSet& probes, int face, int layer) {
+    std::vector<HierarchyCell> child = ProbeHierarchyPass::readCells(probes, 0, face, 1, layer);
     for (int level = 2; (probes.size >> level) >= 1; ++level) {
-        const std::vector<glm::vec2> coarse = ProbeHierarchyPass::read(probes, 0, face, level, layer);
+        const std::vector<HierarchyCell> coarse = ProbeHierarchyPass::readCells(probes, 0, face, level, layer);
         const int cs = probes.size >> level, fs = cs * 2;
         for (int j = 0; j < cs; ++j)
             for (int i = 0; i < cs; ++i) {
-                const glm::vec2 c[4] = {child[std::size_t(2 * j * fs + 2 * i)], child[std::size_t(2 * j * fs + 2 * i + 1)],
-                                        child[std::size_t((2 * j + 1) * fs + 2 * i)], child[std::size_t((2 * j + 1) * fs + 2 * i + 1)]};
-                const glm::vec2 got = coarse[std::size_t(j * cs + i)];
+                const HierarchyCell* cells[4] = {&child[std::size_t(2 * j * fs + 2 * i)], &child[std::size_t(2 * j * fs + 2 * i + 1)],
+                                                 &child[std::size_t((2 * j + 1) * fs + 2 * i)], &child[std::size_t((2 * j + 1) * fs + 2 * i + 1)]};
+                glm::vec2 c[4];
+                for (int q = 0; q < 4; ++q) c[q] = cells[q]->minMax;
+                const HierarchyCell& cell = coarse[std::size_t(j * cs + i)];
+                const glm::vec2 got = cell.minMax;
                 EXPECT_EQ(got.x, std::min(std::min(c[0].x, c[1].x), std::min(c[2].x, c[3].x))) << probes.size << "² level " << level;
                 EXPECT_EQ(std::abs(got.y), std::max(std::max(std::abs(c[0].y), std::abs(c[1].y)), std::max(std::abs(c[2].y), std::abs(c[3].y))))
                     << probes.size << "² level " << level;
                 EXPECT_EQ(got.y < 0.0f, c[0].y < 0.0f || c[1].y < 0.0f || c[2].y < 0.0f || c[3].y < 0.0f) << probes.size << "² level " << level;
+                // The plane: the children's one key (those with no surface aside), else none.
+                std::uint32_t key = HierarchyCell::kPlaneAny;
+                float offset = INFINITY;
+                for (const HierarchyCell* k : cells) {
+                    if (k->planeKey == HierarchyCell::kPlaneAny) continue;
+                    key = key == HierarchyCell::kPlaneAny || key == k->planeKey ? k->planeKey : HierarchyCell::kPlaneNone;
+                    offset = std::min(offset, k->planeOffset);
+                }
+                EXPECT_EQ(cell.planeKey, key) << probes.size << "² level " << level << " cell " << i << "," << j;
+                if ((key & 1u) != 0u) {
+                    EXPECT_EQ(cell.planeOffset, offset) << probes.size << "² level " << level << " cell " << i << "," << j;
+                }
             }
         child = coarse;
     }
@@ -227,20 +250,56 @@ void checkPyramid(const Scene& scene, glm::vec3 center, PyramidCounts& counts) {
             // from below this layer's minimum to above the previous layer's maximum (0 for layer
             // 0), conservative and still useful: the closed-form bound loses a little against
             // the exact minimum.
-            const std::vector<glm::vec2> level1 = ProbeHierarchyPass::read(probes, 0, face, 1, layer);
+            const std::vector<HierarchyCell> level1 = ProbeHierarchyPass::readCells(probes, 0, face, 1, layer);
             const int s1 = size / 2;
             for (int j = 0; j < s1; ++j)
                 for (int i = 0; i < s1; ++i) {
                     float mn = INFINITY, mxPrevious = 0.0f;
-                    bool anySolid = false, anySurface = false;
+                    bool anySolid = false, anySurface = false, anyBeside = false, oneNormal = true;
+                    std::optional<glm::vec3> normal;
+                    // Of the texels' planes along their normal, in double: the least, and the least
+                    // less 5e-6 of the texel's distance from C (half the shader's rounding margin).
+                    double leastOffset = INFINITY, leastBound = INFINITY, farthest = 0.0;
                     for (int q = 0; q < 4; ++q) {
                         const std::size_t k = std::size_t((2 * j + q / 2) * size + 2 * i + q % 2);
                         mn = std::min(mn, finer[k].x);
                         if (layer > 0) mxPrevious = std::max(mxPrevious, previous[std::size_t(face)][k].y);
                         anySolid = anySolid || solidTexel[k];
                         anySurface = anySurface || !std::isinf(texels[k].distance) || besideTexel[k];
+                        anyBeside = anyBeside || besideTexel[k];
+                        const ProbeTexel& t = texels[k];
+                        if (std::isinf(t.distance)) continue;
+                        // The same packed normal: the same decoded one, bit for bit.
+                        oneNormal = oneNormal && (!normal || std::memcmp(&*normal, &t.normal, sizeof(glm::vec3)) == 0);
+                        normal = t.normal;
+                        // The plane the finest test reconstructs (fetchLayer): the texel's centre
+                        // direction at its distance, its normal facing C.
+                        const glm::dvec3 w = glm::normalize(glm::dvec3(cubeFaceDirection(face, (2 * i + q % 2 + 0.5f) / size, (2 * j + q / 2 + 0.5f) / size)));
+                        const double offset = -glm::dot(w * double(t.distance), glm::dvec3(t.normal));
+                        leastOffset = std::min(leastOffset, offset);
+                        leastBound = std::min(leastBound, offset - 5e-6 * double(t.distance));
+                        farthest = std::max(farthest, double(t.distance));
                     }
-                    const glm::vec2 got = level1[std::size_t(j * s1 + i)];
+                    const HierarchyCell& cell = level1[std::size_t(j * s1 + i)];
+                    const glm::vec2 got = cell.minMax;
+                    // The plane bound: where every surface in the cell has one normal (a flat
+                    // wall), every point in front of the least offset along it is in front of
+                    // them all; below the least by a little (1e-5 of the distance from C, which
+                    // float rounding stays far below), never above. Empty texels beside a
+                    // surface (the walk's besideSurface and hidden rules) allow none.
+                    if (!anySurface) {
+                        EXPECT_EQ(cell.planeKey, HierarchyCell::kPlaneAny) << layer << " " << face << " " << i << "," << j;
+                    } else if (anyBeside || !oneNormal || !normal || leastOffset <= 0.0) {
+                        EXPECT_EQ(cell.planeKey, HierarchyCell::kPlaneNone) << layer << " " << face << " " << i << "," << j;
+                    } else if (leastOffset <= 2e-5 * farthest) {
+                        // A plane nearly through C (seen edge-on): either way within rounding.
+                        EXPECT_TRUE(cell.planeKey == HierarchyCell::kPlaneNone || double(cell.planeOffset) <= leastBound);
+                    } else {
+                        ++counts.planes;
+                        EXPECT_EQ(cell.planeKey & 1u, 1u) << "one normal, so one plane: " << layer << " " << face << " " << i << "," << j ;
+                        EXPECT_LE(double(cell.planeOffset), leastBound) << layer << " " << face << " " << i << "," << j;
+                        EXPECT_GE(double(cell.planeOffset), leastOffset - 2e-5 * farthest) << layer << " " << face << " " << i << "," << j;
+                    }
                     EXPECT_EQ(got.y < 0.0f, anySolid) << layer << " " << face << " " << i << "," << j;
                     if (layer == 0) {
                         EXPECT_EQ(got.y, 0.0f) << "no layer before layer 0, " << face << " " << i << "," << j;
@@ -254,7 +313,7 @@ void checkPyramid(const Scene& scene, glm::vec3 center, PyramidCounts& counts) {
                     EXPECT_LE(got.x, mn * (1.0f + 1e-5f)) << layer << " " << face << " " << i << "," << j;
                     loose += got.x < 0.98f * mn;
                 }
-            checkReduction(probes, face, layer, level1);
+            checkReduction(probes, face, layer);
             previous[std::size_t(face)] = std::move(finer);
         }
 }
@@ -272,6 +331,8 @@ TEST_F(HierarchyGlTest, PyramidBoundsTheReconstructedSurfaceOnEveryLayer) {
     EXPECT_GT(occluders.deeper, 1000);
     EXPECT_GT(occluders.solid, 100);
     EXPECT_GT(torus.beside, 200) << "empty texels beside a surface on layer 0";
+    // The room's walls and the pillars' faces are flat: plane bounds on every layer.
+    EXPECT_GT(occluders.planes, 10000) << "level-1 cells with a plane bound";
     // Their sub-samples as Embree sees them (measured: none differ, of 1544 texels; GPU and CPU
     // traversals may split a ray that grazes an edge differently), with covered sub-samples
     // where an edge reaches past the rasterized texel (occluders: 1132; the torus floor's far
@@ -329,7 +390,7 @@ TEST_F(HierarchyGlTest, EveryProbeSizeGetsItsWholePyramid) {
                         EXPECT_LE(level1[1][c].x, second[k].distance * (1.0f + 1e-5f)) << size << "² face " << face << " texel " << i << "," << j;
                     }
                 }
-            for (int layer = 0; layer < 2; ++layer) checkReduction(probes, face, layer, level1[layer]);
+            for (int layer = 0; layer < 2; ++layer) checkReduction(probes, face, layer);
         }
         EXPECT_GT(surfaces, size * size) << size << "²: the torus probe sees more than one face's worth of surface";
     }
@@ -373,6 +434,48 @@ TEST_P(HierarchyEquivalenceGlTest, SameAnswersAsTheTexelWalkWithFewerFetches) {
     // than the default's, so more rays meet silhouettes and go on to the next probe).
     EXPECT_LE(hierFetches / double(rays), 64.0);
     EXPECT_GE(ddaFetches / hierFetches, 3.0);
+}
+
+TEST_F(HierarchyGlTest, ARayGrazingAFlatFloorSkipsItThroughThePlaneBound) {
+    // A mirror standing on a wide floor, leaning back 3 degrees, the camera in front of it: the
+    // reflected rays come back low over the floor and slowly down to it, to meet it metres off
+    // at a few degrees or leave for the sky. Seen from the probe above the floor, such a ray's distance from C
+    // stays within a little of the floor's depth in the ray's direction, so no cell coarser
+    // than a few texels clears it by the distance bounds alone; the floor's plane bound does.
+    Scene scene;
+    scene.name = "grazing floor";
+    scene.materials = {{.name = "floor", .baseColor = glm::vec4(0.6f, 0.6f, 0.6f, 1.0f)}, {.name = "chrome", .mirror = true}};
+    Mesh floor = makeQuad(60.0f, 60.0f);  // faces +Y
+    floor.name = "floor";
+    floor.material = 0;
+    Mesh mirror = makeQuad(2.0f, 1.0f);
+    mirror.name = "mirror";
+    mirror.material = 1;
+    mirror.worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 0.55f, -1.0f)) *
+                             glm::rotate(glm::mat4(1.0f), glm::radians(93.0f), glm::vec3(1, 0, 0));
+    scene.meshes = {std::move(floor), std::move(mirror)};
+    scene.camera = {.position = glm::vec3(0.0f, 0.4f, 3.0f), .target = glm::vec3(0.0f, 0.4f, -1.0f), .fovYDegrees = 30.0f};
+    RenderOptions o{.width = 48, .height = 48, .probeSize = 128, .method = "cubetrace", .probes = {glm::vec3(0.0f, 0.3f, 0.0f)},
+                    .unresolved = "flag"};
+    const FrameCapture hier = capture(scene, o);
+    o.method = "cubetrace-dda";
+    const FrameCapture dda = capture(scene, o);
+    std::size_t rays = 0, same = 0, floorHits = 0;
+    double fetches = 0.0;
+    for (std::size_t i = 0; i < hier.normal.size(); ++i) {
+        if (hier.normal[i].w < 0.5f) continue;
+        ++rays;
+        const RayInfo a = unpackRayInfo(hier.info[i].y), b = unpackRayInfo(dda.info[i].y);
+        const float length = glm::length(glm::vec3(dda.hit[i]) - glm::vec3(dda.position[i]));
+        same += a.status == b.status && (a.status != RayStatus::Hit || glm::length(glm::vec3(hier.hit[i]) - glm::vec3(dda.hit[i])) <= 1e-3f * length);
+        floorHits += a.status == RayStatus::Hit;
+        fetches += hier.info[i].x;
+    }
+    ASSERT_GT(rays, 500u);
+    EXPECT_GT(floorHits, rays / 4) << "rays that meet the floor";
+    EXPECT_GE(double(same), 0.999 * double(rays)) << same << " of " << rays << " as the texel walk";
+    // Measured: 16.8 fetches a ray; 24.2 with the walk's plane test left out (the same answers).
+    EXPECT_LE(fetches / double(rays), 20.0) << "fetches a ray";
 }
 
 INSTANTIATE_TEST_SUITE_P(BuiltinScenes, HierarchyEquivalenceGlTest,

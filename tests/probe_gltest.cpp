@@ -162,9 +162,10 @@ int storedTexelBytes(const gl::Texture& t) {
 }
 
 TEST_F(ProbeGlTest, EveryTextureTheWalkFetchesHasTheCountedTexelSize) {
-    // Bytes per ray count kProbeTexelBytes per probe fetch: the driver's own sizes of the
-    // surface, radiance (as cube array and as the 2D array view) and hierarchy must agree, as
-    // must the table the library checks its formats with.
+    // Bytes per ray count kProbeTexelBytes per probe fetch, kProbeHierarchyTexelBytes per
+    // hierarchy fetch: the driver's own sizes of the surface, radiance (as cube array and as the
+    // 2D array view) and hierarchy must agree, as must the table the library checks its formats
+    // with.
     const Scene scene = emptyRoom(glm::vec3(2.0f));
     const gl::ShaderSources shaders;
     ProbeBakePass bake(shaders);
@@ -173,8 +174,9 @@ TEST_F(ProbeGlTest, EveryTextureTheWalkFetchesHasTheCountedTexelSize) {
     bake.run(gpu, probes);
     ProbeHierarchyPass(shaders).run(probes);
     for (const gl::Texture* t : {&probes.surface, &probes.radiance, &probes.radianceLayers, &probes.hierarchy}) {
-        EXPECT_EQ(storedTexelBytes(*t), int(kProbeTexelBytes)) << "format " << t->desc().format;
-        EXPECT_EQ(gl::texelBytes(t->desc().format), kProbeTexelBytes) << "format " << t->desc().format;
+        const std::uint32_t counted = t == &probes.hierarchy ? kProbeHierarchyTexelBytes : kProbeTexelBytes;
+        EXPECT_EQ(storedTexelBytes(*t), int(counted)) << "format " << t->desc().format;
+        EXPECT_EQ(gl::texelBytes(t->desc().format), counted) << "format " << t->desc().format;
     }
     // The table itself, against the driver, for the formats it lists that are not probe ones.
     const gl::Texture rgba32ui("rgba32ui", {.format = GL_RGBA32UI}), r32f("r32f", {.format = GL_R32F});

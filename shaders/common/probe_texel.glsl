@@ -102,12 +102,17 @@ vec3 octDecodeUnnormalized(vec2 e) {
 
 vec3 octDecode(vec2 e) { return normalize(octDecodeUnnormalized(e)); }
 
+// 32766 steps of each octahedral coordinate, an even number so that 0 is a step: an
+// axis-aligned normal's zero components, whatever their float noise or sign, get one code
+// (with 32767, 0 fell halfway between two codes, and one flat wall's texels got either; the
+// hierarchy's plane bounds need one).
+#define PROBE_NORMAL_STEPS 32766.0
 uint packProbeNormal(vec3 n, bool backFacing, bool mirror) {
-    uvec2 q = uvec2(round(clamp(octEncode(n) * 0.5 + 0.5, 0.0, 1.0) * 32767.0));
+    uvec2 q = uvec2(round(clamp(octEncode(n) * 0.5 + 0.5, 0.0, 1.0) * PROBE_NORMAL_STEPS));
     return (q.x << 17) | (q.y << 2) | (mirror ? PROBE_TEXEL_MIRROR : 0u) | (backFacing ? PROBE_TEXEL_BACK : 0u);
 }
 
 // The octahedral coordinates of a packed normal, in [-1, 1]^2.
-vec2 probeNormalOct(uint y) { return vec2(float((y >> 17) & 0x7FFFu), float((y >> 2) & 0x7FFFu)) / 32767.0 * 2.0 - 1.0; }
+vec2 probeNormalOct(uint y) { return vec2(float((y >> 17) & 0x7FFFu), float((y >> 2) & 0x7FFFu)) / PROBE_NORMAL_STEPS * 2.0 - 1.0; }
 
 vec3 unpackProbeNormal(uint y) { return octDecode(probeNormalOct(y)); }

@@ -106,6 +106,33 @@ ivec2 hierarchyCell(ivec2 c, int l) {
     return l == 1 ? c : c + ivec2(halfSize, halfSize - (uProbeSize >> (l - 1)));
 }
 
+// A cell's plane bound (the hierarchy's z and w): where every surface of a layer in the cell
+// lies on planes of one normal n (a flat wall, floor or panel: the same packed normal in every
+// texel), the least h = dot(S, -n) of their texel points S. A point x with dot(x, -n) < h is in
+// front of all of them (on C's side), whatever its direction from C: a ray that grazes a flat
+// surface stays in front of it, which the distance bounds, a sphere about C, cannot tell at
+// any level coarser than a texel. w = the texels' packed normal with bit 0 set (the facing and
+// mirror bits dropped), PROBE_PLANE_ANY where the cell holds no surface on the layer at all,
+// PROBE_PLANE_NONE where the normals differ or an empty texel beside a surface (the walk's
+// besideSurface and hidden rules) is in the cell.
+#define PROBE_PLANE_NONE 0u
+#define PROBE_PLANE_ANY 2u
+
+// The normal a plane key holds, pointing away from C (-n), unit length as the finest test's.
+vec3 planeKeyDirection(uint key) { return -unpackProbeNormal(key); }
+
+// The union of two cells' plane bounds (key, h as float bits).
+uvec2 combinePlanes(uvec2 a, uvec2 b) {
+    if (a.x == PROBE_PLANE_ANY) return b;
+    if (b.x == PROBE_PLANE_ANY || a == b) return a;
+    if (a.x != b.x) return uvec2(PROBE_PLANE_NONE, 0u);
+    return uvec2(a.x, floatBitsToUint(min(uintBitsToFloat(a.y), uintBitsToFloat(b.y))));
+}
+
+// The hierarchy fetches of this invocation's walks (one of kProbeHierarchyTexelBytes each, of
+// its fetches; the other walks make none).
+uint probeHierarchyFetches = 0u;
+
 struct ProbeResult {
     int status;
     float t;       // ray parameter of the hit (world units along the unit direction)
@@ -168,7 +195,9 @@ vec3 texelDirection(int f, ivec2 ij) {
 // `face` = (M, S, T) of the texel's face (the hierarchy looks it up once per invocation).
 // For a neighbour's plane (p = c + q) only the half of texel c toward it counts: where the
 // walk's besideSurface rule looks.
-vec2 planeBounds(uvec2 v, ivec2 p, ivec2 c, mat3 face) {
+// `offset`: the plane's offset along its unit normal away from C, dot(S, -n) (what the
+// hierarchy's plane bound takes), from the same terms.
+vec2 planeBounds(uvec2 v, ivec2 p, ivec2 c, mat3 face, out float offset) {
     float d = probeDistance(v.x);
     vec3 m = -octDecodeUnnormalized(probeNormalOct(v.y));
     float texel = 2.0 / float(uProbeSize);
@@ -181,6 +210,7 @@ vec2 planeBounds(uvec2 v, ivec2 p, ivec2 c, mat3 face) {
     vec3 abt = m * face;  // (M . m, S . m, T . m)
     float a = abt.x, bs = abt.y, bt = abt.z;
     float h = d * (a + bs * pc.x + bt * pc.y) * inversesqrt(1.0 + dot(pc, pc));
+    offset = h * inversesqrt(dot(m, m));
     float dotMax = a + max(bs * lo.x, bs * hi.x) + max(bt * lo.y, bt * hi.y);
     float dotMin = a + min(bs * lo.x, bs * hi.x) + min(bt * lo.y, bt * hi.y);
     vec2 far2 = max(lo * lo, hi * hi);
@@ -197,6 +227,11 @@ vec2 planeBounds(uvec2 v, ivec2 p, ivec2 c, mat3 face) {
     mn *= 1.0 - 1e-5;
     mx = mx >= T_INF ? T_INF : mx * (1.0 + 1e-5);
     return vec2(mn, mx);
+}
+
+vec2 planeBounds(uvec2 v, ivec2 p, ivec2 c, mat3 face) {
+    float offset;
+    return planeBounds(v, p, c, face, offset);
 }
 
 // One layer of one texel: the plane through S with normal n (probe space, facing C).
@@ -858,15 +893,19 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
 
 #elif defined(CUBETRACE_HIER)
 
-layout(binding = 5, rg32f) uniform readonly image2DArray uProbeHierarchy;  // RG32F per layer j: (layer j's min, ±layer j - 1's max), atlas of levels >= 1 (hierarchyCell)
+// RGBA32UI per layer j, floats as bits: (layer j's min, ±layer j - 1's max, layer j's plane
+// bound h, its key; combinePlanes), an atlas of levels >= 1 (hierarchyCell).
+layout(binding = 5, rgba32ui) uniform readonly uimage2DArray uProbeHierarchy;
 uniform int uHierarchyLevels;                               // log2(N) + 1
 
 // cubetrace: the texel walk over the min/max hierarchy, Hi-Z style. In interval j a cell can
 // hold no crossing when, over the ray's whole passage through it, the ray's distance from C
 // stays below layer j's minimum and above layer j - 1's maximum (r is convex in t: its
 // maximum is at an end, its minimum at an end or at the closest approach), and no texel of
-// the cell has a solid interval j: skip it and climb. Otherwise first advance to where r
-// reaches layer j's minimum, then descend. At the finest level the same texel step as
+// the cell has a solid interval j: skip it and climb; so can a cell whose layer j lies on
+// planes of one normal when the ray stays in front of the nearest of them (its plane bound).
+// Otherwise first advance to where r reaches layer j's minimum or the ray that plane, then
+// descend. At the finest level the same texel step as
 // cubetrace-dda. Same answers, far fewer fetches.
 ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uint fetches) {
     vec3 o = origin - probes[probe].center.xyz;
@@ -902,9 +941,12 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
             int size = 1 << lvl;
             ivec2 cell = ij >> lvl;
             ivec2 lo2 = cell * size;
-            // Layer j's min and layer j - 1's max (negated: interval j is solid somewhere in it).
-            vec2 mmHi = imageLoad(uProbeHierarchy, ivec3(hierarchyCell(cell, lvl), probeSlice(probe, j, f))).rg;
+            // Layer j's min and layer j - 1's max (negated: interval j is solid somewhere in it),
+            // and layer j's plane bound.
+            uvec4 cellBits = imageLoad(uProbeHierarchy, ivec3(hierarchyCell(cell, lvl), probeSlice(probe, j, f)));
             ++fetches;
+            ++probeHierarchyFetches;
+            vec2 mmHi = uintBitsToFloat(cellBits.xy);
             float maxLo = abs(mmHi.y);
             bool solid = mmHi.y < 0.0;
             int axis;
@@ -914,7 +956,19 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
             float tc = min(tc1, tOut);
             float r0 = rayDistance(o, dir, t0), r1 = rayDistance(o, dir, tc);
             bool clearBelow = j == 0 || rayMinDistance(o, dir, t0, tc) > maxLo;
-            if (!solid && clearBelow && max(r0, r1) < mmHi.x) {
+            bool skip = !solid && clearBelow && max(r0, r1) < mmHi.x;
+            // Or in front of the plane all of layer j in the cell lies on (a point's error in
+            // float is far below 1e-5 of its distance from C; the bound is rounded down too).
+            bool onePlane = !solid && (cellBits.w & 1u) != 0u;
+            vec3 pm = vec3(0.0);
+            float ph = 0.0, g0 = 0.0;
+            if (onePlane) {
+                pm = planeKeyDirection(cellBits.w);
+                ph = uintBitsToFloat(cellBits.z);
+                g0 = dot(o + t0 * dir, pm) + 1e-5 * r0;
+                skip = skip || (clearBelow && tc < T_INF && g0 < ph && dot(o + tc * dir, pm) + 1e-5 * r1 < ph);
+            }
+            if (skip) {
                 // Wholly inside interval j everywhere in the cell: skip it.
                 if (tc1 > tOut) return leaves(tLimit, f, ij);
                 prevFace = f;
@@ -946,17 +1000,23 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
             // Nothing on layer j anywhere in the cell, and the ray stays in it for good: it
             // leaves the scene.
             if (!solid && clearBelow && mmHi.x >= T_INF && tc1 >= T_INF) return leaves(tLimit, f, ij);
-            // Advance to where the ray's distance reaches layer j's minimum (nothing of layer j
-            // in the cell is nearer), then look closer.
+            // Advance to where the ray's distance reaches layer j's minimum, or to just before
+            // it reaches the cell's plane bound (nothing of layer j in the cell is nearer),
+            // whichever is further, then look closer.
+            float tAdv = t0;
             if (!solid && r0 < mmHi.x && mmHi.x < T_INF) {
                 float b = dot(o, dir), c = dot(o, o) - mmHi.x * mmHi.x;
-                float tAdv = -b + sqrt(max(b * b - c, 0.0));  // r rises through the minimum here
-                if (tAdv > t0 && tAdv < tc1 && (j == 0 || rayMinDistance(o, dir, t0, tAdv) > maxLo)) {
-                    t0 = tAdv;
-                    ij = clamp(texelOf(faceCoords(f, o + t0 * dir)), lo2, lo2 + size - 1);
-                    first = false;
-                    prevMode = 2;
-                }
+                tAdv = -b + sqrt(max(b * b - c, 0.0));  // r rises through the minimum here
+            }
+            if (onePlane && g0 < ph && dot(dir, pm) > 0.0) {
+                float tPlane = t0 + 0.999 * (ph - g0) / dot(dir, pm);
+                if (tPlane > tAdv && tPlane < tc1 && dot(o + tPlane * dir, pm) + 1e-5 * rayDistance(o, dir, tPlane) < ph) tAdv = tPlane;
+            }
+            if (tAdv > t0 && tAdv < tc1 && (j == 0 || rayMinDistance(o, dir, t0, tAdv) > maxLo)) {
+                t0 = tAdv;
+                ij = clamp(texelOf(faceCoords(f, o + t0 * dir)), lo2, lo2 + size - 1);
+                first = false;
+                prevMode = 2;
             }
             // Down two levels, not one: where a cell fails, its child along the ray mostly
             // fails too (a ray near a surface fails at every level down to it), and a

@@ -24,6 +24,9 @@
 #ifndef PROBE_TEXEL_BYTES
 #error "reflection_path.glsl needs PROBE_TEXEL_BYTES (kProbeTexelBytes)"
 #endif
+#ifndef PROBE_HIERARCHY_TEXEL_BYTES
+#error "reflection_path.glsl needs PROBE_HIERARCHY_TEXEL_BYTES (kProbeHierarchyTexelBytes)"
+#endif
 #define MAX_PROBES 16
 
 uniform int uBounces;      // mirror surfaces a path may reflect off, the G-buffer's included
@@ -308,9 +311,12 @@ PathResult tracePath(vec3 origin, vec3 dir, bool skipSelfTest, bool leavesBehind
 }
 
 // ReflectionTarget::info of a traced path (src/passes/reflection_target.h): fetches, the packed outcome,
-// and the bytes it read: kProbeTexelBytes per probe fetch and the BVH's bytes.
+// and the bytes it read: kProbeTexelBytes per probe fetch, what a hierarchy cell has more
+// (kProbeHierarchyTexelBytes) per hierarchy fetch, and the BVH's bytes.
 uvec4 pathInfo(PathResult r) {
     return uvec4(r.fetches,
                  packRayInfo(r.status, r.probe, r.bounces, r.layer) | (r.fallback ? RAY_INFO_FALLBACK : 0u) | (r.why << RAY_INFO_WHY_SHIFT),
-                 uint(PROBE_TEXEL_BYTES) * r.fetches + r.bvhBytes, 0u);
+                 uint(PROBE_TEXEL_BYTES) * r.fetches + uint(PROBE_HIERARCHY_TEXEL_BYTES - PROBE_TEXEL_BYTES) * probeHierarchyFetches +
+                     r.bvhBytes,
+                 0u);
 }

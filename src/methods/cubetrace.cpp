@@ -6,6 +6,8 @@
 
 #include <cubetrace/error.h>
 
+#include "passes/probe_hierarchy.h"
+
 namespace cubetrace {
 
 namespace {
@@ -41,6 +43,7 @@ CubetraceMethod::CubetraceMethod(const gl::ShaderSources& shaders, const Scene& 
     gl::Defines defines = bvhDefines();
     defines.push_back({"UNRESOLVED_POLICY", std::to_string(options.unresolvedPolicy)});
     defines.push_back({"PROBE_TEXEL_BYTES", std::to_string(kProbeTexelBytes)});
+    defines.push_back({"PROBE_HIERARCHY_TEXEL_BYTES", std::to_string(kProbeHierarchyTexelBytes)});
     defines.push_back({options.selfExact ? "SELF_EXACT" : "SELF_PROBE", "1"});
     if (options.walk == ProbeWalk::Hierarchical) defines.push_back({"CUBETRACE_HIER", "1"});
     if (options.walk == ProbeWalk::Linear) {
@@ -146,12 +149,12 @@ void CubetraceMethod::bindInputs(const FrameInputs& in) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kSsboSelfCells, selfCells_.id());
     if (options_.walk == ProbeWalk::Hierarchical) {
         CT_CHECK(bool(probes.hierarchy)) << "the probe hierarchy was not built";
-        // Bytes per ray count kProbeTexelBytes per fetch, hierarchy fetches included; its
-        // format is the hierarchy pass's choice, so checked here where the walk meets it.
-        CT_CHECK(gl::texelBytes(probes.hierarchy.desc().format) == kProbeTexelBytes)
+        // Bytes per ray count kProbeHierarchyTexelBytes per hierarchy fetch; its format is the
+        // hierarchy pass's choice, so checked here where the walk meets it.
+        CT_CHECK(gl::texelBytes(probes.hierarchy.desc().format) == kProbeHierarchyTexelBytes)
             << "probe hierarchy texels are " << gl::texelBytes(probes.hierarchy.desc().format) << " bytes, but fetches are counted as "
-            << kProbeTexelBytes;
-        glBindImageTexture(5, probes.hierarchy.id(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_RG32F);
+            << kProbeHierarchyTexelBytes;
+        glBindImageTexture(5, probes.hierarchy.id(), 0, GL_TRUE, 0, GL_READ_ONLY, kProbeHierarchyFormat);
         glProgramUniform1i(program, glGetUniformLocation(program, "uHierarchyLevels"), std::bit_width(unsigned(probes.size)));
     }
 }

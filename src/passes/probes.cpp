@@ -257,7 +257,7 @@ std::vector<ProbeTexel> ProbeBakePass::readSurface(const ProbeSet& s, int probe,
         t.backFacing = (y & 1u) != 0;
         t.mirror = (y & 2u) != 0;
         if (!std::isinf(t.distance))
-            t.normal = octDecode(glm::vec2(float((y >> 17) & 0x7FFFu), float((y >> 2) & 0x7FFFu)) / 32767.0f * 2.0f - 1.0f);
+            t.normal = octDecode(glm::vec2(float((y >> 17) & 0x7FFFu), float((y >> 2) & 0x7FFFu)) / 32766.0f * 2.0f - 1.0f);  // PROBE_NORMAL_STEPS
         else {  // PROBE_TEXEL_BESIDE_SURFACE, PROBE_TEXEL_HIDDEN_SHIFT, PROBE_TEXEL_COVER_SHIFT
             t.beside = (y >> 2) & 0xFu;
             t.cover = y >> 16;

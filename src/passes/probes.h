@@ -42,13 +42,15 @@ float probeFarPlane(const Bounds& sceneBounds, const std::vector<Probe>& probes)
 inline constexpr float kProbeNearFraction = 1e-5f;
 
 /// Formats of the probe textures the walks fetch from (ProbeSet::radiance, ::surface; the
-/// min/max hierarchy is ProbeHierarchyPass's RG32F).
+/// min/max hierarchy is ProbeHierarchyPass's RGBA32UI, kProbeHierarchyFormat).
 inline constexpr GLenum kProbeRadianceFormat = GL_RGBA16F;
 inline constexpr GLenum kProbeSurfaceFormat = GL_RG32UI;
-/// Bytes one counted probe fetch reads: every texel a walk fetches (surface, hierarchy,
-/// radiance) is 8 bytes, so a ray's probe bytes are 8 x its fetches. Checked against the
-/// formats here and, for the hierarchy, where the cubetrace methods bind it.
+/// Bytes one counted probe fetch reads: every surface and radiance texel a walk fetches is 8
+/// bytes, a hierarchy cell 16 (its distance bounds and its plane bound), so a ray's probe bytes
+/// are 8 x its fetches + 8 x its hierarchy fetches. Checked against the formats here and, for
+/// the hierarchy, where the cubetrace methods bind it.
 inline constexpr std::uint32_t kProbeTexelBytes = 8;
+inline constexpr std::uint32_t kProbeHierarchyTexelBytes = 16;
 static_assert(gl::texelBytes(kProbeRadianceFormat) == kProbeTexelBytes && gl::texelBytes(kProbeSurfaceFormat) == kProbeTexelBytes,
               "a probe fetch is counted as kProbeTexelBytes: change both together");
 
