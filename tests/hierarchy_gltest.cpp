@@ -296,7 +296,9 @@ void checkPyramid(const Scene& scene, glm::vec3 center, PyramidCounts& counts) {
                         EXPECT_TRUE(cell.planeKey == HierarchyCell::kPlaneNone || double(cell.planeOffset) <= leastBound);
                     } else {
                         ++counts.planes;
-                        EXPECT_EQ(cell.planeKey & 1u, 1u) << "one normal, so one plane: " << layer << " " << face << " " << i << "," << j ;
+                        EXPECT_EQ(cell.planeKey & 1u, 1u) << "one normal, so one plane: " << layer << " " << face << " " << i << "," << j;
+                        const glm::vec3 keyNormal = unpackProbeNormal(cell.planeKey);
+                        EXPECT_EQ(std::memcmp(&keyNormal, &*normal, sizeof(glm::vec3)), 0) << "the texels' normal, " << layer << " " << face << " " << i << "," << j;
                         EXPECT_LE(double(cell.planeOffset), leastBound) << layer << " " << face << " " << i << "," << j;
                         EXPECT_GE(double(cell.planeOffset), leastOffset - 2e-5 * farthest) << layer << " " << face << " " << i << "," << j;
                     }

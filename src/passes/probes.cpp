@@ -212,7 +212,6 @@ std::vector<float> ProbeBakePass::readDistance(const ProbeSet& s, int probe, int
 }
 
 namespace {
-// The C++ side of common/probe_texel.glsl (tests and tools read probes with it).
 glm::vec3 octDecode(glm::vec2 e) {
     glm::vec3 n(e, 1.0f - std::abs(e.x) - std::abs(e.y));
     if (n.z < 0.0f) {
@@ -224,6 +223,10 @@ glm::vec3 octDecode(glm::vec2 e) {
     return glm::normalize(n);
 }
 }  // namespace
+
+glm::vec3 unpackProbeNormal(std::uint32_t y) {
+    return octDecode(glm::vec2(float((y >> 17) & 0x7FFFu), float((y >> 2) & 0x7FFFu)) / 32766.0f * 2.0f - 1.0f);  // PROBE_NORMAL_STEPS
+}
 
 std::vector<std::uint32_t> ProbeSet::slices(int layerCount, const std::vector<std::uint32_t>* faces) const {
     CT_CHECK(!faces || faces->size() == probes.size()) << "one face mask per probe";
@@ -257,7 +260,7 @@ std::vector<ProbeTexel> ProbeBakePass::readSurface(const ProbeSet& s, int probe,
         t.backFacing = (y & 1u) != 0;
         t.mirror = (y & 2u) != 0;
         if (!std::isinf(t.distance))
-            t.normal = octDecode(glm::vec2(float((y >> 17) & 0x7FFFu), float((y >> 2) & 0x7FFFu)) / 32766.0f * 2.0f - 1.0f);  // PROBE_NORMAL_STEPS
+            t.normal = unpackProbeNormal(y);
         else {  // PROBE_TEXEL_BESIDE_SURFACE, PROBE_TEXEL_HIDDEN_SHIFT, PROBE_TEXEL_COVER_SHIFT
             t.beside = (y >> 2) & 0xFu;
             t.cover = y >> 16;

@@ -100,6 +100,10 @@ struct ProbeSet {
 /// far distance, a vec4 each) into `buffer`, reallocated when the count changed.
 void uploadProbeInfo(const ProbeSet& probes, gl::Buffer& buffer);
 
+/// The unit normal a surface texel's y packs (common/probe_texel.glsl, unpackProbeNormal; the
+/// C++ side, for tests and tools that read probes).
+glm::vec3 unpackProbeNormal(std::uint32_t y);
+
 /// A probe texel's surface on one layer, decoded (ProbeBakePass::readSurface).
 struct ProbeTexel {
     float distance = 0.0f;  ///< +inf: none
