@@ -476,7 +476,7 @@ TEST_F(HierarchyGlTest, ARayGrazingAFlatFloorSkipsItThroughThePlaneBound) {
     ASSERT_GT(rays, 500u);
     EXPECT_GT(floorHits, rays / 4) << "rays that meet the floor";
     EXPECT_GE(double(same), 0.999 * double(rays)) << same << " of " << rays << " as the texel walk";
-    // Measured: 16.8 fetches a ray; 24.2 with the walk's plane test left out (the same answers).
+    // Measured: 16.5 fetches a ray; 24.2 with the walk's plane test left out (the same answers).
     EXPECT_LE(fetches / double(rays), 20.0) << "fetches a ray";
 }
 

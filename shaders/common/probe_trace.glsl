@@ -1004,26 +1004,35 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
             // it reaches the cell's plane bound (nothing of layer j in the cell is nearer),
             // whichever is further, then look closer.
             float tAdv = t0;
+            bool toPlane = false;
             if (!solid && r0 < mmHi.x && mmHi.x < T_INF) {
                 float b = dot(o, dir), c = dot(o, o) - mmHi.x * mmHi.x;
                 tAdv = -b + sqrt(max(b * b - c, 0.0));  // r rises through the minimum here
             }
             if (onePlane && g0 < ph && dot(dir, pm) > 0.0) {
                 float tPlane = t0 + 0.999 * (ph - g0) / dot(dir, pm);
-                if (tPlane > tAdv && tPlane < tc1 && dot(o + tPlane * dir, pm) + 1e-5 * rayDistance(o, dir, tPlane) < ph) tAdv = tPlane;
+                if (tPlane > tAdv && tPlane < tc1 && dot(o + tPlane * dir, pm) + 1e-5 * rayDistance(o, dir, tPlane) < ph) {
+                    tAdv = tPlane;
+                    toPlane = true;
+                }
             }
             if (tAdv > t0 && tAdv < tc1 && (j == 0 || rayMinDistance(o, dir, t0, tAdv) > maxLo)) {
                 t0 = tAdv;
                 ij = clamp(texelOf(faceCoords(f, o + t0 * dir)), lo2, lo2 + size - 1);
                 first = false;
                 prevMode = 2;
+            } else {
+                toPlane = false;  // not advanced
             }
             // Down two levels, not one: where a cell fails, its child along the ray mostly
             // fails too (a ray near a surface fails at every level down to it), and a
             // grandchild's bound holds wherever its grandparent's does. Fewer fetches for the
             // same answers: planar 38.9 -> 30.5 a ray, sphere-room 17.0 -> 13.6 (with the
-            // climbs and face entries above; bench/RESULTS.md, 2026-12-18).
-            lvl = max(lvl - 2, 0);
+            // climbs and face entries above; bench/RESULTS.md, 2026-12-18). Straight to the
+            // texels where the ray now stands just before the cell's plane: it meets that
+            // plane within a texel or two, where a flat surface's texels are (sphere-room
+            // 11.6 -> 9.5 fetches a ray, orbit 5.3 -> 4.1; bench/RESULTS.md, 2026-12-22).
+            lvl = toPlane ? 0 : max(lvl - 2, 0);
         }
         if (lvl > 0) break;  // the step limit
         ++step;
