@@ -405,37 +405,48 @@ FrameCapture capture(const Scene& scene, RenderOptions o) {
     return c;
 }
 
+/// The hierarchical walk (o.method "cubetrace") against cubetrace-dda on the same rays: how many
+/// answers agree (status, bounces, layer, and a hit within 0.1 % of the ray's length), how many
+/// are hits, and the fetches of each.
+struct WalkComparison {
+    std::size_t rays = 0, same = 0, hits = 0;
+    double fetches = 0.0, ddaFetches = 0.0;
+};
+WalkComparison compareWithTheTexelWalk(const Scene& scene, RenderOptions o) {
+    const FrameCapture hier = capture(scene, o);
+    o.method = "cubetrace-dda";
+    const FrameCapture dda = capture(scene, o);
+    WalkComparison w;
+    for (std::size_t i = 0; i < hier.normal.size(); ++i) {
+        if (hier.normal[i].w < 0.5f) continue;
+        ++w.rays;
+        const RayInfo a = unpackRayInfo(hier.info[i].y), b = unpackRayInfo(dda.info[i].y);
+        const float length = glm::length(glm::vec3(dda.hit[i]) - glm::vec3(dda.position[i]));
+        const bool hitAgrees = a.status != RayStatus::Hit || glm::length(glm::vec3(hier.hit[i]) - glm::vec3(dda.hit[i])) <= 1e-3f * length;
+        w.same += a.status == b.status && a.bounces == b.bounces && a.layer == b.layer && hitAgrees;
+        w.hits += a.status == RayStatus::Hit;
+        w.fetches += hier.info[i].x;
+        w.ddaFetches += dda.info[i].x;
+    }
+    return w;
+}
+
 class HierarchyEquivalenceGlTest : public test::GlTest, public ::testing::WithParamInterface<std::string> {};
 
 TEST_P(HierarchyEquivalenceGlTest, SameAnswersAsTheTexelWalkWithFewerFetches) {
     // Raw probe answers (unresolved flagged, not traced exactly) of both walks on the same rays,
     // with the default depth layers: same status, layer and hit (within 0.1 % of the ray
     // length) on >= 99.9 % of them.
-    const Scene scene = loadScene(GetParam());
-    RenderOptions o{.width = 48, .height = 48, .probeSize = 128, .method = "cubetrace", .unresolved = "flag"};
-    const FrameCapture hier = capture(scene, o);
-    o.method = "cubetrace-dda";
-    const FrameCapture dda = capture(scene, o);
-    std::size_t rays = 0, same = 0;
-    double hierFetches = 0.0, ddaFetches = 0.0;
-    for (std::size_t i = 0; i < hier.normal.size(); ++i) {
-        if (hier.normal[i].w < 0.5f) continue;
-        ++rays;
-        const RayInfo a = unpackRayInfo(hier.info[i].y), b = unpackRayInfo(dda.info[i].y);
-        const float length = glm::length(glm::vec3(dda.hit[i]) - glm::vec3(dda.position[i]));
-        const bool hitAgrees = a.status != RayStatus::Hit || glm::length(glm::vec3(hier.hit[i]) - glm::vec3(dda.hit[i])) <= 1e-3f * length;
-        same += a.status == b.status && a.bounces == b.bounces && a.layer == b.layer && hitAgrees;
-        hierFetches += hier.info[i].x;
-        ddaFetches += dda.info[i].x;
-    }
-    ASSERT_GT(rays, 100u);
-    EXPECT_GE(double(same), 0.999 * double(rays)) << same << " of " << rays;
+    const WalkComparison w = compareWithTheTexelWalk(
+        loadScene(GetParam()), {.width = 48, .height = 48, .probeSize = 128, .method = "cubetrace", .unresolved = "flag"});
+    ASSERT_GT(w.rays, 100u);
+    EXPECT_GE(double(w.same), 0.999 * double(w.rays)) << w.same << " of " << w.rays;
     // Device-independent cost: at 128² probes the texel walk needs several times more fetches
     // (about 25x measured on sphere-room); the hierarchy's mean stays a few dozen, also where a
     // ray tries several of the automatic probes (planar: 56 here, 128² texels being 4x coarser
     // than the default's, so more rays meet silhouettes and go on to the next probe).
-    EXPECT_LE(hierFetches / double(rays), 64.0);
-    EXPECT_GE(ddaFetches / hierFetches, 3.0);
+    EXPECT_LE(w.fetches / double(w.rays), 64.0);
+    EXPECT_GE(w.ddaFetches / w.fetches, 3.0);
 }
 
 TEST_F(HierarchyGlTest, ARayGrazingAFlatFloorSkipsItThroughThePlaneBound) {
@@ -457,27 +468,13 @@ TEST_F(HierarchyGlTest, ARayGrazingAFlatFloorSkipsItThroughThePlaneBound) {
                              glm::rotate(glm::mat4(1.0f), glm::radians(93.0f), glm::vec3(1, 0, 0));
     scene.meshes = {std::move(floor), std::move(mirror)};
     scene.camera = {.position = glm::vec3(0.0f, 0.4f, 3.0f), .target = glm::vec3(0.0f, 0.4f, -1.0f), .fovYDegrees = 30.0f};
-    RenderOptions o{.width = 48, .height = 48, .probeSize = 128, .method = "cubetrace", .probes = {glm::vec3(0.0f, 0.3f, 0.0f)},
-                    .unresolved = "flag"};
-    const FrameCapture hier = capture(scene, o);
-    o.method = "cubetrace-dda";
-    const FrameCapture dda = capture(scene, o);
-    std::size_t rays = 0, same = 0, floorHits = 0;
-    double fetches = 0.0;
-    for (std::size_t i = 0; i < hier.normal.size(); ++i) {
-        if (hier.normal[i].w < 0.5f) continue;
-        ++rays;
-        const RayInfo a = unpackRayInfo(hier.info[i].y), b = unpackRayInfo(dda.info[i].y);
-        const float length = glm::length(glm::vec3(dda.hit[i]) - glm::vec3(dda.position[i]));
-        same += a.status == b.status && (a.status != RayStatus::Hit || glm::length(glm::vec3(hier.hit[i]) - glm::vec3(dda.hit[i])) <= 1e-3f * length);
-        floorHits += a.status == RayStatus::Hit;
-        fetches += hier.info[i].x;
-    }
-    ASSERT_GT(rays, 500u);
-    EXPECT_GT(floorHits, rays / 4) << "rays that meet the floor";
-    EXPECT_GE(double(same), 0.999 * double(rays)) << same << " of " << rays << " as the texel walk";
+    const WalkComparison w = compareWithTheTexelWalk(scene, {.width = 48, .height = 48, .probeSize = 128, .method = "cubetrace",
+                                                             .probes = {glm::vec3(0.0f, 0.3f, 0.0f)}, .unresolved = "flag"});
+    ASSERT_GT(w.rays, 500u);
+    EXPECT_GT(w.hits, w.rays / 4) << "rays that meet the floor";
+    EXPECT_GE(double(w.same), 0.999 * double(w.rays)) << w.same << " of " << w.rays << " as the texel walk";
     // Measured: 16.5 fetches a ray; 24.2 with the walk's plane test left out (the same answers).
-    EXPECT_LE(fetches / double(rays), 20.0) << "fetches a ray";
+    EXPECT_LE(w.fetches / double(w.rays), 20.0) << "fetches a ray";
 }
 
 INSTANTIATE_TEST_SUITE_P(BuiltinScenes, HierarchyEquivalenceGlTest,
