@@ -4,8 +4,17 @@
 // pass reads back (uPrevious, a view of layer k - 1's slices of the same texture) — the same
 // fragment of the same triangle computes the same distance in every pass, so "not farther
 // than the layer before" drops exactly what that layer holds.
+//
+// Layer 0 is built with PROBE_BAKE_NEAREST: it discards nothing, so the depth test runs before
+// the shader and only the fragments nearer than any drawn so far are shaded. A shader that
+// may discard keeps its depth test until after it has run, on a GPU and in llvmpipe alike, and
+// every fragment of every mesh would be shaded.
 #include "common/shading.glsl"
 #include "common/probe_texel.glsl"
+
+#ifdef PROBE_BAKE_NEAREST
+layout(early_fragment_tests) in;
+#endif
 
 in vec3 vPosition;
 in vec3 vNormal;
@@ -26,10 +35,10 @@ void main() {
     vec3 toCenter = uProbeCenter - vPosition;
     float dist = length(toCenter);
     uvec2 previous = uvec2(0u);
-    if (uLayer > 0) {
-        previous = texelFetch(uPrevious, ivec3(ivec2(gl_FragCoord.xy), vSlice), 0).xy;
-        if (dist <= probeDistance(previous.x)) discard;
-    }
+#ifndef PROBE_BAKE_NEAREST
+    previous = texelFetch(uPrevious, ivec3(ivec2(gl_FragCoord.xy), vSlice), 0).xy;
+    if (dist <= probeDistance(previous.x)) discard;
+#endif
     vec3 own = normalize(vNormal);
     // Facing from the triangle's own plane, oriented like its shading normal: interpolated
     // normals turn toward C near a smooth solid's silhouette even on its back side, and the

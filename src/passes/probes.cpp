@@ -51,7 +51,10 @@ std::uint32_t cubeFacesReached(const Bounds& bounds, glm::vec3 center) {
 }
 
 ProbeBakePass::ProbeBakePass(const gl::ShaderSources& shaders)
-    : program_(gl::buildProgram(shaders, {.label = "probe bake", .stages = {"probe_bake.vert.glsl", "probe_bake.frag.glsl"}})) {}
+    : nearest_(gl::buildProgram(shaders, {.label = "probe bake: layer 0",
+                                          .stages = {"probe_bake.vert.glsl", "probe_bake.frag.glsl"},
+                                          .defines = {{"PROBE_BAKE_NEAREST", "1"}}})),
+      peel_(gl::buildProgram(shaders, {.label = "probe bake: deeper layers", .stages = {"probe_bake.vert.glsl", "probe_bake.frag.glsl"}})) {}
 
 float probeFarPlane(const Bounds& sceneBounds, const std::vector<Probe>& probes) {
     // The diagonal of the box around the scene and the probes bounds every probe-to-point
@@ -147,12 +150,10 @@ void ProbeBakePass::run(const GpuScene& scene, ProbeSet& s, const std::vector<st
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
     glDisable(GL_CULL_FACE);
-    const GLuint prog = program_.id();
-    glUseProgram(prog);
-    glProgramUniform1f(prog, glGetUniformLocation(prog, "uNear"), s.near);
-    glProgramUniform1f(prog, glGetUniformLocation(prog, "uFar"), s.far);
-    const GLint centerLoc = glGetUniformLocation(prog, "uProbeCenter"), indexLoc = glGetUniformLocation(prog, "uProbeIndex");
-    const GLint layerLoc = glGetUniformLocation(prog, "uLayer");
+    for (const GLuint prog : {nearest_.id(), peel_.id()}) {
+        glProgramUniform1f(prog, glGetUniformLocation(prog, "uNear"), s.near);
+        glProgramUniform1f(prog, glGetUniformLocation(prog, "uFar"), s.far);
+    }
     // Per probe and mesh, the faces to bake that the mesh's bounds reach (none for a mesh it
     // leaves out): each layer's pass draws a mesh only into those. What the probes hold lies in
     // the meshes drawn now and, for faces not baked again, in the box of the bakes before.
@@ -171,7 +172,11 @@ void ProbeBakePass::run(const GpuScene& scene, ProbeSet& s, const std::vector<st
     for (std::size_t i = 0; i < s.probes.size(); ++i) queries.emplace_back("probe bake samples", GL_ANY_SAMPLES_PASSED);
     for (int k = 0; k < s.layers; ++k) {
         glBindFramebuffer(GL_FRAMEBUFFER, s.framebuffers[std::size_t(k)].id());
-        glProgramUniform1i(prog, layerLoc, k);
+        // Layer 0 without the peeling's discard: its depth test runs before the shader.
+        const GLuint prog = k == 0 ? nearest_.id() : peel_.id();
+        glUseProgram(prog);
+        glProgramUniform1i(prog, glGetUniformLocation(prog, "uLayer"), k);
+        const GLint centerLoc = glGetUniformLocation(prog, "uProbeCenter"), indexLoc = glGetUniformLocation(prog, "uProbeIndex");
         // Layer k - 1's surface: where it holds nothing (+inf), everything is dropped.
         if (k > 0) glBindTextureUnit(1, s.surfaceSlices[std::size_t(k - 1)].id());
         bool any = false;

@@ -140,7 +140,8 @@ public:
     static std::vector<ProbeTexel> readSurface(const ProbeSet& probes, int probe, int face, int layer);
 
 private:
-    gl::Program program_;
+    gl::Program nearest_;  ///< layer 0: no discard, the depth test before the shader
+    gl::Program peel_;     ///< layers 1..: drops what is not behind the layer before
 };
 
 }  // namespace cubetrace
