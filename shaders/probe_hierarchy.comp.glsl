@@ -46,6 +46,7 @@ uniform int uLevels;  // log2(N) + 1, level 0 included
 shared vec4 sCells[8][8];
 shared uvec2 sPlanes[8][8];  // and its plane bound (combinePlanes)
 shared bool sLast;
+shared uint sSurfaces;  // bit j: some texel of the workgroup's block holds a surface on layer j
 
 const vec4 kNone = vec4(T_INF, 0.0, 0.0, 0.0);  // identity of the reduction (outside the face)
 const uvec2 kAnyPlane = uvec2(PROBE_PLANE_ANY, 0u);
@@ -78,9 +79,11 @@ bool noSurfaceIn(uvec2 v) { return isinf(probeDistance(v.x)); }
 // plane at the texel's centre direction, fetchLayer: the same plane within float rounding),
 // rounded down by 1e-5 of its distance; none for a plane through C or behind it seen edge-on,
 // or an empty texel flagged beside a surface.
+bool anySurface = false;  // this invocation's texels of the layer at hand hold a surface
 vec4 texelBounds(int slice, mat3 face, ivec2 t, out uvec2 plane) {
     uvec2 v = imageLoad(uProbeSurface, ivec3(t, slice)).xy;
     if (!noSurfaceIn(v)) {
+        anySurface = true;
         float offset;
         vec2 bounds = planeBounds(v, t, t, face, offset);
         offset -= 1e-5 * probeDistance(v.x);
@@ -112,9 +115,33 @@ void main() {
     int side1 = small ? N >> 1 : 4;  // level-1 cells a side in the block
     float prevMax[16];               // the previous layer's max per level-1 cell of the block
     for (int i = 0; i < 16; ++i) prevMax[i] = 0.0;
+    if (gl_LocalInvocationIndex == 0u) sSurfaces = 0u;
+    barrier();
 
     for (int j = 0; j < uProbeLayers; ++j) {
         int slice = probeSlice(p, j, f);
+        // Where layer j - 1 holds no surface anywhere in the workgroup's texels, neither does
+        // layer j (each peels from behind the one before): every cell of the block is what its
+        // empty texels give, (+inf, +inf) and no plane bound, stored without reading a texel
+        // (sky, single walls: layers 1 and 2 are empty there). Decided for the whole workgroup
+        // (sSurfaces, set before the barriers of layer j - 1's levels 4..6): a per-invocation
+        // skip made the pass slower on llvmpipe, whose SIMD lanes run both branches.
+        if (top >= 4 && j > 0 && (sSurfaces & (1u << uint(j - 1))) == 0u) {
+            const vec4 empty = vec4(T_INF, T_INF, T_INF, 0.0);
+            for (int i = 0; i < 16; ++i) prevMax[i] = T_INF;
+            if (holdsBlock) {
+                for (int c = 0; c < 16; ++c) put((base >> 1) + ivec2(c & 3, c >> 2), 1, slice, empty, kAnyPlane);
+                for (int c = 0; c < 4; ++c) put((base >> 2) + ivec2(c & 1, c >> 1), 2, slice, empty, kAnyPlane);
+                put(cell3, 3, slice, empty, kAnyPlane);
+            }
+            for (int l = 4; l <= min(top, 6); ++l) {
+                int side = 8 >> (l - 3);
+                ivec2 c = group * side + lid;
+                if (all(lessThan(lid, ivec2(side))) && all(lessThan(c, ivec2(N >> l)))) put(c, l, slice, empty, kAnyPlane);
+            }
+            continue;
+        }
+        anySurface = false;
         // Levels 1 to 3 in registers.
         vec4 b3 = kNone;
         uvec2 p3 = kAnyPlane;
@@ -145,6 +172,7 @@ void main() {
             if (top >= 3) put(cell3, 3, slice, b3, p3);
         }
         if (top <= 3) continue;
+        if (anySurface) atomicOr(sSurfaces, 1u << uint(j));
 
         // Levels 4..6 in shared memory: level l has 8 >> (l - 3) cells a side in the group.
         barrier();  // the previous layer's last reads of sCells are done
