@@ -79,11 +79,9 @@ bool noSurfaceIn(uvec2 v) { return isinf(probeDistance(v.x)); }
 // plane at the texel's centre direction, fetchLayer: the same plane within float rounding),
 // rounded down by 1e-5 of its distance; none for a plane through C or behind it seen edge-on,
 // or an empty texel flagged beside a surface.
-bool anySurface = false;  // this invocation's texels of the layer at hand hold a surface
 vec4 texelBounds(int slice, mat3 face, ivec2 t, out uvec2 plane) {
     uvec2 v = imageLoad(uProbeSurface, ivec3(t, slice)).xy;
     if (!noSurfaceIn(v)) {
-        anySurface = true;
         float offset;
         vec2 bounds = planeBounds(v, t, t, face, offset);
         offset -= 1e-5 * probeDistance(v.x);
@@ -115,8 +113,7 @@ void main() {
     int side1 = small ? N >> 1 : 4;  // level-1 cells a side in the block
     float prevMax[16];               // the previous layer's max per level-1 cell of the block
     for (int i = 0; i < 16; ++i) prevMax[i] = 0.0;
-    if (gl_LocalInvocationIndex == 0u) sSurfaces = 0u;
-    barrier();
+    if (gl_LocalInvocationIndex == 0u) sSurfaces = 0u;  // before the first barrier below
 
     for (int j = 0; j < uProbeLayers; ++j) {
         int slice = probeSlice(p, j, f);
@@ -124,24 +121,31 @@ void main() {
         // layer j (each peels from behind the one before): every cell of the block is what its
         // empty texels give, (+inf, +inf) and no plane bound, stored without reading a texel
         // (sky, single walls: layers 1 and 2 are empty there). Decided for the whole workgroup
-        // (sSurfaces, set before the barriers of layer j - 1's levels 4..6): a per-invocation
-        // skip made the pass slower on llvmpipe, whose SIMD lanes run both branches.
-        if (top >= 4 && j > 0 && (sSurfaces & (1u << uint(j - 1))) == 0u) {
-            const vec4 empty = vec4(T_INF, T_INF, T_INF, 0.0);
+        // (sSurfaces, set before the barriers of layer j - 1's levels 4..6), and the stores in
+        // a loop that runs once or not at all: llvmpipe runs the body of an `if` for every lane,
+        // taken or not (as an `if`, this path made the pass 20-25 % slower at one layer, where it
+        // never runs), and a loop only while a lane is in it. Decided per invocation (8 x 8
+        // texels), the skip made the pass slower: the lanes of a SIMD batch ran both paths.
+        bool emptyBefore = top >= 4 && j > 0 && (sSurfaces & (1u << uint(j - 1))) == 0u;
+        for (int once = 0; once < (emptyBefore ? 1 : 0); ++once) {
             for (int i = 0; i < 16; ++i) prevMax[i] = T_INF;
-            if (holdsBlock) {
-                for (int c = 0; c < 16; ++c) put((base >> 1) + ivec2(c & 3, c >> 2), 1, slice, empty, kAnyPlane);
-                for (int c = 0; c < 4; ++c) put((base >> 2) + ivec2(c & 1, c >> 1), 2, slice, empty, kAnyPlane);
-                put(cell3, 3, slice, empty, kAnyPlane);
+            // One store a cell, levels 1 to 3 of the own block (16 + 4 + 1), then 4 to 6.
+            const uvec4 none = uvec4(floatBitsToUint(vec2(T_INF)), 0u, PROBE_PLANE_ANY);
+            int count = holdsBlock ? 21 : 0;
+            for (int c = 0; c < count; ++c) {
+                int l = c < 16 ? 1 : c < 20 ? 2 : 3;
+                int k = c < 16 ? c : c < 20 ? c - 16 : 0;
+                int side = 8 >> l;
+                imageStore(uHierarchy, ivec3(hierarchyCell((base >> l) + ivec2(k % side, k / side), l), slice), none);
             }
             for (int l = 4; l <= min(top, 6); ++l) {
                 int side = 8 >> (l - 3);
                 ivec2 c = group * side + lid;
-                if (all(lessThan(lid, ivec2(side))) && all(lessThan(c, ivec2(N >> l)))) put(c, l, slice, empty, kAnyPlane);
+                if (all(lessThan(lid, ivec2(side))) && all(lessThan(c, ivec2(N >> l))))
+                    imageStore(uHierarchy, ivec3(hierarchyCell(c, l), slice), none);
             }
-            continue;
         }
-        anySurface = false;
+        if (emptyBefore) continue;
         // Levels 1 to 3 in registers.
         vec4 b3 = kNone;
         uvec2 p3 = kAnyPlane;
@@ -172,10 +176,12 @@ void main() {
             if (top >= 3) put(cell3, 3, slice, b3, p3);
         }
         if (top <= 3) continue;
-        if (anySurface) atomicOr(sSurfaces, 1u << uint(j));
 
         // Levels 4..6 in shared memory: level l has 8 >> (l - 3) cells a side in the group.
         barrier();  // the previous layer's last reads of sCells are done
+        // p3 is PROBE_PLANE_ANY exactly where no texel of the block holds a surface or is
+        // flagged beside one (such a texel only has the next layer computed in full).
+        if (j + 1 < uProbeLayers && p3.x != PROBE_PLANE_ANY) atomicOr(sSurfaces, 1u << uint(j));
         sCells[lid.y][lid.x] = b3;
         sPlanes[lid.y][lid.x] = p3;
         int groupTop = min(top, 6);
