@@ -130,19 +130,18 @@ void main() {
         for (int once = 0; once < (emptyBefore ? 1 : 0); ++once) {
             for (int i = 0; i < 16; ++i) prevMax[i] = T_INF;
             // One store a cell, levels 1 to 3 of the own block (16 + 4 + 1), then 4 to 6.
-            const uvec4 none = uvec4(floatBitsToUint(vec2(T_INF)), 0u, PROBE_PLANE_ANY);
+            const vec4 empty = vec4(T_INF, T_INF, T_INF, 0.0);  // what its empty texels give
             int count = holdsBlock ? 21 : 0;
             for (int c = 0; c < count; ++c) {
                 int l = c < 16 ? 1 : c < 20 ? 2 : 3;
                 int k = c < 16 ? c : c < 20 ? c - 16 : 0;
                 int side = 8 >> l;
-                imageStore(uHierarchy, ivec3(hierarchyCell((base >> l) + ivec2(k % side, k / side), l), slice), none);
+                put((base >> l) + ivec2(k % side, k / side), l, slice, empty, kAnyPlane);
             }
             for (int l = 4; l <= min(top, 6); ++l) {
                 int side = 8 >> (l - 3);
                 ivec2 c = group * side + lid;
-                if (all(lessThan(lid, ivec2(side))) && all(lessThan(c, ivec2(N >> l))))
-                    imageStore(uHierarchy, ivec3(hierarchyCell(c, l), slice), none);
+                if (all(lessThan(lid, ivec2(side))) && all(lessThan(c, ivec2(N >> l)))) put(c, l, slice, empty, kAnyPlane);
             }
         }
         if (emptyBefore) continue;
