@@ -50,7 +50,7 @@ double probeBytes(std::size_t count, int size, int layers) {
     // Per texel of a face and layer (src/passes/probes.h): radiance RGBA16F 8, surface RG32UI 8,
     // and the RGBA32UI hierarchy's atlas of levels >= 1, 16 bytes per 8/3 texels. Once per
     // texel: layer 0's distance R32F 4 and the bake's depth 4.
-    const double perLayer = 8.0 + 8.0 + 16.0 * 3.0 / 8.0;
+    const double perLayer = 2.0 * double(kProbeTexelBytes) + double(kProbeHierarchyTexelBytes) * 3.0 / 8.0;
     const double once = 4.0 + 4.0;
     return double(count) * 6.0 * double(size) * double(size) * (perLayer * double(layers) + once);
 }

@@ -78,7 +78,7 @@ ProbeSet ProbeBakePass::makeTarget(const Scene& scene, std::vector<Probe> probes
     // (the min/max hierarchy of many large layered probes) silently reads back wrong texels.
     // Refused there, with the figures; GPUs take what the probe memory budget allows.
     const glm::ivec2 atlas = hierarchyAtlasSize(size);
-    const double hierarchyBytes = double(atlas.x) * double(atlas.y) * double(faces) * double(layers) * 8.0;
+    const double hierarchyBytes = double(atlas.x) * double(atlas.y) * double(faces) * double(layers) * double(kProbeHierarchyTexelBytes);
     CT_CHECK_AS(ErrorKind::Usage, hierarchyBytes < 2147483648.0 || !isSoftwareRenderer())
         << s.probes.size() << " probes of " << size << "² with " << layers << " layers need a "
         << hierarchyBytes / (1024.0 * 1024.0 * 1024.0) << " GiB texture, more than the 2 GiB " << glRenderer()
