@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include <cubetrace/error.h>
+#include <cubetrace/headless_context.h>
 
 #include "gl/debug.h"
 #include "gl/objects.h"
@@ -46,6 +47,27 @@ TEST_F(ContextGlTest, ObjectsAreCountedAndReleased) {
         EXPECT_EQ(t.id(), 0u);
     }
     EXPECT_EQ(gl::liveObjectCount(), before);
+}
+
+TEST_F(ContextGlTest, ATextureTheDriverCannotAllocateIsAnError) {
+    // Past 2 GiB llvmpipe refuses the storage (GL_OUT_OF_MEMORY), and a texture without storage
+    // reads as zero everywhere: the constructor says so instead, with the size. A GPU may well
+    // allocate this much, so only where the limit is known.
+    if (!isSoftwareRenderer()) GTEST_SKIP() << "the 2 GiB limit is the software renderer's";
+    test::CollectGlErrors collect;  // the driver's own error report is expected here
+    const int before = gl::liveObjectCount();
+    try {
+        gl::Texture t("too large", {.target = GL_TEXTURE_2D_ARRAY, .format = GL_RG32UI, .width = 2048, .height = 2048, .layers = 65});
+        ADD_FAILURE() << "2048 x 2048 x 65 RG32UI (2.03 GiB) was allocated";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::Usage);
+        EXPECT_NE(std::string(e.what()).find("'too large'"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("65 layers"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(gl::liveObjectCount(), before);  // the failed texture's name was released
+    // The driver's error flag stays set for whoever reads it next (the tests that expect none).
+    while (glGetError() != GL_NO_ERROR) {
+    }
 }
 
 TEST_F(ContextGlTest, CompileErrorNamesFileAndLine) {

@@ -6,6 +6,9 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include <cubetrace/error.h>
+#include <cubetrace/headless_context.h>
+
 #include "passes/cube_math.h"
 #include "passes/gpu_scene.h"
 #include "passes/probe_hierarchy.h"
@@ -159,6 +162,23 @@ int storedTexelBytes(const gl::Texture& t) {
         bits += b;
     }
     return bits / 8;
+}
+
+TEST_F(ProbeGlTest, ASetTooLargeForTheSoftwareRendererIsRefusedWithItsSize) {
+    // llvmpipe addresses a texture with 32-bit byte offsets. The largest texture of a set is
+    // the surface (and the radiance): 8 bytes a texel of every layer's faces, a third more than
+    // the hierarchy. Two 2048² probes with 6 layers: surface 2.25 GiB, hierarchy 1.69 GiB.
+    if (!isSoftwareRenderer()) GTEST_SKIP() << "the 2 GiB limit is the software renderer's";
+    const Scene scene = emptyRoom(glm::vec3(2.0f));
+    ProbeBakePass bake{gl::ShaderSources()};
+    const std::vector<Probe> two = makeProbes(scene, {glm::vec3(0.0f), glm::vec3(0.5f)});
+    try {
+        ProbeSet probes = bake.makeTarget(scene, two, 2048, 6);
+        ADD_FAILURE() << "a set with a 2.25 GiB surface texture was made";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::Usage);
+        EXPECT_NE(std::string(e.what()).find("2.25 GiB"), std::string::npos) << e.what();
+    }
 }
 
 TEST_F(ProbeGlTest, EveryTextureTheWalkFetchesHasTheCountedTexelSize) {

@@ -75,13 +75,17 @@ ProbeSet ProbeBakePass::makeTarget(const Scene& scene, std::vector<Probe> probes
     s.near = s.far * kProbeNearFraction;
     const int faces = 6 * int(s.probes.size());
     // Mesa's software rasterizers address a texture with 32-bit byte offsets: past 2 GiB one
-    // (the min/max hierarchy of many large layered probes) silently reads back wrong texels.
-    // Refused there, with the figures; GPUs take what the probe memory budget allows.
+    // is refused (GL_OUT_OF_MEMORY) or silently reads back wrong texels. Refused here, with the
+    // figures; GPUs take what the probe memory budget allows. The largest texture counts: the
+    // surface and the radiance (kProbeTexelBytes a texel of each layer's faces), a third larger
+    // than the hierarchy's atlas (3/8 of a face's texels at kProbeHierarchyTexelBytes).
     const glm::ivec2 atlas = hierarchyAtlasSize(size);
-    const double hierarchyBytes = double(atlas.x) * double(atlas.y) * double(faces) * double(layers) * double(kProbeHierarchyTexelBytes);
-    CT_CHECK_AS(ErrorKind::Usage, hierarchyBytes < 2147483648.0 || !isSoftwareRenderer())
+    const double slices = double(faces) * double(layers);
+    const double largestBytes = std::max(double(size) * double(size) * slices * double(kProbeTexelBytes),
+                                         double(atlas.x) * double(atlas.y) * slices * double(kProbeHierarchyTexelBytes));
+    CT_CHECK_AS(ErrorKind::Usage, largestBytes < 2147483648.0 || !isSoftwareRenderer())
         << s.probes.size() << " probes of " << size << "² with " << layers << " layers need a "
-        << hierarchyBytes / (1024.0 * 1024.0 * 1024.0) << " GiB texture, more than the 2 GiB " << glRenderer()
+        << largestBytes / (1024.0 * 1024.0 * 1024.0) << " GiB texture, more than the 2 GiB " << glRenderer()
         << " can address: use a smaller --probe-size, fewer --layers or a smaller --probe-budget";
     auto desc = [&](GLenum target, GLenum format, int count) {
         return gl::TextureDesc{.target = target, .format = format, .width = size, .height = size, .layers = count};
