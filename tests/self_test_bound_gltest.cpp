@@ -42,8 +42,8 @@ TEST(SelfTestBound, CoversConvexAndFlatMirrorsWholeAndTheRestByCells) {
     Mesh inward = makeUvSphere(1.0f, 32, 16);
     for (glm::vec3& n : inward.normals) n = -n;
     EXPECT_EQ(selfTestBound(oneMesh(inward), {0}).kind, SelfTestBound::Kind::None);
-    // Moved and stretched: still convex (from the last bound, without the exhaustive test),
-    // with the margin of the new normals.
+    // Moved and stretched: still convex (the exhaustive test again: a stretch may magnify
+    // relief below its tolerance), with the margin of the new normals.
     Scene moved = oneMesh(makeUvSphere(1.0f, 32, 16));
     moved.meshes[0].worldFromObject = glm::scale(glm::translate(glm::mat4(1.0f), glm::vec3(1, 2, 3)), glm::vec3(3.0f, 1.0f, 1.0f));
     const SelfTestBound again = selfTestBound(moved, {0}, &sphere);
@@ -137,16 +137,22 @@ TEST(SelfTestBound, NoRayACellLetsSkipMeetsAMirror) {
     pair.meshes.push_back(makeUvSphere(0.4f, 24, 12));
     pair.meshes[1].worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(1.2f, 0.3f, 0.0f));
     Scene panel = oneMesh(makeFreeformPanel({.columns = 24, .rows = 16, .bendX = 0.2f, .bendY = 0.15f}));
-    // The torus turned, scaled uniformly and shifted after its cells were made: they are kept,
+    // The torus turned, shrunk uniformly and shifted after its cells were made: they are kept,
     // and hold through the mapping back (SelfTestBound::cellsFromWorld).
     const SelfTestBound torusCells = selfTestBound(torus, {0});
     Scene moved = torus;
-    moved.meshes[0].worldFromObject = glm::scale(glm::rotate(glm::translate(glm::mat4(1.0f), glm::vec3(0.5f, -1.0f, 2.0f)), 0.7f,
-                                                             glm::normalize(glm::vec3(1.0f, 2.0f, 0.5f))),
-                                                 glm::vec3(1.5f));
+    auto turned = [](float scale) {
+        return glm::scale(glm::rotate(glm::translate(glm::mat4(1.0f), glm::vec3(0.5f, -1.0f, 2.0f)), 0.7f, glm::normalize(glm::vec3(1.0f, 2.0f, 0.5f))),
+                          glm::vec3(scale));
+    };
+    moved.meshes[0].worldFromObject = turned(0.75f);
     const SelfTestBound kept = selfTestBound(moved, {0}, &torusCells);
     EXPECT_EQ(kept.cells, torusCells.cells);
     EXPECT_NE(kept.cellsFromWorld, glm::mat4(1.0f));
+    // Enlarged, what the cells took for flat might rise past the ray offset: made anew.
+    Scene grown = torus;
+    grown.meshes[0].worldFromObject = turned(1.5f);
+    EXPECT_EQ(selfTestBound(grown, {0}, &torusCells).cellsFromWorld, glm::mat4(1.0f));
     // Its vertices changed in place, at the same placement: made anew.
     Scene edited = torus;
     for (glm::vec3& v : edited.meshes[0].positions) v.y *= 2.0f;
@@ -172,6 +178,52 @@ TEST(SelfTestBound, NoRayACellLetsSkipMeetsAMirror) {
         EXPECT_GT(check.rays, 2000u) << name << ": the cells must let a good share of the surface skip";
         EXPECT_EQ(check.hits, 0u) << name << ": " << check.hits << " of " << check.rays << " rays met a mirror";
     }
+}
+
+TEST(SelfTestBound, ASmallCurvedMirrorFarFromTheRestIsNotTakenForFlat) {
+    // "On the plane" was 1e-5 of the extent of all the mirrors: a dish 0.4 across with a second
+    // mirror 50000 away had its curvature (millimetres) counted as flat, and its cells let rays
+    // skip that meet it. Now the tolerance is capped by the ray offset, whatever the extent.
+    const Mesh dish = makeFreeformPanel({.width = 0.4f, .height = 0.4f, .columns = 16, .rows = 16, .bendX = -0.5f, .bendY = -0.5f,
+                                         .twist = 0.0f, .rippleAmplitude = 0.0f});
+    Scene apart = oneMesh(dish);
+    apart.meshes.push_back(makeQuad(1.0f, 1.0f));
+    apart.meshes[1].worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 0.0f, -50000.0f));
+    const SelfTestBound cells = selfTestBound(apart, {0, 1});
+    ASSERT_EQ(cells.kind, SelfTestBound::Kind::Cells);
+    const CellsCheck check = castFromTheCells(apart, {0, 1}, cells);
+    EXPECT_EQ(check.hits, 0u) << check.hits << " of " << check.rays << " rays met a mirror";
+    // The same two parts as one mesh: the whole-mesh test must not find it convex or flat.
+    Mesh both = dish;
+    const std::uint32_t base = std::uint32_t(both.positions.size());
+    const Mesh far = makeQuad(1.0f, 1.0f);
+    for (const glm::vec3& v : far.positions) both.positions.push_back(v + glm::vec3(0.0f, 0.0f, -50000.0f));
+    both.normals.insert(both.normals.end(), far.normals.begin(), far.normals.end());
+    both.uvs.insert(both.uvs.end(), far.uvs.begin(), far.uvs.end());
+    for (const std::uint32_t i : far.indices) both.indices.push_back(base + i);
+    const SelfTestBound whole = selfTestBound(oneMesh(both), {0});
+    EXPECT_NE(whole.kind, SelfTestBound::Kind::Convex);
+    EXPECT_NE(whole.kind, SelfTestBound::Kind::Flat);
+}
+
+TEST(SelfTestBound, AStretchedMeshIsTestedAnew) {
+    // A panel flat but for a ripple of 2e-7 is flat within the tolerance. Stretched 20000 times
+    // across its plane the ripple is 4e-3 high: the kind found before must not be kept.
+    Scene flat = oneMesh(makeFreeformPanel({.width = 4.0f, .height = 4.0f, .columns = 64, .rows = 64, .bendX = 0.0f, .bendY = 0.0f,
+                                            .twist = 0.0f, .rippleAmplitude = 2e-7f, .rippleWavelength = 0.5f}));
+    const SelfTestBound before = selfTestBound(flat, {0});
+    ASSERT_EQ(before.kind, SelfTestBound::Kind::Flat);
+    Scene stretched = flat;
+    stretched.meshes[0].worldFromObject = glm::scale(glm::mat4(1.0f), glm::vec3(1.0f, 1.0f, 20000.0f));
+    const SelfTestBound after = selfTestBound(stretched, {0}, &before);
+    EXPECT_NE(after.kind, SelfTestBound::Kind::Flat);
+    if (after.kind == SelfTestBound::Kind::Cells) {
+        EXPECT_EQ(castFromTheCells(stretched, {0}, after).hits, 0u);
+    }
+    // Turned and moved instead, it stays flat without a new test.
+    Scene turned = flat;
+    turned.meshes[0].worldFromObject = glm::rotate(glm::translate(glm::mat4(1.0f), glm::vec3(1.0f, 2.0f, 3.0f)), 0.5f, glm::vec3(0.0f, 1.0f, 0.0f));
+    EXPECT_EQ(selfTestBound(turned, {0}, &before).kind, SelfTestBound::Kind::Flat);
 }
 
 class SelfTestBoundGlTest : public test::GlTest, public ::testing::WithParamInterface<std::string> {};

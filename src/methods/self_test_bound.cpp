@@ -37,6 +37,20 @@ bool orientedFace(const WorldVertex& a, const WorldVertex& b, const WorldVertex&
     return true;
 }
 
+/// The largest height above a face that may count as "on its plane": float rounding of the
+/// corners, 1e-5 of the extent the test looks at, but never more than 0.4 of the least ray
+/// offset off that face. The offset (shaders/common/rays.glsl) is 1e-4 of a point's largest
+/// coordinate, at least 1e-4, along the G-buffer normal; where a bound lets a ray skip, that
+/// normal is within 60 degrees of the face's (its chord is below 1), so the ray starts more
+/// than half the offset above the face and, rising, never meets what lies lower. Taken from the extent
+/// alone, a small curved mirror far from another would have its curvature counted as flat:
+/// a dish of 0.4 with a second mirror 50000 away got tolerance 0.5.
+float onPlaneTolerance(float extent, glm::vec3 lo, glm::vec3 hi) {
+    const glm::vec3 away = glm::max(glm::vec3(0.0f), glm::max(lo, -hi));  // nearest point of the box to 0, per axis
+    const float least = std::max(1.0f, std::max(away.x, std::max(away.y, away.z)));
+    return std::min(1e-5f * extent, 0.4f * 1e-4f * least);
+}
+
 float boxDistance(glm::vec3 aLo, glm::vec3 aHi, glm::vec3 bLo, glm::vec3 bHi) {
     return glm::length(glm::max(glm::vec3(0.0f), glm::max(aLo - bHi, bLo - aHi)));
 }
@@ -133,12 +147,13 @@ SelfTestBound cellsBound(const Scene& scene, const std::vector<std::size_t>& mir
         for (std::size_t i = begin; i < end; ++i) {
             const CellTriangle& t = tris[i];
             if (t.degenerate || t.margin >= 1.0f) continue;
+            const float onPlane = onPlaneTolerance(extent, t.lo, t.hi);
             // A node's bound: how high its box may be seen from T (1 where it touches T's box).
             auto nodeBound = [&](const BvhNode& node) {
                 const float top = boxHeight(t, node.boundsMin, node.boundsMax);
-                if (top <= tolerance) return 0.0f;
+                if (top <= onPlane) return 0.0f;
                 const float d = boxDistance(t.lo, t.hi, node.boundsMin, node.boundsMax);
-                return d > tolerance ? std::min(1.0f, top / d) : 1.0f;
+                return d > onPlane ? std::min(1.0f, top / d) : 1.0f;
             };
             float e = 0.0f;
             stack.assign(1, 0);
@@ -167,7 +182,7 @@ SelfTestBound cellsBound(const Scene& scene, const std::vector<std::size_t>& mir
                 }
                 for (std::int32_t k = 0; k < node.count; ++k) {
                     const std::uint32_t j = bvh.triangleOrder[std::size_t(node.first + k)];
-                    if (j != i && !tris[j].degenerate) e = std::max(e, elevationBound(t, tris[j], tolerance));
+                    if (j != i && !tris[j].degenerate) e = std::max(e, elevationBound(t, tris[j], onPlane));
                 }
             }
             // A little beyond: the shader's dot product rounds too.
@@ -183,7 +198,11 @@ SelfTestBound cellsBound(const Scene& scene, const std::vector<std::size_t>& mir
 
     SelfTestBound out;
     out.kind = SelfTestBound::Kind::Cells;
-    const glm::vec3 pad(4.0f * tolerance);
+    // And the G-buffer's point rounds with the coordinates' magnitude (8 float steps of the
+    // largest), which far from the origin is more than the extent's share.
+    const glm::vec3 largest = glm::max(glm::abs(lo), glm::abs(hi));
+    const float magnitude = std::max(largest.x, std::max(largest.y, largest.z));
+    const glm::vec3 pad(4.0f * tolerance + 1e-6f * magnitude);
     out.cellsMin = lo - pad;
     const glm::vec3 size = hi - lo + 2.0f * pad;
     out.cellSize = std::max(size.x, std::max(size.y, size.z)) / float(kSelfTestCellsPerSide);
@@ -211,6 +230,18 @@ SelfTestBound cellsBound(const Scene& scene, const std::vector<std::size_t>& mir
     return any ? out : SelfTestBound{};
 }
 
+/// Whether a bound made before the move m still holds after it: m is a rotation, a shift and
+/// a uniform scale by at most 1, so every angle stays and no height the tests counted as on a
+/// plane grows (a larger scale may lift one past the ray offset, which does not grow with it).
+bool keepsBound(const glm::mat4& m) {
+    const glm::mat3 l(m);
+    const float a = glm::dot(l[0], l[0]), b = glm::dot(l[1], l[1]), c = glm::dot(l[2], l[2]);
+    const float tolerance = 1e-5f * std::max(a, std::max(b, c));
+    return glm::determinant(l) > 0.0f && std::abs(a - b) <= tolerance && std::abs(a - c) <= tolerance &&
+           std::abs(glm::dot(l[0], l[1])) <= tolerance && std::abs(glm::dot(l[0], l[2])) <= tolerance &&
+           std::abs(glm::dot(l[1], l[2])) <= tolerance && a <= 1.0f + 1e-5f;
+}
+
 /// Kind::Convex or Kind::Flat for one mirror mesh, else None.
 SelfTestBound wholeMeshBound(const Scene& scene, const std::vector<std::size_t>& mirrors, const SelfTestBound* previous) {
     if (mirrors.size() != 1) return {};
@@ -225,22 +256,30 @@ SelfTestBound wholeMeshBound(const Scene& scene, const std::vector<std::size_t>&
     // normal and one of its vertex normals: the margin. A chord of 1 or more (a vertex normal
     // 60 degrees or more off its face) makes a margin no unit dot product exceeds: no skip.
     std::vector<glm::vec4> planes;
+    std::vector<glm::vec3> faceLo, faceHi;  // each plane's triangle's box
     planes.reserve(triangles);
     float chord = 0.0f;
     for (std::size_t t = 0; t < triangles; ++t) {
         const WorldVertex& a = world[mesh.indices[3 * t]];
+        const WorldVertex& b = world[mesh.indices[3 * t + 1]];
+        const WorldVertex& c = world[mesh.indices[3 * t + 2]];
         glm::vec3 f;
         float faceChord;
-        if (!orientedFace(a, world[mesh.indices[3 * t + 1]], world[mesh.indices[3 * t + 2]], f, faceChord)) continue;
+        if (!orientedFace(a, b, c, f, faceChord)) continue;
         chord = std::max(chord, faceChord);
         planes.emplace_back(f, -glm::dot(f, a.position));
+        faceLo.push_back(glm::min(a.position, glm::min(b.position, c.position)));
+        faceHi.push_back(glm::max(a.position, glm::max(b.position, c.position)));
     }
     // A little beyond the chord: the shader's dot product rounds too.
     out.margin = chord + 1e-4f;
     // Convexity and flatness are the geometry's: the last bound's kind holds for the same
-    // object-space mesh, found convex or not, wherever it moved.
+    // object-space mesh, found convex or not, turned, shifted or shrunk (keepsBound). Exactly,
+    // any affine move keeps them; but the test passes within a tolerance, and a stretch or
+    // an enlargement magnifies relief below it (a ripple of 2e-7 on a flat panel stretched
+    // 20000 times is 4e-3 high).
     if (previous && previous->mesh == id && previous->positions == mesh.positions && previous->normals == mesh.normals &&
-        previous->indices == mesh.indices) {
+        previous->indices == mesh.indices && keepsBound(mesh.worldFromObject * glm::inverse(previous->cellsWorldFromObject))) {
         // Cells are the mirrors' together, made anew: the whole-mesh test found nothing.
         out.kind = previous->kind == SelfTestBound::Kind::Cells ? SelfTestBound::Kind::None : previous->kind;
         return out;
@@ -251,28 +290,20 @@ SelfTestBound wholeMeshBound(const Scene& scene, const std::vector<std::size_t>&
         hi = glm::max(hi, v.position);
     }
     // Distances below this are "on the plane": float rounding of the vertices, far below a
-    // texel or a ray offset (shaders/common/rays.glsl).
-    const float tolerance = 1e-5f * std::max(glm::length(hi - lo), 1e-30f);
+    // texel or a ray offset (shaders/common/rays.glsl; onPlaneTolerance, per face).
+    const float extent = std::max(glm::length(hi - lo), 1e-30f);
     bool convex = !planes.empty(), flat = convex;
-    for (std::size_t i = 0; i < planes.size() && (convex || flat); ++i)
+    for (std::size_t i = 0; i < planes.size() && (convex || flat); ++i) {
+        const float tolerance = onPlaneTolerance(extent, faceLo[i], faceHi[i]);
         for (const WorldVertex& v : world) {
             const float d = glm::dot(glm::vec3(planes[i]), v.position) + planes[i].w;
             if (d > tolerance) convex = false;
             if (std::abs(d) > tolerance) flat = false;
             if (!convex && !flat) break;
         }
+    }
     out.kind = flat ? SelfTestBound::Kind::Flat : convex ? SelfTestBound::Kind::Convex : SelfTestBound::Kind::None;
     return out;
-}
-
-/// Whether m is a rotation, a uniform scale and a shift: every angle stays.
-bool isSimilarity(const glm::mat4& m) {
-    const glm::mat3 l(m);
-    const float a = glm::dot(l[0], l[0]), b = glm::dot(l[1], l[1]), c = glm::dot(l[2], l[2]);
-    const float tolerance = 1e-5f * std::max(a, std::max(b, c));
-    return glm::determinant(l) > 0.0f && std::abs(a - b) <= tolerance && std::abs(a - c) <= tolerance &&
-           std::abs(glm::dot(l[0], l[1])) <= tolerance && std::abs(glm::dot(l[0], l[2])) <= tolerance &&
-           std::abs(glm::dot(l[1], l[2])) <= tolerance;
 }
 
 }  // namespace
@@ -292,12 +323,13 @@ SelfTestBound selfTestBound(const Scene& scene, const std::vector<std::size_t>& 
     const Mesh* one = mirrors.size() == 1 ? &scene.meshes[mirrors.front()] : nullptr;
     SelfTestBound out = wholeMeshBound(scene, mirrors, previous);
     // One mirror mesh, the same geometry (compared with the mesh itself: the whole-mesh test
-    // skips meshes past its work limit), moved by a similarity since its cells were made: they
-    // hold where its points now map back to (the viewer dragging a concave mirror keeps them).
+    // skips meshes past its work limit), turned, shifted or shrunk since its cells were made
+    // (keepsBound): they hold where its points now map back to (the viewer dragging a concave
+    // mirror keeps them).
     if (out.kind == SelfTestBound::Kind::None && one && previous && previous->kind == SelfTestBound::Kind::Cells &&
         previous->mesh == mirrors.front() && previous->positions == one->positions && previous->normals == one->normals && previous->indices == one->indices) {
         const glm::mat4 cellsFromWorld = previous->cellsWorldFromObject * glm::inverse(one->worldFromObject);
-        if (isSimilarity(cellsFromWorld)) {
+        if (keepsBound(one->worldFromObject * glm::inverse(previous->cellsWorldFromObject))) {
             SelfTestBound kept = *previous;
             kept.cellsFromWorld = cellsFromWorld;
             return kept;

@@ -40,8 +40,10 @@ struct SelfTestBound {
     std::size_t mesh = 0;  ///< the scene's one mirror mesh (kind != None)
     float margin = 2.0f;   ///< skip where dot(dir, n) > margin (n the G-buffer normal)
     /// The object-space geometry the kind was found for, None included: convexity and
-    /// flatness survive any affine move, so a moved mesh reuses the kind and only gets a new
-    /// margin (a viewer dragging a concave mirror does not redo the exhaustive test).
+    /// flatness survive a rotation, a shift and a uniform scale by at most 1, so a mesh moved
+    /// so reuses the kind and only gets a new margin (a viewer dragging a concave mirror does
+    /// not redo the exhaustive test). Any other move tests anew: the test passes within a
+    /// tolerance, and a stretch or an enlargement magnifies the relief below it.
     std::vector<glm::vec3> positions, normals;
     std::vector<std::uint32_t> indices;
     /// Kind::Cells: cell (x, y, z) spans cellsMin + cellSize * [x, x + 1) x ... and holds, at
@@ -52,9 +54,9 @@ struct SelfTestBound {
     glm::ivec3 cellCount{0};
     std::vector<float> cells;
     /// Where a world point lies in the world the cells were made in: identity, but for one mirror
-    /// mesh moved since by a rotation, a uniform scale and a shift (which keep every angle the
-    /// cells hold), whose cells are kept, not made anew; `cellsWorldFromObject` is its placement
-    /// when they were made.
+    /// mesh moved since by a rotation, a shift and a uniform scale by at most 1 (which keep every
+    /// angle the cells hold, and lift nothing they took for flat), whose cells are kept, not made
+    /// anew; `cellsWorldFromObject` is its placement when they were made.
     glm::mat4 cellsFromWorld{1.0f};
     glm::mat4 cellsWorldFromObject{1.0f};
 };
