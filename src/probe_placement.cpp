@@ -84,7 +84,7 @@ constexpr float kViewerGapFraction = 0.01f;
 
 struct RayHit {
     float t = 0.0f;
-    glm::vec3 normal{0.0f};  ///< geometric normal of the front (counter-clockwise) face, unit
+    glm::vec3 normal{0.0f};  ///< geometric normal of the front face (counter-clockwise in the mesh's own space), unit
     bool hit = false;
 };
 
@@ -109,7 +109,10 @@ public:
             rtcCommitGeometry(g);
             rtcAttachGeometryByID(scene_, g, unsigned(meshes_.size()));
             rtcReleaseGeometry(g);
-            meshes_.push_back({std::move(world), &mesh.indices});
+            // A transform that mirrors the mesh (negative determinant) turns its winding: the
+            // front face is then the clockwise one, as glTF defines it.
+            const float front = glm::determinant(glm::mat3(mesh.worldFromObject)) < 0.0f ? -1.0f : 1.0f;
+            meshes_.push_back({std::move(world), &mesh.indices, front});
         }
         rtcCommitScene(scene_);
     }
@@ -129,7 +132,7 @@ public:
         if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
         const MeshData& mesh = meshes_[rh.hit.geomID];
         const std::uint32_t* t = &(*mesh.indices)[3 * std::size_t(rh.hit.primID)];
-        const glm::vec3 n = glm::cross(mesh.world[t[1]] - mesh.world[t[0]], mesh.world[t[2]] - mesh.world[t[0]]);
+        const glm::vec3 n = mesh.front * glm::cross(mesh.world[t[1]] - mesh.world[t[0]], mesh.world[t[2]] - mesh.world[t[0]]);
         h.hit = true;
         h.t = rh.ray.tfar;
         h.normal = glm::dot(n, n) > 0.0f ? glm::normalize(n) : glm::vec3(0.0f);
@@ -183,6 +186,7 @@ private:
     struct MeshData {
         std::vector<glm::vec3> world;
         const std::vector<std::uint32_t>* indices;
+        float front;  ///< 1, or -1 where the mesh's transform mirrors it
     };
     RTCScene scene_;
     std::vector<MeshData> meshes_;

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include <glm/gtc/matrix_transform.hpp>
+
 #include <cubetrace/error.h>
 #include <cubetrace/scene.h>
 
@@ -88,6 +90,25 @@ TEST(ProbePlacement, NoProbeInsideAClosedMesh) {
                 EXPECT_GT(std::max({q.x, q.y, q.z}), 1.5f + 0.02f) << p.x << " " << p.y << " " << p.z;
             }
         }
+    }
+}
+
+TEST(ProbePlacement, AMeshMirroredByItsTransformIsStillClosed) {
+    // A negative determinant turns the winding (glTF's front faces are then the clockwise ones):
+    // the box must still be a solid to the placement, and its winding number 1 inside.
+    Scene s = room();
+    addMesh(s, makeBox({1.5f, 1.5f, 1.5f}), "block", false, {});
+    s.meshes.back().worldFromObject = glm::scale(glm::mat4(1.0f), glm::vec3(-1.0f, 1.0f, 1.0f));
+    addMesh(s, makeUvSphere(0.4f, 32, 16), "mirror", true, {0.0f, 0.0f, 0.0f});
+    validateScene(s);
+    const Mesh& block = s.meshes[kRoomWallCount];
+    EXPECT_NEAR(windingNumber(block, glm::vec3(0.2f, 0.1f, 0.0f)), 1.0f, 1e-3f);
+    EXPECT_NEAR(windingNumber(block, glm::vec3(2.5f, 0.1f, 0.0f)), 0.0f, 1e-3f);
+    const std::vector<glm::vec3> probes = placeProbes(s, {.budget = 4, .layers = 4});
+    ASSERT_GE(probes.size(), 1u);
+    for (const glm::vec3& p : probes) {
+        const glm::vec3 q = glm::abs(p);
+        EXPECT_GT(std::max({q.x, q.y, q.z}), 1.5f + 0.02f) << p.x << " " << p.y << " " << p.z;
     }
 }
 

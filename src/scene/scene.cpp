@@ -121,7 +121,10 @@ float windingNumber(const Mesh& mesh, const glm::vec3& worldPoint) {
         const double den = la * lb * lc + glm::dot(a, b) * lc + glm::dot(b, c) * la + glm::dot(c, a) * lb;
         total += 2.0 * std::atan2(num, den);
     }
-    return float(total / (4.0 * std::numbers::pi));
+    // A transform that mirrors the mesh (negative determinant) turns its winding; its front
+    // faces are then the clockwise ones (as glTF defines it), and outward stays outward.
+    const double front = glm::determinant(glm::mat3(mesh.worldFromObject)) < 0.0f ? -1.0 : 1.0;
+    return float(front * total / (4.0 * std::numbers::pi));
 }
 
 void applyMirrorNames(Scene& scene, const std::vector<std::string>& names) {
