@@ -55,6 +55,11 @@ constexpr int kProbeDirections = 26;
 /// nearest surface is the nearest of the kProbeDirections rays' hits, at most about 12 % farther
 /// than the true nearest point (the rays are at most about 27 degrees from any direction).
 constexpr float kClearanceFootprints = 8.0f;
+/// At low resolutions (a texel of a 64² face is 8 of a 512² one) so much clearance may leave
+/// too few places to choose from: fewer than this many candidates per probe of the budget,
+/// and the rule is halved, down to one footprint, until there are enough (torus at 64²: one
+/// place clear by D / 4, which answered nothing with one layer).
+constexpr std::size_t kMinCandidatesPerProbe = 2;
 /// nearSilhouette(): how far around a segment's end point (in texels of the probes' face) a depth
 /// jump of more than kSilhouetteJump (relative) makes the end untrusted. Two texels: the walk
 /// distrusts hits within one texel of a discontinuity, and a second covers the texel grid's
@@ -290,6 +295,7 @@ struct Context {
     float eps = 0.0f;
     float diagonal = 0.0f;
     float resolution = 512.0f;  ///< the probes' face resolution N: texel footprints are 2 / N
+    float clearance = kClearanceFootprints;  ///< the footprints freeSpace asks for
 
     /// The nearest hit of either scene; `mirror` tells which.
     RayHit nearest(glm::vec3 o, glm::vec3 d, float tnear, float tfar, bool& mirror) const {
@@ -496,9 +502,9 @@ std::array<glm::vec3, kProbeDirections> probeDirections() {
 }
 
 /// Free space for a probe: not inside closed geometry (most of the fixed rays' first hits are
-/// back faces: parity through a closed surface) and clear of every surface by
-/// kClearanceFootprints texel footprints at the median distance it sees. Mirrors are no
-/// obstacle: probes do not store them.
+/// back faces: parity through a closed surface) and clear of every surface by c.clearance
+/// (kClearanceFootprints, or less at low resolutions) texel footprints at the median distance
+/// it sees. Mirrors are no obstacle: probes do not store them.
 bool freeSpace(const Context& c, glm::vec3 p) {
     static const std::array<glm::vec3, kProbeDirections> dirs = probeDirections();
     std::array<float, kProbeDirections> dist;
@@ -514,7 +520,7 @@ bool freeSpace(const Context& c, glm::vec3 p) {
     if (2 * back > kProbeDirections) return false;
     std::nth_element(dist.begin(), dist.begin() + kProbeDirections / 2, dist.end());
     const float median = dist[kProbeDirections / 2];
-    return nearest >= kClearanceFootprints * 2.0f * median / c.resolution;
+    return nearest >= c.clearance * 2.0f * median / c.resolution;
 }
 
 std::vector<glm::vec3> candidates(const Scene& scene, const Context& c, const std::vector<Segment>& segments) {
@@ -674,7 +680,11 @@ std::vector<glm::vec3> placeProbes(const Scene& scene, const ProbePlacementOptio
 
     const std::vector<Segment> segments =
         options.viewDependent ? viewDependentSegments(c, surface, scene.camera) : viewIndependentSegments(c, surface);
-    const std::vector<glm::vec3> cands = candidates(scene, c, segments);
+    std::vector<glm::vec3> cands = candidates(scene, c, segments);
+    while (cands.size() < kMinCandidatesPerProbe * std::size_t(options.budget) && c.clearance > 1.0f) {
+        c.clearance *= 0.5f;
+        cands = candidates(scene, c, segments);
+    }
     if (cands.empty()) {
         Bounds b;
         for (const Mesh& mesh : scene.meshes)

@@ -68,6 +68,20 @@ TEST_F(CubetraceGlTest, SphereRoomAccuracyAtCiSize) {
     }
 }
 
+TEST_F(CubetraceGlTest, AutomaticProbesAtALowResolutionAnswerTheRays) {
+    // The placement's clearance is counted in texel footprints, 8 times larger at 64² than at
+    // 512²: on torus it left one place, squeezed between a sphere and the floor, that with one
+    // layer answered no ray at all (every ray unresolved, the image all magenta). With too few
+    // places the clearance is relaxed; the probes now answer all but 4.7 % (128x128; 1.9 % with
+    // three layers), as at 128² (3.1 %).
+    const Scene scene = loadScene("torus");
+    const CompareResult r = compareWithReference(
+        scene, {.width = 64, .height = 64, .probeSize = 64, .method = "cubetrace", .placement = "auto", .layers = 1, .unresolved = "flag"});
+    ASSERT_GT(r.mirrorPixels, 300u);
+    EXPECT_LT(r.unresolved, 0.15);
+    EXPECT_GT(r.hitAccuracy, 0.8);
+}
+
 TEST_F(CubetraceGlTest, OccludersReportUnknownsNotFalseHits) {
     // One single-layer probe at the ellipsoid's centre cannot see behind the pillars: those
     // rays must come back unresolved (flag), not as hits on the pillars; the exact fallback

@@ -198,7 +198,13 @@ TEST(ViewerWindow, DynamicSceneRebakesEveryFrame) {
     const ToolRun v = view("--scene orbit --frames 6 --size 96x72 --probe-size 32 --screenshot " + (tmp / "o.png").string(), tmp);
     ASSERT_EQ(v.code, 0) << v.err;
     const Json j = readJson(tmp / "o.json");
-    EXPECT_EQ(j["probes_baked"], 1);  // the orbiter moved, so the probe that sees it was baked
+    // The orbiter moved, so the probes that see it were baked, and of those only the faces it
+    // can be seen through (at 32² the placement puts 4 probes, and 7 of their 24 faces see it).
+    const int probes = int(j["probes"].size()), baked = j["probes_baked"].get<int>(), faces = j["faces_baked"].get<int>();
+    EXPECT_GE(baked, 1);
+    EXPECT_LE(baked, probes);
+    EXPECT_GE(faces, baked);
+    EXPECT_LT(faces, 6 * baked);
     EXPECT_NEAR(j["viewer"]["time_s"].get<double>(), 6.0 / 60.0, 1e-9);
     EXPECT_TRUE(j["time_ms"].contains("bake"));
 }
