@@ -293,6 +293,9 @@ struct Renderer::Impl {
         if (probes)
             for (const Probe& p : probes->probes) stats.probes.push_back(p.center);
         stats.rays = rayStatsPass.run(gbuffer, reflection, method->countsBytes());
+        // One entry per layer of the set, the deeper ones that answered nothing included.
+        if (probes && method->tracesProbeLayers() && stats.rays.layerHits.size() < std::size_t(probes->layers))
+            stats.rays.layerHits.resize(std::size_t(probes->layers), 0);
         stats.mirrorPixels = std::size_t(stats.rays.mirror);
         stats.probesBaked = baked.probes;
         stats.facesBaked = baked.faces;

@@ -173,7 +173,10 @@ Behind raysBehindTheBox(const Scene& scene, int layers) {
                     .layers = layers, .unresolved = "flag"};
     Renderer renderer(scene, o);
     FrameCapture c;
-    renderer.render(nullptr, &c);
+    FrameStats stats;
+    renderer.render(&stats, &c);
+    // The stats count hits per layer of the set, deeper layers that answered nothing included.
+    EXPECT_EQ(stats.rays.layerHits.size(), std::size_t(layers));
     Behind b;
     for (const ReflectionRay& ray : reflectionRays(c)) {
         // The exact hit: the mirror sphere is convex and the ray leaves it, so box or wall.

@@ -220,7 +220,8 @@ TEST_F(RobustnessGlTest, CliAnswersHostileFlagsWithUsageErrors) {
     for (const char* args : {"render --fov 0", "render --fov 180", "render --fov nan", "render --probe-size 0",
                              "render --probe-size 99999", "render --bounces 0", "render --camera-pos nan,0,0",
                              "render --camera-pos 0,0,0 --camera-target 0,0,0", "render --probes '1,2,3;'",
-                             "render --method ''", "render --scene ''", "render --scene /dev/zero.obj"}) {
+                             "render --method ''", "render --scene ''", "render --scene /dev/zero.obj", "render --camera-up 0,0,0",
+                             "render --shader-dir /nonexistent-shader-folder"}) {
         const test::CliRun r = runCli(std::string(args) + out);
         EXPECT_TRUE(r.code == 2 || r.code == 3) << args << ": exit " << r.code << ": " << r.err;
         EXPECT_FALSE(r.err.empty()) << args;
@@ -241,6 +242,8 @@ TEST_F(RobustnessGlTest, SceneFileWithoutMirrorsRendersAndCompares) {
 
     r = runCli("compare --scene " + (dir / "plain.obj").string() + " --size 16x16 --out-dir " + (dir / "c").string());
     ASSERT_EQ(r.code, 0) << r.err;
+    // Its figures count no ray; a hit accuracy of 0 must not read as a failure of the method.
+    EXPECT_CONTAINS(r.err, "no mirror pixel in view");
     std::ifstream metrics(dir / "c" / "metrics.json");
     const nlohmann::json j = nlohmann::json::parse(metrics);
     EXPECT_EQ(j["mirror_pixels"], 0);

@@ -138,6 +138,9 @@ int runCompare(const SceneArgs& sceneArgs, const FrameArgs& frameArgs, const std
 
     std::printf("cubetrace compare — %s on %s, %dx%d, %zu mirror pixels, bounces %d\n", r.stats.method.c_str(),
                 scene.name.c_str(), r.stats.width, r.stats.height, r.mirrorPixels, options.bounces);
+    if (r.mirrorPixels == 0)
+        std::fprintf(stderr, "cubetrace: warning: no mirror pixel in view: nothing was traced, and the figures below count "
+                             "no ray (make a mesh or material a mirror with --mirror NAME)\n");
     std::printf("  %-22s %10.4f\n", "hit accuracy (1 %)", r.hitAccuracy);
     std::printf("  %-22s %10.4f\n", "hit accuracy (0.1 %)", r.hitAccuracyStrict);
     std::printf("  %-22s %10.4f\n", "false hits", r.falseHits);

@@ -36,7 +36,10 @@ Scene SceneArgs::load() const {
 void SceneArgs::applyCamera(Scene& s) const {
     if (!cameraPos.empty()) s.camera.position = parseVec3(cameraPos, "--camera-pos");
     if (!cameraTarget.empty()) s.camera.target = parseVec3(cameraTarget, "--camera-target");
-    if (!cameraUp.empty()) s.camera.up = parseVec3(cameraUp, "--camera-up");
+    if (!cameraUp.empty()) {
+        s.camera.up = parseVec3(cameraUp, "--camera-up");
+        CT_CHECK_AS(ErrorKind::Usage, glm::length(s.camera.up) > 0.0f) << "--camera-up " << cameraUp << ": the up direction must not be zero";
+    }
     if (fov) s.camera.fovYDegrees = *fov;
 }
 

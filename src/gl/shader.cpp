@@ -13,6 +13,10 @@ namespace cubetrace::gl {
 ShaderSources::ShaderSources(std::optional<std::filesystem::path> overrideDir) : overrideDir_(std::move(overrideDir)) {
     if (!overrideDir_)
         if (const char* env = std::getenv("CUBETRACE_SHADER_DIR"); env && *env) overrideDir_ = env;
+    // A mistyped folder would otherwise leave every shader the embedded one, silently.
+    std::error_code ec;
+    CT_CHECK_AS(ErrorKind::Input, !overrideDir_ || std::filesystem::is_directory(*overrideDir_, ec))
+        << "shader folder " << overrideDir_->string() << " (--shader-dir or CUBETRACE_SHADER_DIR) is not a folder";
 }
 
 void ShaderSources::replace(std::string path, std::string text) {

@@ -42,7 +42,8 @@ RayCounts RayStatsPass::run(const GBuffer& gbuffer, const ReflectionTarget& refl
                   .bytes = std::nullopt,
                   .layerHits = {}};
     if (countsBytes) out.bytes = (std::uint64_t(c.bytesHigh) << 32) | c.bytesLow;
-    // Up to the deepest layer that answered anything (empty for methods without probes).
+    // Up to the deepest layer that answered anything (empty for methods without probes; the
+    // renderer pads it to the set's layers).
     int used = 0;
     for (int k = 0; k < 15; ++k)
         if (c.layerHits[k] != 0) used = k + 1;
