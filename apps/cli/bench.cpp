@@ -374,7 +374,10 @@ int runBench(const BenchOptions& options) {
             methods.push_back(m);
         }
     }
-    std::vector<std::string> sceneArgs = expandRealScenes(options.scenes);
+    std::vector<std::string> sceneArgs;
+    // Each scene once, in the order first given (`--scenes real,real:engine` names one twice).
+    for (std::string& a : expandRealScenes(options.scenes))
+        if (std::find(sceneArgs.begin(), sceneArgs.end(), a) == sceneArgs.end()) sceneArgs.push_back(std::move(a));
     if (sceneArgs.empty())
         for (const BuiltinSceneInfo& s : builtinScenes()) sceneArgs.emplace_back(s.name);
     // The flags' ranges and the probe memory of every combination, before anything expensive.
@@ -409,8 +412,9 @@ int runBench(const BenchOptions& options) {
     std::vector<Skip> skipped;
     std::vector<SceneReport> reports;
     std::string glRendererName = glRenderer(), timing;
-    // Per method, learnt from its first frame with probes: whether it traces their layers.
-    std::map<std::string, bool> tracesLayers;
+    // Per method, learnt from its first frame with probes: whether it traces their layers; and
+    // from its first frame, whether it uses probes at all.
+    std::map<std::string, bool> tracesLayers, withoutProbes;
 
     for (std::size_t si = 0; si < scenes.size(); ++si) {
         const Scene& scene = scenes[si];
@@ -430,20 +434,30 @@ int runBench(const BenchOptions& options) {
             const auto known = tracesLayers.find(method);
             const std::vector<Combo> combos =
                 methodCombos(options, scene, known == tracesLayers.end() ? std::nullopt : std::optional(known->second));
+            // The total counted every combination as for a method that traces layers.
+            const std::size_t counted = methodCombos(options, scene, true).size();
+            if (combos.size() < counted) progress.dropFrames((counted - combos.size()) * framesPerRun);
             std::vector<Row> methodRows;
-            bool probeless = false;
+            bool& probeless = withoutProbes[method];  // learnt from its first run on any scene
+            // Frames that would repeat one already made: a method without probes gives the same
+            // frame at every combination, one that reads one layer at every layer count.
+            auto repeatsFrame = [&](const Combo& combo) {
+                const auto blind = tracesLayers.find(method);
+                return (probeless && !methodRows.empty()) ||
+                       (blind != tracesLayers.end() && !blind->second && std::any_of(methodRows.begin(), methodRows.end(), [&](const Row& r) {
+                            return r.probeSize == combo.probeSize && r.probeBudget == combo.budget;
+                        }));
+            };
+            std::vector<bool> dropped(combos.size(), false);  // taken off the progress total already
+            if (probeless)
+                for (std::size_t cj = 1; cj < combos.size(); ++cj) {
+                    dropped[cj] = true;
+                    progress.dropFrames(framesPerRun);
+                }
             for (std::size_t ci = 0; ci < combos.size(); ++ci) {
                 const Combo& combo = combos[ci];
-                // Frames that would repeat one already made: a method without probes gives the
-                // same frame at every combination, one that reads one layer at every layer count.
-                const auto blind = tracesLayers.find(method);
-                const bool repeatsFrame =
-                    probeless || (blind != tracesLayers.end() && !blind->second &&
-                                  std::any_of(methodRows.begin(), methodRows.end(), [&](const Row& r) {
-                                      return r.probeSize == combo.probeSize && r.probeBudget == combo.budget;
-                                  }));
-                if (repeatsFrame) {
-                    progress.dropFrames(framesPerRun);
+                if (repeatsFrame(combo)) {
+                    if (!dropped[ci]) progress.dropFrames(framesPerRun);
                     continue;
                 }
                 const std::string what = scene.name + " · " + method + " · " + comboLabel(combo);
@@ -519,14 +533,21 @@ int runBench(const BenchOptions& options) {
                 report.referenceSource = referenceFromDisk ? "cached in " + cacheFile.filename().string() : "traced";
                 if (report.referenceImage.empty()) report.referenceImage = pngDataUrl(result.reference);
                 if (key.holds(row)) report.images[method] = {pngDataUrl(result.image), pngDataUrl(result.error)};
-                progress.line("bench: [" + std::to_string(progress.done()) + "/" + std::to_string(progress.total()) + "] " +
-                              scene.name + " · " + method +
-                              (usesProbes ? " · " + comboLabel({row.probeSize, row.layers, row.probeBudget}) : "") +
-                              ": hit accuracy " + percent(row.hitAccuracy, 2) +
-                              (row.coverage ? ", coverage " + percent(*row.coverage, 1) : "") + ", reflection " +
-                              ms(row.passMedian("reflection")) + " ms, total " + ms(row.passMedian("total")) + " ms  (" +
-                              progress.timeText() + ")");
+                const std::string done = scene.name + " · " + method +
+                                         (usesProbes ? " · " + comboLabel({row.probeSize, row.layers, row.probeBudget}) : "") +
+                                         ": hit accuracy " + percent(row.hitAccuracy, 2) +
+                                         (row.coverage ? ", coverage " + percent(*row.coverage, 1) : "") + ", reflection " +
+                                         ms(row.passMedian("reflection")) + " ms, total " + ms(row.passMedian("total")) + " ms";
                 methodRows.push_back(std::move(row));
+                // What this run taught (no probes, one layer read) also says which of the runs to
+                // come repeat a frame: off the total before the line, so that its count is right.
+                for (std::size_t cj = ci + 1; cj < combos.size(); ++cj)
+                    if (!dropped[cj] && repeatsFrame(combos[cj])) {
+                        dropped[cj] = true;
+                        progress.dropFrames(framesPerRun);
+                    }
+                progress.line("bench: [" + std::to_string(progress.done()) + "/" + std::to_string(progress.total()) + "] " + done +
+                              "  (" + progress.timeText() + ")");
             }
             // Listed in sweep order whatever order they ran in.
             const auto at = [](const std::vector<int>& list, int v) {

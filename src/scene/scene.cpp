@@ -170,8 +170,8 @@ Scene loadScene(std::string_view nameOrPath, const LoadOptions& options) {
         } else {
             std::string names;
             for (const BuiltinSceneInfo& info : builtinScenes()) names += std::string(names.empty() ? "" : ", ") + std::string(info.name);
-            throw Error(ErrorKind::Usage, "--scene " + std::string(nameOrPath) +
-                                              ": not a built-in scene (" + names + ") nor a .gltf/.glb/.obj file");
+            throw Error(ErrorKind::Usage, "scene '" + std::string(nameOrPath) + "': not a built-in scene (" + names +
+                                              ") nor a .gltf/.glb/.obj file");
         }
     }
     applyMirrorNames(scene, options.mirrorNames);
