@@ -134,7 +134,11 @@ HeadlessContext::HeadlessContext(const HeadlessContextOptions& options) : impl_(
         if (ctx != EGL_NO_CONTEXT) eglDestroyContext(display, ctx);
         eglTerminate(display);
     }
-    if (candidates.empty()) found = "; no EGL device or surfaceless platform (install libegl-mesa0 and libgl1-mesa-dri)";
+    if (candidates.empty())
+        found = platform == "device" ? "; no EGL device, the only platform asked for (a GPU driver's EGL; platform auto falls back to "
+                                       "Mesa's surfaceless one)"
+                : platform == "surfaceless" ? "; no EGL surfaceless platform (install libegl-mesa0 and libgl1-mesa-dri)"
+                                            : "; no EGL device or surfaceless platform (install libegl-mesa0 and libgl1-mesa-dri)";
     throw Error(ErrorKind::NoOpenGL, "no OpenGL 4.5 core context: need OpenGL 4.5 core through EGL, found" +
                                          found.substr(1));
 }
