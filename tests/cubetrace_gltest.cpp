@@ -82,6 +82,22 @@ TEST_F(CubetraceGlTest, AutomaticProbesAtALowResolutionAnswerTheRays) {
     EXPECT_GT(r.hitAccuracy, 0.8);
 }
 
+TEST_F(CubetraceGlTest, EveryProbeUpToTheLimitIsTried) {
+    // The walk tried at most 16 probes while the host took up to 254: a 17th was baked and
+    // never used. Now the host's limit is the walk's: 20 probes far outside the room, which
+    // see only its outside, listed before the one in the room, which answers its rays.
+    const Scene scene = sphereInEmptyRoom();
+    std::vector<glm::vec3> probes(20, glm::vec3(100.0f, 100.0f, 100.0f));
+    for (std::size_t i = 0; i < probes.size(); ++i) probes[i].x += float(i);
+    probes.push_back(glm::vec3(0.0f, 1.5f, 0.0f));
+    ASSERT_LE(probes.size(), std::size_t(kMaxProbes));
+    const CompareResult r = compareWithReference(
+        scene, {.width = 32, .height = 32, .probeSize = 16, .method = "cubetrace", .probes = probes, .layers = 1, .unresolved = "flag"});
+    ASSERT_GT(r.mirrorPixels, 100u);
+    EXPECT_GT(r.hitAccuracy, 0.8);  // 0 when only the first 16 were tried: the far ones answer wrongly
+    EXPECT_LT(r.unresolved, 0.2);
+}
+
 TEST_F(CubetraceGlTest, OccludersReportUnknownsNotFalseHits) {
     // One single-layer probe at the ellipsoid's centre cannot see behind the pillars: those
     // rays must come back unresolved (flag), not as hits on the pillars; the exact fallback

@@ -69,6 +69,7 @@ int runRender(const SceneArgs& sceneArgs, const FrameArgs& frameArgs, std::strin
         }
     const auto start = std::chrono::steady_clock::now();
     const ct::Scene scene = ct::cli::loadToolScene(sceneArgs);
+    ct::cli::warnOfProbesOutside(scene, options);
     if (out.empty()) {
         std::string stem = scene.name;
         std::replace(stem.begin(), stem.end(), ':', '-');  // real:NAME
@@ -116,6 +117,7 @@ int runRender(const SceneArgs& sceneArgs, const FrameArgs& frameArgs, std::strin
 int runCompare(const SceneArgs& sceneArgs, const FrameArgs& frameArgs, const std::string& outDir) {
     const ct::RenderOptions options = frameArgs.options();
     const ct::Scene scene = ct::cli::loadToolScene(sceneArgs);
+    ct::cli::warnOfProbesOutside(scene, options);
     const fs::path dir(outDir);
     std::error_code ec;
     fs::create_directories(dir, ec);

@@ -92,6 +92,16 @@ RenderOptions FrameArgs::options() const {
     return o;
 }
 
+void warnOfProbesOutside(const Scene& scene, const RenderOptions& options) {
+    const Bounds b = scene.worldBounds();
+    for (const glm::vec3& p : options.probes)
+        if (!b.contains(p))
+            std::fprintf(stderr,
+                         "cubetrace: warning: probe %g,%g,%g lies outside the scene's bounds: it sees the scene from outside, and may "
+                         "answer rays inside it wrongly (a sky where a closed room's wall is)\n",
+                         double(p.x), double(p.y), double(p.z));
+}
+
 nlohmann::json statsJson(const Scene& scene, const FrameStats& st) {
     auto vec3 = [](const glm::vec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); };
     nlohmann::json j;

@@ -55,6 +55,10 @@ struct FrameArgs {
     RenderOptions options() const;
 };
 
+/// Warns, on stderr, of each --probes centre outside the scene's bounds: such a probe sees the
+/// scene from outside, a closed part of it as a few texels, and may answer rays inside it wrongly.
+void warnOfProbesOutside(const Scene& scene, const RenderOptions& options);
+
 /// The stats JSON of a frame: scene, camera, method, sizes, probes, ray counts, per-pass times.
 nlohmann::json statsJson(const Scene& scene, const FrameStats& stats);
 

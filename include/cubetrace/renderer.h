@@ -171,8 +171,11 @@ struct FrameCapture {
     bool countsBytes = false;    ///< whether info.z holds bytes read
 };
 
-/// Probes one frame can use: the ray info packs the answering probe in 8 bits.
-inline constexpr int kMaxProbes = 254;
+/// Probes one frame can use: the walk tries them nearest first with a 32-bit mask of those
+/// tried (shaders/common/reflection_path.glsl, MAX_PROBES), and the ray info packs the answering
+/// probe in 8 bits.
+inline constexpr int kMaxProbes = 32;
+static_assert(kMaxProbes <= 32 && kMaxProbes <= 254, "the tried-probes mask and the ray info's probe field");
 /// Probe memory a frame may take (radiance, distance, normal, depth and hierarchy of every
 /// probe): beyond it the options are refused rather than left to fail in the driver.
 inline constexpr double kMaxProbeBytes = 8.0 * 1024 * 1024 * 1024;

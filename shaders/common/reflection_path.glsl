@@ -27,7 +27,11 @@
 #ifndef PROBE_HIERARCHY_TEXEL_BYTES
 #error "reflection_path.glsl needs PROBE_HIERARCHY_TEXEL_BYTES (kProbeHierarchyTexelBytes)"
 #endif
-#define MAX_PROBES 16
+// Probes a path may try (kMaxProbes, include/cubetrace/renderer.h: the host refuses more),
+// nearest first, with a 32-bit mask of those tried.
+#ifndef MAX_PROBES
+#error "reflection_path.glsl needs MAX_PROBES (kMaxProbes)"
+#endif
 
 uniform int uBounces;      // mirror surfaces a path may reflect off, the G-buffer's included
 uniform int uMirrorRoot;   // root of the mirrors' BVH in the shared BVH buffers (-1: none)

@@ -43,6 +43,7 @@ CubetraceMethod::CubetraceMethod(const gl::ShaderSources& shaders, const Scene& 
     gl::Defines defines = bvhDefines();
     defines.push_back({"UNRESOLVED_POLICY", std::to_string(options.unresolvedPolicy)});
     defines.push_back({"PROBE_TEXEL_BYTES", std::to_string(kProbeTexelBytes)});
+    defines.push_back({"MAX_PROBES", std::to_string(kMaxProbes)});
     defines.push_back({"PROBE_HIERARCHY_TEXEL_BYTES", std::to_string(kProbeHierarchyTexelBytes)});
     defines.push_back({options.selfExact ? "SELF_EXACT" : "SELF_PROBE", "1"});
     if (options.walk == ProbeWalk::Hierarchical) defines.push_back({"CUBETRACE_HIER", "1"});
