@@ -223,10 +223,16 @@ struct Renderer::Impl {
                 stale[i] = kAllFaces;
                 continue;
             }
-            // A face that sees neither where the mesh was nor where it is now holds the same.
-            for (const ChangedMesh& c : changedMeshes)
-                if (std::find(next[i].excludedMeshes.begin(), next[i].excludedMeshes.end(), c.mesh) == next[i].excludedMeshes.end())
+            // A face that sees neither where the mesh was nor where it is now holds the same. A
+            // mesh the probe leaves out (a mirror around it, --self probe) is not in its bake,
+            // but the silhouette pass's exact rays still meet it: every face of that probe.
+            for (const ChangedMesh& c : changedMeshes) {
+                const bool leftOut = std::find(next[i].excludedMeshes.begin(), next[i].excludedMeshes.end(), c.mesh) != next[i].excludedMeshes.end();
+                if (!leftOut)
                     stale[i] |= cubeFacesReached(c.before, next[i].center) | cubeFacesReached(gpuScene->meshBounds(c.mesh), next[i].center);
+                else if (method->refinesProbes() && !method->probesExcludeMirrors())
+                    stale[i] = kAllFaces;
+            }
         }
         probes->probes = std::move(next);
     }

@@ -18,6 +18,7 @@
 
 #include "methods/method.h"
 #include "scene/builtin_scenes.h"
+#include "scene/mesh_builder.h"
 #include "testsupport/gl_fixture.h"
 
 namespace cubetrace {
@@ -191,6 +192,84 @@ TEST_F(RendererUpdatesGlTest, ResizeMatchesARendererMadeAtThatSize) {
     options.height = 40;
     EXPECT_EQ(resized.rgba, freshRender(scene, options).rgba);
     EXPECT_THROW(renderer.resize(0, 10), Error);
+}
+
+TEST_F(RendererUpdatesGlTest, AMeshThatLeavesPartOfAnOpenSceneLeavesTheProbesContentsBox) {
+    // The walks take a ray past the box of what the probes hold as leaving the scene. Kept from
+    // the bakes before a partial one, that box kept a moved box's old place, 13 m off, and rays
+    // toward it that leave the scene came out unknown (behind every layer) instead of sky.
+    Scene scene;
+    scene.name = "open-floor";
+    scene.materials.push_back({.name = "grey", .baseColor = glm::vec4(0.6f, 0.6f, 0.6f, 1.0f)});
+    scene.materials.push_back({.name = "chrome", .mirror = true});
+    Mesh floor = makeQuad(4.0f, 40.0f);
+    floor.name = "mirror-floor";
+    floor.material = 1;
+    floor.worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, -1.0f, -10.0f));
+    scene.meshes.push_back(std::move(floor));
+    for (const auto& [name, at] : {std::pair{"a", glm::vec3(0.0f, 0.0f, -2.0f)}, std::pair{"b", glm::vec3(0.0f, 0.0f, -15.0f)}}) {
+        Mesh box = makeBox(glm::vec3(0.5f));
+        box.name = name;
+        box.worldFromObject = glm::translate(glm::mat4(1.0f), at);
+        scene.meshes.push_back(std::move(box));
+    }
+    scene.camera = {.position = {0.0f, 1.5f, 3.0f}, .target = {0.0f, -1.0f, -6.0f}, .fovYDegrees = 60.0f};
+    validateScene(scene);
+    RenderOptions options = smallOptions();
+    options.probes = {glm::vec3(0.0f)};
+    options.layers = 1;
+    options.unresolved = "flag";
+    Renderer renderer(scene, options);
+    renderer.render();
+    const std::size_t b = meshIndex(scene, "b");
+    scene.meshes[b].worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(1.5f, 0.0f, 1.0f));
+    renderer.meshesChanged({b});
+    FrameStats moved, fresh;
+    const Image after = renderer.render(&moved);
+    Renderer again(scene, options);
+    const Image expected = again.render(&fresh);
+    EXPECT_LT(moved.facesBaked, 6u) << "a partial bake, as the test means";
+    EXPECT_EQ(moved.rays.unresolved, fresh.rays.unresolved);
+    EXPECT_TRUE(after.rgba == expected.rgba);
+}
+
+TEST_F(RendererUpdatesGlTest, AMirrorAroundAProbeThatMovesRebakesItsSilhouettes) {
+    // --self probe leaves a mirror that holds the probe out of its bake, but the silhouette
+    // pass's exact rays still meet it: moved, and still around the probe, it made no face stale,
+    // and the flags kept its old place.
+    Scene scene;
+    scene.name = "inside-a-mirror";
+    scene.materials.push_back({.name = "grey", .baseColor = glm::vec4(0.7f, 0.7f, 0.7f, 1.0f)});
+    scene.materials.push_back({.name = "chrome", .mirror = true});
+    Mesh floor = makeQuad(20.0f, 20.0f);
+    floor.name = "floor";
+    floor.worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, -5.0f, 0.0f));
+    Mesh box = makeBox(glm::vec3(0.15f));
+    box.name = "box";
+    box.worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 0.0f, -0.9f));
+    Mesh sphere = makeUvSphere(1.2f, 48, 24);
+    sphere.name = "mirror-sphere";
+    sphere.material = 1;
+    scene.meshes = {std::move(floor), std::move(box), std::move(sphere)};
+    scene.camera = {.position = {0.1f, 0.3f, 0.9f}, .target = {0.0f, -0.2f, -1.0f}, .fovYDegrees = 90.0f};
+    validateScene(scene);
+    RenderOptions options = smallOptions();
+    options.probeSize = 32;
+    options.self = "probe";
+    options.unresolved = "flag";
+    options.probes = {glm::vec3(0.0f)};
+    Renderer renderer(scene, options);
+    renderer.render();
+    scene.meshes[2].worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(0.3f, 0.0f, 0.0f));
+    renderer.meshesChanged({2});
+    FrameStats moved;
+    FrameCapture a, b;
+    const Image after = renderer.render(&moved, &a);
+    Renderer again(scene, options);
+    const Image expected = again.render(nullptr, &b);
+    EXPECT_EQ(moved.facesBaked, 6u);
+    EXPECT_TRUE(after.rgba == expected.rgba);
+    EXPECT_TRUE(a.info == b.info);
 }
 
 TEST_F(RendererUpdatesGlTest, TooManyProbesAreAUsageError) {

@@ -160,16 +160,18 @@ void ProbeBakePass::run(const GpuScene& scene, ProbeSet& s, const std::vector<st
     }
     // Per probe and mesh, the faces to bake that the mesh's bounds reach (none for a mesh it
     // leaves out): each layer's pass draws a mesh only into those. What the probes hold lies in
-    // the meshes drawn now and, for faces not baked again, in the box of the bakes before.
-    if (!faces) s.contents = Bounds{};
+    // the meshes some face of some probe sees, made anew each time, as a bake of every face
+    // would: kept from the bakes before, it kept the old place of a mesh that moved away, and
+    // the walks then took rays that leave the scene for unknown.
+    s.contents = Bounds{};
     std::vector<std::vector<std::uint32_t>> masks(s.probes.size());
     for (std::size_t i = 0; i < s.probes.size(); ++i) {
-        if (!active[i]) continue;
         const Probe& p = s.probes[i];
         for (std::size_t m = 0; m < scene.scene().meshes.size(); ++m) {
             const bool excluded = std::find(p.excludedMeshes.begin(), p.excludedMeshes.end(), m) != p.excludedMeshes.end();
-            masks[i].push_back(excluded ? 0u : cubeFacesReached(scene.meshBounds(m), p.center) & stale[i]);
-            if (masks[i].back() != 0) s.contents.extend(scene.meshBounds(m));
+            const std::uint32_t reached = excluded ? 0u : cubeFacesReached(scene.meshBounds(m), p.center);
+            if (reached != 0) s.contents.extend(scene.meshBounds(m));
+            if (active[i]) masks[i].push_back(reached & stale[i]);
         }
     }
     std::vector<gl::Object<gl::traits::Query>> queries;
