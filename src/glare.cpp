@@ -319,6 +319,8 @@ GlareView glareView(const Scene& scene, const Camera& camera, const FrameCapture
             };
             f.acrossDx = smooth(1, 0);
             f.acrossDy = smooth(0, 1);
+            view.thin += e.kind == GlareExitKind::Sky && ((!sameMirror(x - 1, y) && !sameMirror(x + 1, y)) ||
+                                                          (!sameMirror(x, y - 1) && !sameMirror(x, y + 1)));
             auto originOf = [&](int px, int py) {
                 const std::int32_t j = at(px, py);
                 return j >= 0 && rays[std::size_t(j)].mesh == e.mirror ? std::optional<glm::vec3>(rays[std::size_t(j)].origin) : std::nullopt;
@@ -363,14 +365,16 @@ GlareView glareView(const Scene& scene, const Camera& camera, const FrameCapture
 }
 
 GlareResult evaluateGlare(const GlareView& view, const Sun& sun, std::vector<float>* pixelLux) {
-    CT_CHECK_AS(ErrorKind::Usage, sun.diameterDegrees > 0.0 && sun.diameterDegrees < 90.0)
-        << "sun diameter " << sun.diameterDegrees << " degrees: must be in (0, 90)";
+    CT_CHECK_AS(ErrorKind::Usage, sun.diameterDegrees >= kMinSunDiameterDegrees && sun.diameterDegrees < 90.0)
+        << "sun diameter " << sun.diameterDegrees << " degrees: must be in [" << kMinSunDiameterDegrees
+        << ", 90) (a smaller source: a lamp, KHR_lights_punctual)";
     CT_CHECK_AS(ErrorKind::Usage, std::isfinite(sun.illuminanceLx) && sun.illuminanceLx >= 0.0)
         << "sun illuminance " << sun.illuminanceLx << " lx: must be finite and >= 0";
     GlareResult out;
     const glm::dvec3 s = glm::normalize(glm::dvec3(sun.direction));
     const double radius = glm::radians(0.5 * sun.diameterDegrees);
-    const double sunSolidAngle = 2.0 * std::numbers::pi * (1.0 - std::cos(radius));
+    // 2 pi (1 - cos r), written so that it does not cancel for a small disk.
+    const double sunSolidAngle = 4.0 * std::numbers::pi * std::sin(0.5 * radius) * std::sin(0.5 * radius);
     const double luminance = sun.illuminanceLx / sunSolidAngle;  // cd/m^2, uniform over the disk
     // The sun's neighbourhood of the sky in gnomonic coordinates (the plane tangent at the sun,
     // directions projected through the centre): the disk is a circle of radius tan(radius).
@@ -469,8 +473,12 @@ GlareResult evaluateLampGlare(const GlareView& view, const PunctualLight& lamp, 
             a = std::clamp(a - da, -1.5, 1.5);
             b = std::clamp(b - db, -1.5, 1.5);
         }
-        // Half-open: a lamp on the edge between two pixels counts in one of them.
-        if (!converged || a < -0.5 || a >= 0.5 || b < -0.5 || b >= 0.5) continue;
+        // Half-open: a lamp on the edge between two pixels counts in one of them. Each pixel's
+        // footprint is its own model, and Newton stops within about 0.002 of a pixel, so the two
+        // pixels' solutions for one lamp on their edge differ by that much: the edge is moved a
+        // hundredth of a pixel past that, both edges alike (a lamp on one was counted twice).
+        constexpr double kFrom = -0.5 - 0.01, kTo = 0.5 - 0.01;
+        if (!converged || a < kFrom || a >= kTo || b < kFrom || b >= kTo) continue;
         bool covered = false;
         const glm::dvec3 r(f.exit(float(a), float(b), &covered));
         const glm::dvec3 q = p - (o + a * glm::dvec3(f.originDx) + b * glm::dvec3(f.originDy));

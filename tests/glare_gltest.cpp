@@ -12,6 +12,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include <cubetrace/error.h>
 #include <cubetrace/glare.h>
 #include <cubetrace/image_io.h>
 #include <cubetrace/renderer.h>
@@ -126,8 +127,17 @@ TEST_F(GlareTest, AFlatMirrorSendsItsReflectanceTimesTheSunUnlessSomethingBlocks
             const glm::vec3 image = glm::normalize(glm::vec3(s.x, s.y, -s.z));  // s mirrored in the plane z = -5
             EXPECT_GT(glm::dot(g.direction, image), std::cos(glm::radians(0.2f)));
         }
+        EXPECT_EQ(t.method.thin, 0u) << "a flat mirror many pixels across";
         // A sun whose image falls outside the mirror sends nothing.
         EXPECT_EQ(evaluateGlare(t.method, {.direction = glm::normalize(glm::vec3(0.8f, 0.1f, 1.0f))}).illuminanceLx, 0.0);
+        // A smaller sun is as bright in the mirror (the same illuminance, a smaller disk), down to
+        // the floor below which the footprints' float precision would set the figure: 1e-6
+        // degrees gave inf (1 - cos r cancelled), 1e-4 read 95 % too bright.
+        for (const double diameter : {kMinSunDiameterDegrees, 0.1}) {
+            const double small = evaluateGlare(t.method, {.direction = s, .diameterDegrees = diameter}).illuminanceLx;
+            EXPECT_NEAR(small, expected, 0.02 * expected) << diameter;
+        }
+        EXPECT_THROW(evaluateGlare(t.method, {.direction = s, .diameterDegrees = 0.5 * kMinSunDiameterDegrees}), Error);
     }
     // A box on the path from the mirror to the sun, behind the eye (out of its view).
     Mesh blocker = makeBox(glm::vec3(0.3f));
@@ -193,6 +203,14 @@ TEST_F(GlareTest, ALampSeenInAFlatMirrorFallsOffWithTheUnfoldedPathAndOnlyWhatLi
     const GlareResult g = figure(scene, lamp);
     EXPECT_NEAR(g.illuminanceLx, expected, 1e-3 * expected);
     EXPECT_EQ(g.pixels, 1u) << "a point is in one pixel's tube";
+    // On the edge between two pixels (x = 0: the image's middle, 128 pixels wide), in one of
+    // them: each pixel's model found it a few thousandths of a pixel inside, and both took it.
+    PunctualLight onEdge = lamp;
+    onEdge.position.x = 0.0f;
+    const glm::vec3 edgeImage{0.0f, lampAt.y, image.z};
+    const GlareResult e = figure(scene, onEdge);
+    EXPECT_EQ(e.pixels, 1u);
+    EXPECT_NEAR(e.illuminanceLx, 1000.0 * luminance(kReflectance) / double(glm::dot(edgeImage, edgeImage)), 1e-3 * expected);
     EXPECT_GT(glm::dot(g.direction, glm::normalize(image)), std::cos(glm::radians(0.3f)));
     // A spot aimed at where the eye sees it shines in full; turned away, not at all.
     PunctualLight spot = lamp;
@@ -241,6 +259,10 @@ TEST_F(GlareTest, TheTrimSceneAgreesWithTheReferenceOnEverySunAndTheWorstCell) {
     const Traced t = trace(scene, {.width = 192, .height = 144, .probeSize = 128});
     ASSERT_GT(t.method.sky, 100u);
     ASSERT_GT(t.method.blocked, 50u) << "the windscreen frame and the roof block some paths";
+    // Curved parts under two pixels across, whose footprints take them as flat: counted, and
+    // fewer in a finer frame.
+    const Traced coarse = trace(scene, {.width = 64, .height = 48, .probeSize = 64});
+    EXPECT_GT(coarse.method.thin, t.method.thin);
     double worst = 0.0, worstReference = 0.0;
     glm::ivec2 cell{-1}, cellReference{-1};
     int withGlare = 0;

@@ -137,8 +137,8 @@ int GlareCommand::run() const {
     CT_CHECK_AS(ErrorKind::Usage, sun_.empty() || sweep_.empty()) << "give --sun or --sun-sweep, not both";
     CT_CHECK_AS(ErrorKind::Usage, eyesFile_.empty() || scene_.cameraPos.empty()) << "give --eye or --eyes, not both";
     CT_CHECK_AS(ErrorKind::Usage, std::isfinite(sunLux_) && sunLux_ > 0.0) << "--sun-lux " << sunLux_ << ": must be > 0";
-    CT_CHECK_AS(ErrorKind::Usage, sunDiameter_ > 0.0 && sunDiameter_ < 90.0)
-        << "--sun-diameter " << sunDiameter_ << ": must be in (0, 90) degrees";
+    CT_CHECK_AS(ErrorKind::Usage, sunDiameter_ >= kMinSunDiameterDegrees && sunDiameter_ < 90.0)
+        << "--sun-diameter " << sunDiameter_ << ": must be in [" << kMinSunDiameterDegrees << ", 90) degrees (a smaller source: a lamp)";
     const bool sweep = sun_.empty();
     const std::vector<SunAngles> suns =
         sweep ? parseSunSweep(sweep_.empty() ? kDefaultSweep : sweep_, "--sun-sweep") : std::vector{parseSunAngles(sun_, "--sun")};
@@ -196,6 +196,7 @@ int GlareCommand::run() const {
                   {"leave_the_scene", view.sky},
                   {"blocked", view.blocked},
                   {"unresolved", view.unresolved},
+                  {"thin", view.thin},
                   {"trace_ms", frameMs}};
         if (reference) e["reference"] = {{"leave_the_scene", reference->sky}, {"blocked", reference->blocked}, {"trace_ms", eyeReferenceMs}};
         eyesJson.push_back(e);
@@ -338,6 +339,12 @@ int GlareCommand::run() const {
                 options.width, options.height, eyes.size(), suns.size());
     std::printf("  mirror pixels   %zu: %zu leave the scene, %zu blocked, %zu unresolved%s\n", v.exits.size(), v.sky, v.blocked,
                 v.unresolved, v.unresolved ? " (not counted)" : "");
+    if (v.thin > 0)
+        std::fprintf(stderr,
+                     "cubetrace: warning: %zu mirror pixel(s) of this view have no pixel of their mirror beside them along x or y (a part "
+                     "under two pixels across): their glare takes that part as flat and may be far too bright or too dim; a larger "
+                     "--size resolves it\n",
+                     v.thin);
     if (worst.sun < 0) {
         std::printf("  worst           no glare\n");
     } else {

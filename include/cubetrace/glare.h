@@ -80,6 +80,11 @@ struct GlareView {
     Camera camera;                 ///< the eye: camera.position
     std::vector<GlareExit> exits;  ///< one per mirror pixel, in pixel order
     std::size_t sky = 0, blocked = 0, unresolved = 0;
+    /// Pixels leaving the scene straight off a mirror with no pixel of that mirror beside them
+    /// along x or along y (a part under two pixels across): their footprint takes the mirror
+    /// as flat that way, and a curved part's glare can come out far too bright or too dim
+    /// (docs/glare.md, "Footprints"). A finer frame resolves them.
+    std::size_t thin = 0;
 };
 
 struct GlareViewOptions {
@@ -102,6 +107,10 @@ GlareView glareView(const Scene& scene, const Camera& camera, const FrameCapture
 /// Whether a method's frames record exit directions (glareView can read them):
 /// MethodInfo::recordsExits; false for an unknown name.
 bool methodRecordsExits(std::string_view method);
+
+/// The smallest sun diameter evaluateGlare takes, degrees: below it the float footprints'
+/// precision, not the sun, sets the result (1e-4 degrees read 95 % too bright).
+inline constexpr double kMinSunDiameterDegrees = 0.01;
 
 /// The sun: a disk of uniform luminance.
 struct Sun {
