@@ -1046,8 +1046,9 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
         int hitLayer;
         TexelPlane hitPlane;
         ivec2 hitTexel;
-        int r = walkTexel(probe, f, ij, o, dir, t0, min(t1, tOut), first, prevMode, prevFace, prevTexel, j, lo, hi, tHit, hitLayer,
-                          hitPlane, hitTexel, fetches);
+        // Only up to tLimit: past it the reflector is met first, whatever the texel's rules say.
+        int r = walkTexel(probe, f, ij, o, dir, t0, min(min(t1, tOut), tLimit), first, prevMode, prevFace, prevTexel, j, lo, hi, tHit,
+                          hitLayer, hitPlane, hitTexel, fetches);
         if (r >= 0) {
             end = r;
             endT = tHit;
@@ -1056,6 +1057,7 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
             endTexel = hitTexel;
             break;
         }
+        if (t1 > tLimit) return probeResult(PROBE_BEYOND, tLimit, noSurface(), -1, f, ij);
         if (t1 >= tOut && tOut < T_INF) return leaves(tLimit, f, ij);  // out of the contents' box
         if (t1 >= T_INF) return walkEnds(tLimit, j, hi, lo, f, ij);
         prevMode = 0;
@@ -1109,8 +1111,9 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
         int hitLayer;
         TexelPlane hitPlane;
         ivec2 hitTexel;
-        int r = walkTexel(probe, f, ij, o, dir, t0, min(t1, tOut), first, 0, prevFace, prevTexel, j, lo, hi, tHit, hitLayer, hitPlane,
-                          hitTexel, fetches);
+        // Only up to tLimit, as the hierarchical walk.
+        int r = walkTexel(probe, f, ij, o, dir, t0, min(min(t1, tOut), tLimit), first, 0, prevFace, prevTexel, j, lo, hi, tHit, hitLayer,
+                          hitPlane, hitTexel, fetches);
         if (r >= 0) {
             end = r;
             endT = tHit;
@@ -1119,6 +1122,7 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
             endTexel = hitTexel;
             break;
         }
+        if (t1 > tLimit) return probeResult(PROBE_BEYOND, tLimit, noSurface(), -1, f, ij);
         if (t1 >= tOut && tOut < T_INF) return leaves(tLimit, f, ij);  // out of the contents' box
         if (t1 >= T_INF) return walkEnds(tLimit, j, hi, lo, f, ij);
         first = false;
