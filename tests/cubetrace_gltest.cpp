@@ -213,8 +213,8 @@ FrameCapture capture(const Scene& scene, const RenderOptions& options) {
 TEST_F(CubetraceGlTest, WithoutTheBvhBytesAreTheProbeTexelsFetched) {
     // --self probe --unresolved flag: no BVH is read, so a ray's bytes are its probe fetches
     // times the texel size, on every walk and both paths; the hierarchical walk's hierarchy
-    // fetches read a cell twice a texel's size (kProbeHierarchyTexelBytes), and it makes at
-    // least one (every walk starts at the top) and never more than all of its fetches.
+    // fetches read a cell twice a texel's size (kProbeHierarchyTexelBytes), and it makes none
+    // (a ray that ends in its own texel: with --self probe the walk starts there) to all.
     const Scene scene = loadScene("occluders");
     for (const char* method : {"cubetrace", "cubetrace-dda", "cubetrace-linear"})
         for (const char* path : {"fragment", "compute"}) {
@@ -232,7 +232,7 @@ TEST_F(CubetraceGlTest, WithoutTheBvhBytesAreTheProbeTexelsFetched) {
                     continue;
                 }
                 const std::uint32_t extra = kProbeHierarchyTexelBytes - kProbeTexelBytes;
-                ASSERT_GE(c.info[i].z, kProbeTexelBytes * c.info[i].x + extra) << "pixel " << i;
+                ASSERT_GE(c.info[i].z, kProbeTexelBytes * c.info[i].x) << "pixel " << i;
                 ASSERT_LE(c.info[i].z, kProbeHierarchyTexelBytes * c.info[i].x) << "pixel " << i;
                 ASSERT_EQ((c.info[i].z - kProbeTexelBytes * c.info[i].x) % extra, 0u) << "pixel " << i;
             }

@@ -449,6 +449,17 @@ TEST_P(HierarchyEquivalenceGlTest, SameAnswersAsTheTexelWalkWithFewerFetches) {
     EXPECT_GE(w.ddaFetches / w.fetches, 3.0);
 }
 
+TEST_F(HierarchyGlTest, WithSelfProbeTheWalksAgreeOnTheRaysOwnTexel) {
+    // --self probe: the texel the ray leaves its mirror in decides, by the ray's direction,
+    // which side of the mirror's own plane it is on (originG). The hierarchical walk started at
+    // the top level and could skip or enter that texel as a cell before walking it, on the
+    // other side of the plane than the texel walk (panel, 32² probes, one layer: 34 rays).
+    const WalkComparison w = compareWithTheTexelWalk(
+        loadScene("panel"), {.width = 96, .height = 96, .probeSize = 32, .method = "cubetrace", .layers = 1, .self = "probe", .unresolved = "flag"});
+    ASSERT_GT(w.rays, 1000u);
+    EXPECT_EQ(w.same, w.rays);
+}
+
 TEST_F(HierarchyGlTest, ARayGrazingAFlatFloorSkipsItThroughThePlaneBound) {
     // A mirror standing on a wide floor, leaning back 3 degrees, the camera in front of it: the
     // reflected rays come back low over the floor and slowly down to it, to meet it metres off

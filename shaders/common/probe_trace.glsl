@@ -922,7 +922,14 @@ ProbeResult traceProbe(int probe, vec3 origin, vec3 dir, float tLimit, inout uin
     ivec2 prevTexel = ij;
     bool first = true;
     float t0 = 0.0;
+#ifdef SELF_PROBE
+    // The origin's own texel first, as the texel walk has it: there the side of the mirror the
+    // ray leaves is the side it moves to (originG), which no cell's bounds know; skipped or
+    // entered as part of a coarse cell, the ray could start on the other side of that plane.
+    int lvl = 0;
+#else
     int lvl = top;  // start at the coarsest level of the face
+#endif
     int maxSteps = 16 * N + 64;
     int end = -1;  // walkTexel's answer where the loop ended on one (f, ij: that texel)
     float endT = 0.0;
