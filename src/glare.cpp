@@ -476,7 +476,8 @@ GlareResult evaluateLampGlare(const GlareView& view, const PunctualLight& lamp, 
         // Half-open: a lamp on the edge between two pixels counts in one of them. Each pixel's
         // footprint is its own model, and Newton stops within about 0.002 of a pixel, so the two
         // pixels' solutions for one lamp on their edge differ by that much: the edge is moved a
-        // hundredth of a pixel past that, both edges alike (a lamp on one was counted twice).
+        // hundredth of a pixel past that, both edges alike (a lamp on one was counted twice, or
+        // in neither pixel).
         constexpr double kFrom = -0.5 - 0.01, kTo = 0.5 - 0.01;
         if (!converged || a < kFrom || a >= kTo || b < kFrom || b >= kTo) continue;
         bool covered = false;

@@ -42,9 +42,9 @@ bool orientedFace(const WorldVertex& a, const WorldVertex& b, const WorldVertex&
 /// offset off that face. The offset (shaders/common/rays.glsl) is 1e-4 of a point's largest
 /// coordinate, at least 1e-4, along the G-buffer normal; where a bound lets a ray skip, that
 /// normal is within 60 degrees of the face's (its chord is below 1), so the ray starts more
-/// than half the offset above the face and, rising, never meets what lies lower. Taken from the extent
-/// alone, a small curved mirror far from another would have its curvature counted as flat:
-/// a dish of 0.4 with a second mirror 50000 away got tolerance 0.5.
+/// than half the offset above the face and, rising, never meets what lies lower. Taken from
+/// the extent alone, a small curved mirror far from another would have its curvature counted
+/// as flat: a dish of 0.4 with a second mirror 50000 away got tolerance 0.5.
 float onPlaneTolerance(float extent, glm::vec3 lo, glm::vec3 hi) {
     const glm::vec3 away = glm::max(glm::vec3(0.0f), glm::max(lo, -hi));  // nearest point of the box to 0, per axis
     const float least = std::max(1.0f, std::max(away.x, std::max(away.y, away.z)));
