@@ -272,6 +272,33 @@ TEST_F(RendererUpdatesGlTest, AMirrorAroundAProbeThatMovesRebakesItsSilhouettes)
     EXPECT_TRUE(a.info == b.info);
 }
 
+TEST_F(RendererUpdatesGlTest, AMeshThatStopsBeingAMirrorIsTakenOutOfTheMirrors) {
+    // Two mirror spheres that see each other; one is given a grey material and reported through
+    // meshesChanged. It stayed in the mirrors' BVH, so the other's rays still bounced off it:
+    // a new material or mirror status now rebuilds what depends on the mirrors, as sceneChanged.
+    Scene scene = loadScene("sphere-room");
+    std::size_t mirror = 0;
+    while (!scene.isMirror(scene.meshes[mirror])) ++mirror;
+    Mesh second = scene.meshes[mirror];
+    second.name = "second mirror";
+    second.worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(1.1f, 0.0f, 0.0f)) * second.worldFromObject;
+    scene.meshes.push_back(second);
+    validateScene(scene);
+    RenderOptions options = smallOptions();
+    Renderer renderer(scene, options);
+    renderer.render();
+    std::size_t grey = 0;
+    while (scene.materials[grey].mirror) ++grey;
+    scene.meshes.back().material = int(grey);
+    renderer.meshesChanged({scene.meshes.size() - 1});
+    FrameCapture a, b;
+    const Image after = renderer.render(nullptr, &a);
+    Renderer again(scene, options);
+    const Image expected = again.render(nullptr, &b);
+    EXPECT_TRUE(after.rgba == expected.rgba);
+    EXPECT_TRUE(a.info == b.info);
+}
+
 TEST_F(RendererUpdatesGlTest, TooManyProbesAreAUsageError) {
     const Scene scene = loadScene("torus");
     RenderOptions options = smallOptions();

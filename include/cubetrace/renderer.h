@@ -223,7 +223,9 @@ public:
 
     /// Call after moving meshes or changing their vertex data in place (positions, normals, uvs;
     /// the same vertex and index counts and the same indices — otherwise call sceneChanged, which
-    /// this also falls back to when a count changed): rewrites their vertices, refits what the
+    /// this also falls back to when a count, a mesh's material index or whether its material is
+    /// a mirror changed; a material's other values need sceneChanged): rewrites their vertices,
+    /// refits what the
     /// method derives from the geometry (BVHs, planar's plane, parallax's box), re-places
     /// automatic probes, and marks stale the probes that can see a changed mesh (those that do
     /// not leave it out) or that moved — or every probe, when the far plane (the box around the

@@ -70,7 +70,9 @@ bool GpuScene::updateMesh(std::size_t index) {
     CT_CHECK(index < ranges_.size()) << "mesh " << index << " of " << ranges_.size();
     const Mesh& mesh = scene_.meshes[index];
     Range& r = ranges_[index];
-    if (mesh.positions.size() != r.vertexCount || mesh.indices.size() != std::size_t(r.count)) return false;
+    if (mesh.positions.size() != r.vertexCount || mesh.indices.size() != std::size_t(r.count) || mesh.material != r.material ||
+        scene_.isMirror(mesh) != r.mirror)
+        return false;
     const std::vector<WorldVertex> world = worldVertices(mesh);
     r.bounds = boundsOf(world);
     vertices_.upload(world.data(), world.size() * sizeof(WorldVertex), std::size_t(r.baseVertex) * sizeof(WorldVertex));
@@ -83,7 +85,7 @@ GpuScene::GpuScene(const Scene& scene) : scene_(scene), vao_("scene vertices") {
     for (const Mesh& mesh : scene.meshes) {
         const std::vector<WorldVertex> world = worldVertices(mesh);
         ranges_.push_back({GLint(vertices.size()), GLuint(indices.size()), GLsizei(mesh.indices.size()), mesh.positions.size(),
-                           boundsOf(world)});
+                           boundsOf(world), mesh.material, scene.isMirror(mesh)});
         vertices.insert(vertices.end(), world.begin(), world.end());
         indices.insert(indices.end(), mesh.indices.begin(), mesh.indices.end());
     }

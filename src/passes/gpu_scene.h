@@ -58,7 +58,8 @@ public:
     void drawFaces(GLuint program, const std::function<std::uint32_t(std::size_t)>& faces) const;
     void uploadCamera(const CameraUniforms& camera);
     /// Rewrites one mesh's world-space vertices after its transform or positions changed. False
-    /// (and nothing written) when its vertex or index count changed: build a new GpuScene then.
+    /// (and nothing written) when its vertex or index count, its material or whether that is a
+    /// mirror changed: build a new GpuScene then (the mirrors' BVH and bounds depend on it).
     bool updateMesh(std::size_t index);
     /// World bounds of a mesh as uploaded (kept with its vertices: no pass over them per use).
     const Bounds& meshBounds(std::size_t index) const { return ranges_.at(index).bounds; }
@@ -72,6 +73,8 @@ private:
         GLsizei count;
         std::size_t vertexCount;
         Bounds bounds;
+        int material;  ///< the mesh's material, and whether it was a mirror, when uploaded
+        bool mirror;
     };
     const Scene& scene_;
     gl::Buffer vertices_, indices_, materials_, lighting_, camera_;
