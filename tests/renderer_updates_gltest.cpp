@@ -42,6 +42,33 @@ Image freshRender(const Scene& scene, const RenderOptions& options) {
     return renderer.render();
 }
 
+/// A frame with its stats and per-pixel capture.
+struct Frame {
+    Image image;
+    FrameStats stats;
+    FrameCapture capture;
+};
+
+Frame frameOf(Renderer& renderer) {
+    Frame f;
+    f.image = renderer.render(&f.stats, &f.capture);
+    return f;
+}
+
+/// The frame a renderer made anew on `scene` draws: what an updated one must match.
+Frame freshFrame(const Scene& scene, const RenderOptions& options) {
+    Renderer renderer(scene, options);
+    return frameOf(renderer);
+}
+
+/// `mesh` named, with `material`, moved to `at`.
+Mesh placed(Mesh mesh, std::string name, int material, glm::vec3 at) {
+    mesh.name = std::move(name);
+    mesh.material = material;
+    mesh.worldFromObject = glm::translate(glm::mat4(1.0f), at);
+    return mesh;
+}
+
 TEST_F(RendererUpdatesGlTest, StillSceneBakesOnceThenReusesTheProbes) {
     const Scene scene = loadScene("torus");
     Renderer renderer(scene, smallOptions());
@@ -202,17 +229,9 @@ TEST_F(RendererUpdatesGlTest, AMeshThatLeavesPartOfAnOpenSceneLeavesTheProbesCon
     scene.name = "open-floor";
     scene.materials.push_back({.name = "grey", .baseColor = glm::vec4(0.6f, 0.6f, 0.6f, 1.0f)});
     scene.materials.push_back({.name = "chrome", .mirror = true});
-    Mesh floor = makeQuad(4.0f, 40.0f);
-    floor.name = "mirror-floor";
-    floor.material = 1;
-    floor.worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, -1.0f, -10.0f));
-    scene.meshes.push_back(std::move(floor));
-    for (const auto& [name, at] : {std::pair{"a", glm::vec3(0.0f, 0.0f, -2.0f)}, std::pair{"b", glm::vec3(0.0f, 0.0f, -15.0f)}}) {
-        Mesh box = makeBox(glm::vec3(0.5f));
-        box.name = name;
-        box.worldFromObject = glm::translate(glm::mat4(1.0f), at);
-        scene.meshes.push_back(std::move(box));
-    }
+    scene.meshes = {placed(makeQuad(4.0f, 40.0f), "mirror-floor", 1, {0.0f, -1.0f, -10.0f}),
+                    placed(makeBox(glm::vec3(0.5f)), "a", 0, {0.0f, 0.0f, -2.0f}),
+                    placed(makeBox(glm::vec3(0.5f)), "b", 0, {0.0f, 0.0f, -15.0f})};
     scene.camera = {.position = {0.0f, 1.5f, 3.0f}, .target = {0.0f, -1.0f, -6.0f}, .fovYDegrees = 60.0f};
     validateScene(scene);
     RenderOptions options = smallOptions();
@@ -224,13 +243,10 @@ TEST_F(RendererUpdatesGlTest, AMeshThatLeavesPartOfAnOpenSceneLeavesTheProbesCon
     const std::size_t b = meshIndex(scene, "b");
     scene.meshes[b].worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(1.5f, 0.0f, 1.0f));
     renderer.meshesChanged({b});
-    FrameStats moved, fresh;
-    const Image after = renderer.render(&moved);
-    Renderer again(scene, options);
-    const Image expected = again.render(&fresh);
-    EXPECT_LT(moved.facesBaked, 6u) << "a partial bake, as the test means";
-    EXPECT_EQ(moved.rays.unresolved, fresh.rays.unresolved);
-    EXPECT_TRUE(after.rgba == expected.rgba);
+    const Frame after = frameOf(renderer), fresh = freshFrame(scene, options);
+    EXPECT_LT(after.stats.facesBaked, 6u) << "a partial bake, as the test means";
+    EXPECT_EQ(after.stats.rays.unresolved, fresh.stats.rays.unresolved);
+    EXPECT_TRUE(after.image.rgba == fresh.image.rgba);
 }
 
 TEST_F(RendererUpdatesGlTest, AMirrorAroundAProbeThatMovesRebakesItsSilhouettes) {
@@ -241,16 +257,9 @@ TEST_F(RendererUpdatesGlTest, AMirrorAroundAProbeThatMovesRebakesItsSilhouettes)
     scene.name = "inside-a-mirror";
     scene.materials.push_back({.name = "grey", .baseColor = glm::vec4(0.7f, 0.7f, 0.7f, 1.0f)});
     scene.materials.push_back({.name = "chrome", .mirror = true});
-    Mesh floor = makeQuad(20.0f, 20.0f);
-    floor.name = "floor";
-    floor.worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, -5.0f, 0.0f));
-    Mesh box = makeBox(glm::vec3(0.15f));
-    box.name = "box";
-    box.worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 0.0f, -0.9f));
-    Mesh sphere = makeUvSphere(1.2f, 48, 24);
-    sphere.name = "mirror-sphere";
-    sphere.material = 1;
-    scene.meshes = {std::move(floor), std::move(box), std::move(sphere)};
+    scene.meshes = {placed(makeQuad(20.0f, 20.0f), "floor", 0, {0.0f, -5.0f, 0.0f}),
+                    placed(makeBox(glm::vec3(0.15f)), "box", 0, {0.0f, 0.0f, -0.9f}),
+                    placed(makeUvSphere(1.2f, 48, 24), "mirror-sphere", 1, glm::vec3(0.0f))};
     scene.camera = {.position = {0.1f, 0.3f, 0.9f}, .target = {0.0f, -0.2f, -1.0f}, .fovYDegrees = 90.0f};
     validateScene(scene);
     RenderOptions options = smallOptions();
@@ -262,14 +271,10 @@ TEST_F(RendererUpdatesGlTest, AMirrorAroundAProbeThatMovesRebakesItsSilhouettes)
     renderer.render();
     scene.meshes[2].worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(0.3f, 0.0f, 0.0f));
     renderer.meshesChanged({2});
-    FrameStats moved;
-    FrameCapture a, b;
-    const Image after = renderer.render(&moved, &a);
-    Renderer again(scene, options);
-    const Image expected = again.render(nullptr, &b);
-    EXPECT_EQ(moved.facesBaked, 6u);
-    EXPECT_TRUE(after.rgba == expected.rgba);
-    EXPECT_TRUE(a.info == b.info);
+    const Frame after = frameOf(renderer), fresh = freshFrame(scene, options);
+    EXPECT_EQ(after.stats.facesBaked, 6u);
+    EXPECT_TRUE(after.image.rgba == fresh.image.rgba);
+    EXPECT_TRUE(after.capture.info == fresh.capture.info);
 }
 
 TEST_F(RendererUpdatesGlTest, AMeshThatStopsBeingAMirrorIsTakenOutOfTheMirrors) {
@@ -291,12 +296,9 @@ TEST_F(RendererUpdatesGlTest, AMeshThatStopsBeingAMirrorIsTakenOutOfTheMirrors) 
     while (scene.materials[grey].mirror) ++grey;
     scene.meshes.back().material = int(grey);
     renderer.meshesChanged({scene.meshes.size() - 1});
-    FrameCapture a, b;
-    const Image after = renderer.render(nullptr, &a);
-    Renderer again(scene, options);
-    const Image expected = again.render(nullptr, &b);
-    EXPECT_TRUE(after.rgba == expected.rgba);
-    EXPECT_TRUE(a.info == b.info);
+    const Frame after = frameOf(renderer), fresh = freshFrame(scene, options);
+    EXPECT_TRUE(after.image.rgba == fresh.image.rgba);
+    EXPECT_TRUE(after.capture.info == fresh.capture.info);
 }
 
 TEST_F(RendererUpdatesGlTest, TooManyProbesAreAUsageError) {
