@@ -66,10 +66,10 @@ Texture::Texture(std::string_view label, const TextureDesc& desc) : object_(labe
     // which may hold the host application's errors.
     GLint immutable = GL_FALSE;
     glGetTextureParameteriv(id(), GL_TEXTURE_IMMUTABLE_FORMAT, &immutable);
-    const double bytes = double(texelBytes(desc.format)) * double(desc.width) * double(desc.height) * double(desc.layers);
     CT_CHECK_AS(ErrorKind::Usage, immutable == GL_TRUE)
-        << "the driver could not allocate texture '" << label << "' (" << desc.width << "x" << desc.height << ", "
-        << desc.layers << " layers, " << bytes / (1024.0 * 1024.0) << " MiB at level 0): use smaller sizes, fewer --layers or fewer probes";
+        << "the driver could not allocate texture '" << label << "' (" << desc.width << "x" << desc.height << ", " << desc.layers
+        << " layers, " << double(texelBytes(desc.format)) * desc.width * desc.height * desc.layers / (1024.0 * 1024.0)
+        << " MiB at level 0): use smaller sizes, fewer --layers or fewer probes";
     // GL's default min filter (NEAREST_MIPMAP_LINEAR) makes integer textures incomplete, so
     // they would read as zero; start from nearest filtering and let samplers choose otherwise.
     glTextureParameteri(id(), GL_TEXTURE_MIN_FILTER, desc.levels > 1 ? GL_NEAREST_MIPMAP_NEAREST : GL_NEAREST);
