@@ -373,6 +373,149 @@ TEST(GltfLoaderTest, PointAndSpotLightsBecomeLampsBesideTheSun) {
     EXPECT_CONTAINS(expectGltfError(writeGltf(dir, a, "bad.gltf")), "light 2");
 }
 
+/// Appends a tightly packed accessor of `data` to the asset's buffer; returns its index.
+template <typename T, std::size_t N>
+int appendAccessor(Asset& a, const std::array<T, N>& data, int componentType, const char* type) {
+    while (a.bin.size() % 4 != 0) a.bin.push_back(0);
+    const std::size_t offset = a.bin.size();
+    a.bin.resize(offset + sizeof data);
+    a.put(offset, data);
+    a.doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", offset}, {"byteLength", sizeof data}});
+    a.doc["accessors"].push_back({{"bufferView", a.doc["bufferViews"].size() - 1},
+                                  {"componentType", componentType},
+                                  {"count", type == std::string("SCALAR") ? N : N / 3},
+                                  {"type", type}});
+    return int(a.doc["accessors"].size()) - 1;
+}
+
+/// The reference asset plus, as the last root, a node "roofNode" with mesh "roof": four corners
+/// of a unit tetrahedron, no NORMAL, drawn with `mode` from `indices`.
+Asset withRoof(int mode, const std::array<std::uint16_t, 6>& indices, std::size_t indexCount) {
+    Asset a = referenceAsset();
+    const std::array<float, 12> corners = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+    const int positions = appendAccessor(a, corners, 5126, "VEC3");
+    const int index = appendAccessor(a, indices, 5123, "SCALAR");
+    a.doc["accessors"][std::size_t(index)]["count"] = indexCount;
+    a.doc["meshes"].push_back({{"name", "roof"},
+                               {"primitives", json::array({{{"attributes", {{"POSITION", positions}}}, {"indices", index}, {"mode", mode}}})}});
+    a.doc["nodes"].push_back({{"name", "roofNode"}, {"mesh", a.doc["meshes"].size() - 1}});
+    a.doc["scenes"][0]["nodes"].push_back(a.doc["nodes"].size() - 1);
+    return a;
+}
+
+/// The triangles of a mesh as corner positions, in order.
+std::vector<std::array<glm::vec3, 3>> triangles(const cubetrace::Mesh& mesh) {
+    std::vector<std::array<glm::vec3, 3>> out;
+    for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3)
+        out.push_back({mesh.positions[mesh.indices[t]], mesh.positions[mesh.indices[t + 1]], mesh.positions[mesh.indices[t + 2]]});
+    return out;
+}
+
+TEST(GltfLoaderTest, PrimitiveWithoutNormalsIsFlatShaded) {
+    // The glTF spec: without NORMAL, flat normals. Two faces share the edge 0-1; smooth normals
+    // would bend both corners of that edge to (0, 0.71, 0.71).
+    TempDir dir;
+    const Scene scene = cubetrace::loadGltf(writeGltf(dir, withRoof(4, {0, 1, 2, 0, 3, 1}, 6)));
+    ASSERT_EQ(scene.meshes.size(), 4u);
+    const cubetrace::Mesh& roof = scene.meshes[3];
+    EXPECT_EQ(roof.name, "roof");
+    EXPECT_EQ(roof.positions.size(), 6u) << "a vertex of its own for each corner of each face";
+    const std::array<glm::vec3, 2> faces = {glm::vec3(0, 0, 1), glm::vec3(0, 1, 0)};
+    for (std::size_t k = 0; k < 6; ++k) expectNear(roof.normals[roof.indices[k]], faces[k / 3]);
+    expectNear(roof.positions[roof.indices[4]], glm::vec3(0, 0, 1));
+}
+
+TEST(GltfLoaderTest, TriangleStripsAndFansBecomeTriangleListsWithTheirWinding) {
+    TempDir dir;
+    const glm::vec3 v0(0, 0, 0), v1(1, 0, 0), v2(0, 1, 0), v3(0, 0, 1);
+    // Strip 0 1 2 3: (0, 1, 2) and, for odd i, (2, 1, 3).
+    const Scene strip = cubetrace::loadGltf(writeGltf(dir, withRoof(5, {0, 1, 2, 3, 0, 0}, 4), "strip.gltf"));
+    ASSERT_EQ(strip.meshes.size(), 4u);
+    const auto s = triangles(strip.meshes[3]);
+    ASSERT_EQ(s.size(), 2u);
+    for (int c = 0; c < 3; ++c) {
+        expectNear(s[0][std::size_t(c)], std::array{v0, v1, v2}[std::size_t(c)]);
+        expectNear(s[1][std::size_t(c)], std::array{v2, v1, v3}[std::size_t(c)]);
+    }
+    // Fan 0 1 2 3: (1, 2, 0) and (2, 3, 0).
+    const Scene fan = cubetrace::loadGltf(writeGltf(dir, withRoof(6, {0, 1, 2, 3, 0, 0}, 4), "fan.gltf"));
+    const auto f = triangles(fan.meshes[3]);
+    ASSERT_EQ(f.size(), 2u);
+    for (int c = 0; c < 3; ++c) {
+        expectNear(f[0][std::size_t(c)], std::array{v1, v2, v0}[std::size_t(c)]);
+        expectNear(f[1][std::size_t(c)], std::array{v2, v3, v0}[std::size_t(c)]);
+    }
+    // Fewer than three vertices: no triangles, and the file still loads.
+    const Scene empty = cubetrace::loadGltf(writeGltf(dir, withRoof(5, {0, 1, 0, 0, 0, 0}, 2), "short.gltf"));
+    ASSERT_EQ(empty.meshes.size(), 4u);
+    EXPECT_EQ(empty.meshes[3].triangleCount(), 0u);
+}
+
+TEST(GltfLoaderTest, GlbSavedAsGltfLoadsByItsMagic) {
+    TempDir dir;
+    const fs::path path = dir / "scene.gltf";  // a GLB under the other extension
+    writeFile(path, glbBytes(referenceAsset()));
+    checkReferenceScene(cubetrace::loadGltf(path));
+}
+
+TEST(GltfLoaderTest, SpotWithInnerConeEqualToOuterIsAHardEdgedCone) {
+    // What Blender writes for a spot with no blend; the spec asks inner < outer.
+    TempDir dir;
+    Asset a = referenceAsset();
+    a.doc["extensions"]["KHR_lights_punctual"]["lights"].push_back(
+        {{"type", "spot"}, {"name", "hard"}, {"spot", {{"innerConeAngle", 0.4}, {"outerConeAngle", 0.4}}}});
+    a.doc["nodes"].push_back({{"name", "lamp"}, {"extensions", {{"KHR_lights_punctual", {{"light", 1}}}}}});
+    a.doc["scenes"][0]["nodes"].push_back(a.doc["nodes"].size() - 1);
+    ::testing::internal::CaptureStderr();
+    const Scene scene = cubetrace::loadGltf(writeGltf(dir, a));
+    EXPECT_CONTAINS(::testing::internal::GetCapturedStderr(), "hard-edged");
+    ASSERT_EQ(scene.lamps.size(), 1u);
+    EXPECT_FLOAT_EQ(scene.lamps[0].outerConeRadians, 0.4f);
+    EXPECT_LT(scene.lamps[0].innerConeRadians, 0.4f);
+    EXPECT_GT(scene.lamps[0].innerConeRadians, 0.399f);
+    // Inner past outer is still refused, naming the field.
+    a.doc["extensions"]["KHR_lights_punctual"]["lights"][1]["spot"]["innerConeAngle"] = 0.5;
+    EXPECT_CONTAINS(expectGltfError(writeGltf(dir, a, "bad.gltf")), "innerConeAngle");
+}
+
+TEST(GltfLoaderTest, ProbesAreEmptyLeafNodesNamedProbeInAnyCase) {
+    TempDir dir;
+    Asset a = referenceAsset();
+    const std::size_t first = a.doc["nodes"].size();
+    a.doc["nodes"].push_back({{"name", "probes"}, {"translation", {0, 5, 0}}, {"children", {first + 1, first + 2}}});
+    a.doc["nodes"].push_back({{"name", "Probe.001"}, {"translation", {1, 0, 0}}});
+    a.doc["nodes"].push_back({{"name", "PROBE_B"}, {"translation", {0, 0, 1}}});
+    a.doc["scenes"][0]["nodes"].push_back(first);
+    const Scene scene = cubetrace::loadGltf(writeGltf(dir, a));
+    ASSERT_EQ(scene.probes.size(), 3u) << "probeA and the two children, not their group";
+    expectNear(scene.probes[1], glm::vec3(1, 5, 0));
+    expectNear(scene.probes[2], glm::vec3(0, 5, 1));
+}
+
+TEST(GltfLoaderTest, MirrorNamesMatchAMeshsPartsAndItsNode) {
+    TempDir dir;
+    Asset a = referenceAsset();
+    a.doc["materials"][0]["pbrMetallicRoughness"]["metallicFactor"] = 0.0;  // no mirrors of the file's own
+    a.doc["materials"][1].erase("extras");
+    const Scene loaded = cubetrace::loadGltf(writeGltf(dir, a));
+    const auto mirrors = [&](const std::vector<std::string>& names) {
+        Scene scene = loaded;
+        cubetrace::applyMirrorNames(scene, names);
+        std::string out;
+        for (const cubetrace::Mesh& mesh : scene.meshes)
+            out += scene.materials.at(std::size_t(mesh.material)).mirror ? "M" : "-";
+        return out;
+    };
+    EXPECT_EQ(loaded.meshes[1].name, "tri#0");
+    EXPECT_EQ(loaded.meshes[1].node, "triNode");
+    EXPECT_EQ(mirrors({}), "---");
+    EXPECT_EQ(mirrors({"tri#1"}), "--M");
+    EXPECT_EQ(mirrors({"tri"}), "-MM");  // both primitives of mesh "tri"
+    EXPECT_EQ(mirrors({"triNode"}), "-MM");
+    EXPECT_EQ(mirrors({"child"}), "M--");  // the quad's node
+    EXPECT_THROW(mirrors({"tr"}), Error);
+}
+
 TEST(GltfLoaderTest, LoadsGlbWithEmbeddedGreyImage) {
     TempDir dir;
     Asset asset = referenceAsset();
@@ -829,6 +972,15 @@ TEST(LoaderUtilTest, FrameBoundsFitsTheBoundingSphere) {
     EXPECT_GE(std::sin(glm::radians(camera.fovYDegrees) * 0.5f) * distance, radius);
     EXPECT_GT(camera.position.z, bounds.max.z);
     EXPECT_GT(camera.position.y, camera.target.y);
+}
+
+TEST(LoaderUtilTest, StartsWithAnyCase) {
+    using cubetrace::loader::startsWithAnyCase;
+    EXPECT_TRUE(startsWithAnyCase("Probe.001", "probe"));
+    EXPECT_TRUE(startsWithAnyCase("MIRROR_glass", "mirror"));
+    EXPECT_TRUE(startsWithAnyCase("probe", "probe"));
+    EXPECT_FALSE(startsWithAnyCase("prob", "probe"));
+    EXPECT_FALSE(startsWithAnyCase("my probe", "probe"));
 }
 
 TEST(LoaderUtilTest, OneLineJoinsLines) {

@@ -23,7 +23,7 @@ void SceneArgs::add(CLI::App* app, bool eyeNames) {
     }
     app->add_option("--camera-up", cameraUp, "the camera's up direction x,y,z (default: the scene's, else +Y)");
     app->add_option("--fov", fov, "vertical field of view in degrees");
-    app->add_option("--mirror", mirrors, "make the mesh or material of this name a mirror (repeatable)");
+    app->add_option("--mirror", mirrors, "make the mesh (by its name, the name its parts name#0, name#1 share, or its glTF node's) or material of this name a mirror (repeatable)");
 }
 
 Scene SceneArgs::load() const {

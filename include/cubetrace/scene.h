@@ -32,7 +32,8 @@ struct Material {
 
 /// A triangle mesh in its object space, placed in the world by worldFromObject.
 struct Mesh {
-    std::string name;
+    std::string name;  ///< a mesh of several glTF primitives or OBJ materials: "name#primitive" / "name#material"
+    std::string node;  ///< the glTF node that places it (instances of one mesh differ here); may be empty
     std::vector<glm::vec3> positions;
     std::vector<glm::vec3> normals;  ///< one per position, unit length
     std::vector<glm::vec2> uvs;      ///< one per position (texture v = 0 is the image's top row)
@@ -140,8 +141,9 @@ Scene loadObj(const std::filesystem::path& path);
 /// validates. Throws Error(Usage) for an unknown name, Error(Input) for a bad file.
 Scene loadScene(std::string_view nameOrPath, const LoadOptions& options = {});
 
-/// Marks meshes or materials with one of the given names as mirrors. Throws Error(Usage) for
-/// a name that matches nothing, listing the names there are.
+/// Marks meshes or materials with one of the given names as mirrors: a mesh by its name, by the
+/// part before '#' (all parts of a glTF mesh or OBJ object) or by its node; a material by its
+/// name. Throws Error(Usage) for a name that matches nothing, listing the names there are.
 void applyMirrorNames(Scene& scene, const std::vector<std::string>& names);
 
 // ---- built-in procedural scenes -----------------------------------------------------------

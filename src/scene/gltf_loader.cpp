@@ -189,6 +189,42 @@ bool worldDataFinite(const Mesh& mesh) {
     return true;
 }
 
+/// An empty node named probe* (any case: Blender names copies "Probe.001"): no mesh, camera,
+/// light or children, so that a group node "probes" holding them is not one itself.
+bool isProbeNode(const tinygltf::Node& node) {
+    if (node.mesh >= 0 || node.camera >= 0 || !node.children.empty() || node.extensions.count("KHR_lights_punctual") != 0)
+        return false;
+    return loader::startsWithAnyCase(node.name, "probe");
+}
+
+/// Primitive modes that make triangles: TRIANGLES (also the default, -1), TRIANGLE_STRIP and
+/// TRIANGLE_FAN.
+bool isTriangleMode(int mode) {
+    return mode == -1 || mode == TINYGLTF_MODE_TRIANGLES || mode == TINYGLTF_MODE_TRIANGLE_STRIP ||
+           mode == TINYGLTF_MODE_TRIANGLE_FAN;
+}
+bool isTriangleList(int mode) { return mode == -1 || mode == TINYGLTF_MODE_TRIANGLES; }
+
+/// A triangle mode's vertex sequence as a list of triangles, three indices each, with the
+/// windings the glTF spec gives (3.7.2.1): strip triangle i is (v_i, v_i+1, v_i+2) for even i
+/// and (v_i+1, v_i, v_i+2) for odd i; fan triangle i is (v_i+1, v_i+2, v_0). A strip or fan of
+/// fewer than three vertices has none.
+std::vector<std::uint32_t> triangleList(int mode, std::vector<std::uint32_t> sequence) {
+    if (isTriangleList(mode)) return sequence;
+    std::vector<std::uint32_t> out;
+    if (sequence.size() < 3) return out;
+    out.reserve(3 * (sequence.size() - 2));
+    for (std::size_t i = 0; i + 2 < sequence.size(); ++i) {
+        if (mode == TINYGLTF_MODE_TRIANGLE_FAN)
+            out.insert(out.end(), {sequence[i + 1], sequence[i + 2], sequence[0]});
+        else if (i % 2 == 0)
+            out.insert(out.end(), {sequence[i], sequence[i + 1], sequence[i + 2]});
+        else
+            out.insert(out.end(), {sequence[i + 1], sequence[i], sequence[i + 2]});
+    }
+    return out;
+}
+
 template <typename T>
 bool inRange(int index, const std::vector<T>& items) {
     return index >= 0 && std::size_t(index) < items.size();
@@ -219,7 +255,7 @@ private:
     void walk(int index, const glm::mat4& worldFromParent, int depth);
     void readCamera(int nodeIndex, const glm::mat4& worldFromNode);
     void readLight(int nodeIndex, const glm::mat4& worldFromNode);
-    void readPrimitive(int meshIndex, int primitiveIndex, const glm::mat4& worldFromObject);
+    void readPrimitive(int nodeIndex, int meshIndex, int primitiveIndex, const glm::mat4& worldFromObject);
     void checkSceneSize(const std::vector<int>& roots) const;
     AccessorView accessor(int index, const std::string& where, std::initializer_list<int> types,
                           std::initializer_list<int> componentTypes) const;
@@ -516,8 +552,8 @@ void GltfReader::walk(int index, const glm::mat4& worldFromParent, int depth) {
             fail(nodeName(index) + ": mesh " + std::to_string(node.mesh) + " is out of range (" +
                  std::to_string(model_.meshes.size()) + " meshes)");
         const tinygltf::Mesh& mesh = model_.meshes[std::size_t(node.mesh)];
-        for (std::size_t p = 0; p < mesh.primitives.size(); ++p) readPrimitive(node.mesh, int(p), worldFromNode);
-    } else if (node.name.rfind("probe", 0) == 0) {
+        for (std::size_t p = 0; p < mesh.primitives.size(); ++p) readPrimitive(index, node.mesh, int(p), worldFromNode);
+    } else if (isProbeNode(node)) {
         scene_.probes.push_back(glm::vec3(worldFromNode[3]));
     }
     if (node.camera >= 0) readCamera(index, worldFromNode);
@@ -590,11 +626,23 @@ void GltfReader::readLight(int nodeIndex, const glm::mat4& worldFromNode) {
         l.spot = light.type == "spot";
         l.innerConeRadians = float(light.spot.innerConeAngle);
         l.outerConeRadians = float(light.spot.outerConeAngle);
-        if (!(l.intensity >= 0.0f) || !(l.range >= 0.0f) || (l.spot && !(l.innerConeRadians >= 0.0f &&
-                                                                         l.innerConeRadians < l.outerConeRadians &&
-                                                                         l.outerConeRadians <= 0.5f * float(std::numbers::pi))))
-            fail("light " + std::to_string(lightIndex) +
-                 ": intensity and range must be >= 0, spot cone angles 0 <= inner < outer <= pi/2");
+        const std::string where = "light " + std::to_string(lightIndex) + " ('" + l.name + "')";
+        if (!(l.intensity >= 0.0f)) fail(where + ": intensity " + std::to_string(l.intensity) + " is not >= 0");
+        if (!(l.range >= 0.0f)) fail(where + ": range " + std::to_string(l.range) + " is not >= 0");
+        if (l.spot) {
+            if (!(l.outerConeRadians > 0.0f && l.outerConeRadians <= 0.5f * float(std::numbers::pi)))
+                fail(where + ": spot outerConeAngle " + std::to_string(l.outerConeRadians) + " is not in (0, pi/2]");
+            if (!(l.innerConeRadians >= 0.0f && l.innerConeRadians <= l.outerConeRadians))
+                fail(where + ": spot innerConeAngle " + std::to_string(l.innerConeRadians) + " is not in [0, outerConeAngle " +
+                     std::to_string(l.outerConeRadians) + "]");
+            if (l.innerConeRadians == l.outerConeRadians) {
+                // The spec asks inner < outer; Blender writes inner = outer for a spot with no
+                // blend. A hard-edged cone it is: the falloff over the last 0.1 % of the angle.
+                loader::warn(path_, where + ": spot innerConeAngle equals outerConeAngle (the spec asks less); taken as a "
+                                            "hard-edged cone");
+                l.innerConeRadians = 0.999f * l.outerConeRadians;
+            }
+        }
         scene_.lamps.push_back(std::move(l));
         return;
     }
@@ -603,17 +651,17 @@ void GltfReader::readLight(int nodeIndex, const glm::mat4& worldFromNode) {
     haveLight_ = true;
 }
 
-void GltfReader::readPrimitive(int meshIndex, int primitiveIndex, const glm::mat4& worldFromObject) {
+void GltfReader::readPrimitive(int nodeIndex, int meshIndex, int primitiveIndex, const glm::mat4& worldFromObject) {
     const tinygltf::Mesh& gm = model_.meshes[std::size_t(meshIndex)];
     const tinygltf::Primitive& prim = gm.primitives[std::size_t(primitiveIndex)];
     Mesh mesh;
     mesh.name = gm.name.empty() ? "mesh" + std::to_string(meshIndex) : gm.name;
+    mesh.node = model_.nodes[std::size_t(nodeIndex)].name;
     if (gm.primitives.size() > 1) mesh.name += "#" + std::to_string(primitiveIndex);
     const std::string where = "mesh '" + mesh.name + "'";
 
-    if (prim.mode != -1 && prim.mode != TINYGLTF_MODE_TRIANGLES) {
-        loader::warn(path_, where + ": primitive mode " + std::to_string(prim.mode) +
-                                " (points, lines, strips or fans) is not supported; skipped");
+    if (!isTriangleMode(prim.mode)) {
+        loader::warn(path_, where + ": primitive mode " + std::to_string(prim.mode) + " (points or lines) is not supported; skipped");
         return;
     }
 
@@ -655,26 +703,44 @@ void GltfReader::readPrimitive(int meshIndex, int primitiveIndex, const glm::mat
         for (std::size_t i = 0; i < n; ++i) mesh.uvs[i] = glm::vec2(readComponent(uvs, i, 0), readComponent(uvs, i, 1));
     }
 
+    // The primitive's vertex sequence: its indices, or its vertices in order.
+    std::vector<std::uint32_t> sequence;
     if (prim.indices >= 0) {
         const AccessorView indices = accessor(
             prim.indices, where + " indices", {TINYGLTF_TYPE_SCALAR},
             {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
              TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT});
-        if (indices.count % 3 != 0)
+        if (isTriangleList(prim.mode) && indices.count % 3 != 0)
             fail(where + ": index count " + std::to_string(indices.count) + " is not a multiple of 3");
-        mesh.indices.resize(indices.count);
+        sequence.resize(indices.count);
         for (std::size_t i = 0; i < indices.count; ++i) {
             const std::uint32_t v = readIndex(indices, i);
             if (v >= n)
                 fail(where + ": index " + std::to_string(v) + " at position " + std::to_string(i) +
                      " is out of range (" + std::to_string(n) + " vertices)");
-            mesh.indices[i] = v;
+            sequence[i] = v;
         }
     } else {
-        if (n % 3 != 0)
+        if (isTriangleList(prim.mode) && n % 3 != 0)
             fail(where + ": vertex count " + std::to_string(n) + " of a non-indexed primitive is not a multiple of 3");
-        mesh.indices.resize(n);
-        for (std::size_t i = 0; i < n; ++i) mesh.indices[i] = std::uint32_t(i);
+        sequence.resize(n);
+        for (std::size_t i = 0; i < n; ++i) sequence[i] = std::uint32_t(i);
+    }
+    mesh.indices = triangleList(prim.mode, sequence);
+    if (mesh.normals.empty()) {
+        // glTF: without normals a primitive is flat shaded. Each triangle gets vertices of its
+        // own, so that the smooth normals computed below are its face normal.
+        Mesh flat;
+        flat.positions.reserve(mesh.indices.size());
+        flat.uvs.reserve(mesh.indices.size());
+        for (const std::uint32_t v : mesh.indices) {
+            flat.indices.push_back(std::uint32_t(flat.positions.size()));
+            flat.positions.push_back(mesh.positions[v]);
+            flat.uvs.push_back(mesh.uvs[v]);
+        }
+        mesh.positions = std::move(flat.positions);
+        mesh.uvs = std::move(flat.uvs);
+        mesh.indices = std::move(flat.indices);
     }
 
     if (prim.material >= 0) {
@@ -727,10 +793,14 @@ void GltfReader::checkSceneSize(const std::vector<int>& roots) const {
         const tinygltf::Node& node = model_.nodes[std::size_t(index)];
         if (inRange(node.mesh, model_.meshes)) {
             for (const tinygltf::Primitive& prim : model_.meshes[std::size_t(node.mesh)].primitives) {
-                if (prim.mode != -1 && prim.mode != TINYGLTF_MODE_TRIANGLES) continue;
+                if (!isTriangleMode(prim.mode)) continue;
                 const auto position = prim.attributes.find("POSITION");
                 const std::size_t n = position == prim.attributes.end() ? 0 : count(position->second);
-                total += n + (prim.indices >= 0 ? count(prim.indices) : n);
+                const std::size_t sequence = prim.indices >= 0 ? count(prim.indices) : n;
+                // A strip or fan becomes a triangle list (three indices a vertex), and a
+                // primitive without normals one vertex per index (flat shaded).
+                const std::size_t indices = isTriangleList(prim.mode) ? sequence : 3 * sequence;
+                total += (prim.attributes.count("NORMAL") != 0 ? n : indices) + indices;
                 if (total > loader::kMaxSceneElements)
                     fail("the meshes hold more than " + std::to_string(loader::kMaxSceneElements) +
                          " vertices and indices together, the limit (counted up to " + nodeName(index) +
@@ -815,7 +885,9 @@ Scene loadGltf(const std::filesystem::path& path) {
     std::string why;
     const std::optional<std::vector<std::uint8_t>> bytes = loader::readRegularFile(path, why);
     if (!bytes) throw Error(ErrorKind::Input, path.string() + ": " + why);
-    return loader::parseGltf(*bytes, loader::lowerExtension(path) == ".glb", path);
+    // Binary by its magic "glTF", whatever the name says (a GLB saved as .gltf failed as JSON).
+    const bool magic = bytes->size() >= 4 && std::memcmp(bytes->data(), "glTF", 4) == 0;
+    return loader::parseGltf(*bytes, magic || loader::lowerExtension(path) == ".glb", path);
 }
 
 }  // namespace cubetrace

@@ -27,6 +27,13 @@ std::string lowerExtension(const std::filesystem::path& path) {
     return ext;
 }
 
+bool startsWithAnyCase(std::string_view text, std::string_view lowerPrefix) {
+    if (text.size() < lowerPrefix.size()) return false;
+    for (std::size_t i = 0; i < lowerPrefix.size(); ++i)
+        if (std::tolower(static_cast<unsigned char>(text[i])) != lowerPrefix[i]) return false;
+    return true;
+}
+
 std::string oneLine(std::string_view text) {
     std::string out;
     std::size_t start = 0;

@@ -63,6 +63,9 @@ void warn(const std::filesystem::path& path, std::string_view message);
 /// Lower-case extension with its dot (".glb").
 std::string lowerExtension(const std::filesystem::path& path);
 
+/// Whether `text` starts with `lowerPrefix` (lower case) in any case: "Probe.001" and "probe".
+bool startsWithAnyCase(std::string_view text, std::string_view lowerPrefix);
+
 /// A parser's multi-line message as one line: lines joined by "; ", blank lines dropped.
 std::string oneLine(std::string_view text);
 

@@ -167,7 +167,7 @@ void ObjSceneReader::readMaterials(const std::vector<tinyobj::material_t>& mater
         m.baseColor = glm::vec4(kd, 1.0f);  // cubetrace draws opaque surfaces; "d" is ignored
         if (!om.diffuse_texname.empty()) m.texture = texture(om.diffuse_texname);
         // illum 3 is MTL's "reflection on, ray trace on"; a name prefix lets any tool mark one.
-        m.mirror = m.name.rfind("mirror", 0) == 0 || om.illum == 3;
+        m.mirror = loader::startsWithAnyCase(m.name, "mirror") || om.illum == 3;
         if (m.mirror) m.reflectance = ks != glm::vec3(0.0f) ? ks : kd;
         scene_.materials.push_back(std::move(m));
     }

@@ -131,7 +131,9 @@ void applyMirrorNames(Scene& scene, const std::vector<std::string>& names) {
     for (const std::string& name : names) {
         bool found = false;
         for (Mesh& mesh : scene.meshes) {
-            if (mesh.name != name) continue;
+            // Its own name, the name its parts share ("wheel" for "wheel#0", "wheel#1"), or its node's.
+            const std::string_view base = std::string_view(mesh.name).substr(0, mesh.name.find('#'));
+            if (mesh.name != name && base != name && mesh.node != name) continue;
             // Give the mesh a mirror material of its own so other meshes sharing the material stay as they are.
             Material m = scene.materials.at(mesh.material);
             m.name = name + " (mirror)";
@@ -147,7 +149,7 @@ void applyMirrorNames(Scene& scene, const std::vector<std::string>& names) {
         }
         if (!found) {
             std::ostringstream known;
-            for (const Mesh& mesh : scene.meshes) known << " " << mesh.name;
+            for (const Mesh& mesh : scene.meshes) known << " " << mesh.name << (mesh.node.empty() || mesh.node == mesh.name ? "" : " (node " + mesh.node + ")");
             known << " | materials:";
             for (const Material& material : scene.materials) known << " " << material.name;
             throw Error(ErrorKind::Usage, "--mirror " + name + ": no mesh or material of that name in scene '" +
