@@ -614,9 +614,10 @@ BenchCommand::BenchCommand(CLI::App& app)
     command_->add_option("--repeat", repeat_, "timed frames per run, after one warm-up frame")->capture_default_str();
     command_->add_option("--bounces", bounces_, "reflections a path may have, the first mirror's included")->capture_default_str();
     command_->add_flag("--quick", quick_,
-                       "small and fast (CI): sphere-room,torus,planar at 64x64, probes 32,64, layers 1,4 on "
-                       "sphere-room (4 elsewhere), 1 repeat; flags given explicitly still win (--scenes, --layers or "
-                       "--probe-budgets: every scene sweeps)");
+                       "small and fast (CI): sphere-room,torus,planar at 64x64, probes 32,64, layers 1," +
+                           std::to_string(kDefaultProbeLayers) + " on sphere-room (" + std::to_string(kDefaultProbeLayers) +
+                           " elsewhere), 1 repeat; flags given explicitly still win (--scenes, --layers or "
+                           "--probe-budgets: every scene sweeps)");
     command_->add_option("--out", out_, "output folder (results, report, reference cache)")->required();
     command_->add_option("--shader-dir", shaderDir_, "read shaders from this folder first (development)");
 }

@@ -113,6 +113,13 @@ GlareCommand::GlareCommand(CLI::App& app) {
     scene_.add(command_, true);
     frame_.size = "640x480";
     frame_.add(command_);
+    {
+        // Only the methods that trace each path to where it leaves the scene (run() refuses the others).
+        std::string methods;
+        for (const MethodInfo& m : reflectionMethods())
+            if (m.recordsExits) methods += std::string(methods.empty() ? "" : ", ") + std::string(m.name);
+        command_->get_option("--method")->description("reflection method: " + methods);
+    }
     command_->add_option("--eyes", eyesFile_, "a file of eye points, one x,y,z per line (an eye box): each is traced, all look at --look");
     command_->add_option("--sun", sun_, "one sun position: azimuth,elevation in degrees (azimuth from +Z toward +X, elevation above the horizon)");
     command_->add_option("--sun-sweep", sweep_,
