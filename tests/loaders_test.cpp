@@ -383,7 +383,7 @@ int appendAccessor(Asset& a, const std::array<T, N>& data, int componentType, co
     a.doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", offset}, {"byteLength", sizeof data}});
     a.doc["accessors"].push_back({{"bufferView", a.doc["bufferViews"].size() - 1},
                                   {"componentType", componentType},
-                                  {"count", type == std::string("SCALAR") ? N : N / 3},
+                                  {"count", N / (type == std::string("SCALAR") ? 1 : type == std::string("VEC2") ? 2 : 3)},
                                   {"type", type}});
     return int(a.doc["accessors"].size()) - 1;
 }
@@ -559,6 +559,26 @@ TEST(GltfLoaderTest, LoadsExternalTextureWithRowZeroAtTheTop) {
     ASSERT_EQ(t.height, 2);
     EXPECT_EQ(texel(t, 0, 0), (std::array<std::uint8_t, 4>{255, 0, 0, 255}));
     EXPECT_EQ(texel(t, 1, 1), (std::array<std::uint8_t, 4>{255, 255, 255, 255}));
+}
+
+TEST(GltfLoaderTest, TextureCoordinatesAreTheSetTheMaterialsTextureNames) {
+    TempDir dir;
+    writeFile(dir / "tex.png", pngBytes(2, 2, 4, kQuadrants));
+    Asset asset = referenceAsset();
+    asset.doc["images"] = json::array({{{"uri", "tex.png"}}});
+    asset.doc["textures"] = json::array({{{"source", 0}}});
+    asset.doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 0}, {"texCoord", 1}};
+    const std::array<float, 8> second = {0.5f, 0.25f, 0, 0, 0, 0, 0, 0};
+    const int set1 = appendAccessor(asset, second, 5126, "VEC2");
+    asset.doc["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_1"] = set1;
+    const Scene scene = cubetrace::loadGltf(writeGltf(dir, asset));
+    EXPECT_EQ(scene.meshes[0].uvs[0], glm::vec2(0.5f, 0.25f)) << "TEXCOORD_1, not TEXCOORD_0's (0, 1)";
+    // A set the primitive lacks: (0, 0), with a warning.
+    asset.doc["meshes"][0]["primitives"][0]["attributes"].erase("TEXCOORD_1");
+    ::testing::internal::CaptureStderr();
+    const Scene lacking = cubetrace::loadGltf(writeGltf(dir, asset, "lacking.gltf"));
+    EXPECT_CONTAINS(::testing::internal::GetCapturedStderr(), "TEXCOORD_1");
+    EXPECT_EQ(lacking.meshes[0].uvs[0], glm::vec2(0.0f));
 }
 
 TEST(GltfLoaderTest, MissingTextureLoadsWithFallbackAndWarning) {

@@ -375,10 +375,8 @@ void GltfReader::readMaterials() {
         }
         if (pbr.baseColorTexture.index >= 0) {
             m.texture = textureFor(pbr.baseColorTexture.index, m.name);
-            if (pbr.baseColorTexture.texCoord != 0)
-                loader::warn(path_, where + ": base colour texture uses TEXCOORD_" +
-                                        std::to_string(pbr.baseColorTexture.texCoord) +
-                                        "; cubetrace reads TEXCOORD_0");
+            if (pbr.baseColorTexture.texCoord < 0)
+                fail(where + ": base colour texture's texCoord " + std::to_string(pbr.baseColorTexture.texCoord) + " is negative");
         }
         // A metal with no roughness is what exporters write for a mirror; extras {"mirror": true}
         // marks one explicitly (Blender: custom property "mirror" with "Include custom properties").
@@ -692,15 +690,22 @@ void GltfReader::readPrimitive(int nodeIndex, int meshIndex, int primitiveIndex,
             for (int c = 0; c < 3; ++c) mesh.normals[i][c] = readFloat(normals.element(i) + 4 * c);
     }
     mesh.uvs.assign(n, glm::vec2(0.0f));
-    if (const int uvAccessor = attribute("TEXCOORD_0"); uvAccessor >= 0) {
-        const AccessorView uvs = accessor(uvAccessor, where + " TEXCOORD_0", {TINYGLTF_TYPE_VEC2},
+    // The set the material's base colour texture names (texCoord; 0 without one).
+    const int uvSet = inRange(prim.material, model_.materials)
+                          ? std::max(0, model_.materials[std::size_t(prim.material)].pbrMetallicRoughness.baseColorTexture.texCoord)
+                          : 0;
+    const std::string uvName = "TEXCOORD_" + std::to_string(uvSet);
+    if (const int uvAccessor = attribute(uvName.c_str()); uvAccessor >= 0) {
+        const AccessorView uvs = accessor(uvAccessor, where + " " + uvName, {TINYGLTF_TYPE_VEC2},
                                           {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
                                            TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT});
-        sameCount(uvs, "TEXCOORD_0");
+        sameCount(uvs, uvName.c_str());
         if (uvs.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT && !uvs.normalized)
-            fail(where + ": TEXCOORD_0 of integer type must be normalized");
+            fail(where + ": " + uvName + " of integer type must be normalized");
         // glTF and cubetrace both put v = 0 at the image's top row: no flip.
         for (std::size_t i = 0; i < n; ++i) mesh.uvs[i] = glm::vec2(readComponent(uvs, i, 0), readComponent(uvs, i, 1));
+    } else if (uvSet > 0) {
+        loader::warn(path_, where + ": its material's texture uses " + uvName + ", which it does not have; drawn with (0, 0)");
     }
 
     // The primitive's vertex sequence: its indices, or its vertices in order.
