@@ -445,10 +445,11 @@ TEST(GltfLoaderTest, TriangleStripsAndFansBecomeTriangleListsWithTheirWinding) {
         expectNear(f[0][std::size_t(c)], std::array{v1, v2, v0}[std::size_t(c)]);
         expectNear(f[1][std::size_t(c)], std::array{v2, v3, v0}[std::size_t(c)]);
     }
-    // Fewer than three vertices: no triangles, and the file still loads.
+    // Fewer than three vertices: no triangles, skipped with a warning; the file still loads.
+    ::testing::internal::CaptureStderr();
     const Scene empty = cubetrace::loadGltf(writeGltf(dir, withRoof(5, {0, 1, 0, 0, 0, 0}, 2), "short.gltf"));
-    ASSERT_EQ(empty.meshes.size(), 4u);
-    EXPECT_EQ(empty.meshes[3].triangleCount(), 0u);
+    EXPECT_CONTAINS(::testing::internal::GetCapturedStderr(), "no triangles");
+    EXPECT_EQ(empty.meshes.size(), 3u);
 }
 
 TEST(GltfLoaderTest, GlbSavedAsGltfLoadsByItsMagic) {
@@ -514,6 +515,9 @@ TEST(GltfLoaderTest, MirrorNamesMatchAMeshsPartsAndItsNode) {
     EXPECT_EQ(mirrors({"triNode"}), "-MM");
     EXPECT_EQ(mirrors({"child"}), "M--");  // the quad's node
     EXPECT_THROW(mirrors({"tr"}), Error);
+    Scene unnamed = loaded;
+    for (cubetrace::Mesh& mesh : unnamed.meshes) mesh.node.clear();
+    EXPECT_THROW(cubetrace::applyMirrorNames(unnamed, {""}), Error) << "an empty node name matches nothing";
 }
 
 TEST(GltfLoaderTest, LoadsGlbWithEmbeddedGreyImage) {

@@ -732,6 +732,10 @@ void GltfReader::readPrimitive(int nodeIndex, int meshIndex, int primitiveIndex,
         for (std::size_t i = 0; i < n; ++i) sequence[i] = std::uint32_t(i);
     }
     mesh.indices = triangleList(prim.mode, sequence);
+    if (mesh.indices.empty()) {
+        loader::warn(path_, where + ": a strip or fan of " + std::to_string(sequence.size()) + " vertices has no triangles; skipped");
+        return;
+    }
     if (mesh.normals.empty()) {
         // glTF: without normals a primitive is flat shaded. Each triangle gets vertices of its
         // own, so that the smooth normals computed below are its face normal.

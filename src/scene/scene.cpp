@@ -133,7 +133,7 @@ void applyMirrorNames(Scene& scene, const std::vector<std::string>& names) {
         for (Mesh& mesh : scene.meshes) {
             // Its own name, the name its parts share ("wheel" for "wheel#0", "wheel#1"), or its node's.
             const std::string_view base = std::string_view(mesh.name).substr(0, mesh.name.find('#'));
-            if (mesh.name != name && base != name && mesh.node != name) continue;
+            if (mesh.name != name && base != name && (mesh.node.empty() || mesh.node != name)) continue;
             // Give the mesh a mirror material of its own so other meshes sharing the material stay as they are.
             Material m = scene.materials.at(mesh.material);
             m.name = name + " (mirror)";
