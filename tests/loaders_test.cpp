@@ -886,6 +886,34 @@ TEST(ObjLoaderTest, LoadsGroupsMaterialsMirrorsAndFlipsV) {
     EXPECT_NO_THROW(cubetrace::validateScene(scene));
 }
 
+TEST(ObjLoaderTest, NormalsTheFileLacksFollowItsSmoothingGroups) {
+    // Two faces sharing the edge (0,0,0)-(1,0,0), facing +Z and +Y: welded within smoothing group
+    // 1, flat with s off (the OBJ default when a file says nothing).
+    TempDir dir;
+    writeFile(dir / "roof.obj", std::string(R"(v 0 0 0
+v 1 0 0
+v 0 1 0
+v 0 0 1
+o smooth
+s 1
+f 1 2 3
+f 1 4 2
+o flat
+s off
+f 1 2 3
+f 1 4 2
+)"));
+    const Scene scene = cubetrace::loadObj(dir / "roof.obj");
+    const cubetrace::Mesh* smooth = findMesh(scene, "smooth");
+    const cubetrace::Mesh* flat = findMesh(scene, "flat");
+    ASSERT_TRUE(smooth && flat);
+    EXPECT_EQ(smooth->positions.size(), 4u);
+    expectNear(smooth->normals[findVertex(*smooth, glm::vec3(0, 0, 0))], glm::normalize(glm::vec3(0, 1, 1)));
+    expectNear(smooth->normals[findVertex(*smooth, glm::vec3(0, 1, 0))], glm::vec3(0, 0, 1));
+    ASSERT_EQ(flat->positions.size(), 6u) << "a vertex of its own for each face's corner";
+    for (std::size_t k = 0; k < 6; ++k) expectNear(flat->normals[flat->indices[k]], k < 3 ? glm::vec3(0, 0, 1) : glm::vec3(0, 1, 0));
+}
+
 TEST(ObjLoaderTest, MissingTextureLoadsWithFallback) {
     TempDir dir;
     writeFile(dir / "scene.obj", std::string(kObj));

@@ -10,6 +10,7 @@
 #include <memory>
 #include <string>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include <tiny_obj_loader.h>
@@ -25,6 +26,10 @@ namespace {
 
 struct Corner {
     int v, vn, vt;
+    // Without vn, what its normal is welded over: the face's smoothing group (> 0: shared with
+    // the group's faces at this position), or -(face + 1) in no group (s off or none: flat).
+    // 0 with vn: the file's normal.
+    long long smooth;
     bool operator==(const Corner&) const = default;
 };
 
@@ -34,6 +39,7 @@ struct CornerHash {
         std::size_t h = std::hash<int>{}(c.v);
         h ^= std::hash<int>{}(c.vn) + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
         h ^= std::hash<int>{}(c.vt) + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
+        h ^= std::hash<long long>{}(c.smooth) + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
         return h;
     }
 };
@@ -43,7 +49,7 @@ struct Group {
     int objMaterial = -1;
     Mesh mesh;
     std::unordered_map<Corner, std::uint32_t, CornerHash> vertexOf;
-    std::vector<std::uint32_t> positionIndex;  ///< OBJ v index per vertex, for smooth normals
+    std::vector<std::pair<int, long long>> weldKey;  ///< (OBJ v index, Corner::smooth) per vertex, for smooth normals
 };
 
 /// Hands tinyobj the MTL files an OBJ names, through an MtlSource instead of tinyobj's own
@@ -220,7 +226,9 @@ void ObjSceneReader::readShape(const tinyobj::attrib_t& attrib, const tinyobj::s
             check(idx.normal_index, normalCount, true, "normal");
             check(idx.texcoord_index, texcoordCount, true, "texture coordinate");
 
-            const Corner key{idx.vertex_index, idx.normal_index, idx.texcoord_index};
+            const unsigned smoothingGroup = f < om.smoothing_group_ids.size() ? om.smoothing_group_ids[f] : 0u;
+            const long long smooth = idx.normal_index >= 0 ? 0 : smoothingGroup != 0 ? (long long)smoothingGroup : -(long long)(f + 1);
+            const Corner key{idx.vertex_index, idx.normal_index, idx.texcoord_index, smooth};
             auto [it, isNew] = group.vertexOf.try_emplace(key, std::uint32_t(group.mesh.positions.size()));
             if (isNew) {
                 const std::size_t v = std::size_t(key.v);
@@ -239,7 +247,7 @@ void ObjSceneReader::readShape(const tinyobj::attrib_t& attrib, const tinyobj::s
                     uv = glm::vec2(attrib.texcoords[2 * t], 1.0f - attrib.texcoords[2 * t + 1]);
                 }
                 group.mesh.uvs.push_back(uv);
-                group.positionIndex.push_back(std::uint32_t(v));
+                group.weldKey.emplace_back(key.v, key.smooth);
             }
             group.mesh.indices.push_back(it->second);
         }
@@ -251,12 +259,14 @@ void ObjSceneReader::readShape(const tinyobj::attrib_t& attrib, const tinyobj::s
         mesh.name = shapeName;
         if (groups.size() > 1) mesh.name += "#" + scene_.materials[std::size_t(mesh.material)].name;
         loader::checkFinite(mesh, path_);
-        // Weld by OBJ position index, so vertices split only by their uv share a smooth normal.
-        // positionIndex values are < positionCount; renumber them densely for the helper.
-        std::unordered_map<std::uint32_t, std::uint32_t> dense;
-        for (std::uint32_t& p : group.positionIndex)
-            p = dense.try_emplace(p, std::uint32_t(dense.size())).first->second;
-        loader::computeSmoothNormals(mesh, group.positionIndex);
+        // Normals the file does not give: welded by OBJ position index within a smoothing group,
+        // so that vertices split only by their uv share a smooth normal; a face in no group
+        // (s off, or no s at all: the OBJ default) is flat. Dense weld ids for the helper.
+        std::map<std::pair<int, long long>, std::uint32_t> dense;
+        std::vector<std::uint32_t> weldIds;
+        weldIds.reserve(group.weldKey.size());
+        for (const auto& key : group.weldKey) weldIds.push_back(dense.try_emplace(key, std::uint32_t(dense.size())).first->second);
+        loader::computeSmoothNormals(mesh, weldIds);
         scene_.meshes.push_back(std::move(mesh));
     }
 }
