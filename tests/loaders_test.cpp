@@ -914,6 +914,20 @@ f 1 4 2
     for (std::size_t k = 0; k < 6; ++k) expectNear(flat->normals[flat->indices[k]], k < 3 ? glm::vec3(0, 0, 1) : glm::vec3(0, 1, 0));
 }
 
+TEST(ObjLoaderTest, MaterialLibraryWithSpacesInItsNameLoads) {
+    // tinyobj splits "mtllib my mats.mtl" into "my" and "mats.mtl"; the whole name is the file.
+    TempDir dir;
+    fs::create_directory(dir / "sp dir");
+    writeFile(dir / "sp dir" / "quad sp.obj", std::string("mtllib my mats.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl mirror_a\nf 1 2 3\n"));
+    writeFile(dir / "sp dir" / "my mats.mtl", std::string("newmtl mirror_a\nKd 0.9 0.9 0.9\n"));
+    ::testing::internal::CaptureStderr();
+    const Scene scene = cubetrace::loadObj(dir / "sp dir" / "quad sp.obj");
+    EXPECT_EQ(::testing::internal::GetCapturedStderr().find("material library"), std::string::npos);
+    ASSERT_EQ(scene.materials.size(), 1u);
+    EXPECT_EQ(scene.materials[0].name, "mirror_a");
+    EXPECT_EQ(scene.mirrorCount(), 1u);
+}
+
 TEST(ObjLoaderTest, MissingTextureLoadsWithFallback) {
     TempDir dir;
     writeFile(dir / "scene.obj", std::string(kObj));

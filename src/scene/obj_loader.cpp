@@ -8,6 +8,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <unordered_map>
 #include <utility>
@@ -56,13 +57,25 @@ struct Group {
 /// file reader, which opens any path (a FIFO, /dev/zero) and splits folder names at ':'.
 class MtlReader : public tinyobj::MaterialReader {
 public:
-    explicit MtlReader(const loader::MtlSource& source) : source_(source) {}
+    /// `libraries`: the rest of each mtllib line, whole (tinyobj splits it at spaces).
+    MtlReader(const loader::MtlSource& source, std::vector<std::string> libraries)
+        : source_(source), libraries_(std::move(libraries)) {}
 
     bool operator()(const std::string& name, std::vector<tinyobj::material_t>* materials,
                     std::map<std::string, int>* materialMap, std::string* warn, std::string* err) override {
         std::string why;
         std::unique_ptr<std::istream> in = source_ ? source_(name, why) : nullptr;
         if (!in) {
+            // A file name with spaces ("mtllib my mats.mtl"), which tinyobj took for two: the
+            // whole line, if this name is one of its words and it names a file.
+            for (const std::string& whole : libraries_) {
+                if (whole == name || !hasWord(whole, name) || !source_) continue;
+                std::string whyWhole;
+                if (std::unique_ptr<std::istream> file = source_(whole, whyWhole)) {
+                    tinyobj::LoadMtl(materialMap, materials, file.get(), warn, err);
+                    return true;
+                }
+            }
             if (warn) *warn += "material library " + name + ": " + (why.empty() ? "not found" : why) + "\n";
             return false;
         }
@@ -71,7 +84,15 @@ public:
     }
 
 private:
+    static bool hasWord(const std::string& text, const std::string& word) {
+        std::istringstream words(text);
+        for (std::string w; words >> w;)
+            if (w == word) return true;
+        return false;
+    }
+
     const loader::MtlSource& source_;
+    std::vector<std::string> libraries_;
 };
 
 /// Why token `s` of a v, vn or vt line is no coordinate ("" when it is one): tinyobjloader reads
@@ -97,11 +118,18 @@ std::string badCoordinate(std::string_view s) {
 }
 
 /// Checks every coordinate of the v, vn and vt lines, naming the first bad one by its line, and
-/// rewinds the stream for tinyobjloader.
-void checkCoordinates(std::istream& obj, const std::filesystem::path& path) {
+/// rewinds the stream for tinyobjloader. Returns the rest of each mtllib line, trimmed.
+std::vector<std::string> checkCoordinates(std::istream& obj, const std::filesystem::path& path) {
+    std::vector<std::string> libraries;
     std::string line;
     for (std::size_t number = 1; std::getline(obj, line); ++number) {
         std::size_t i = line.find_first_not_of(" \t");
+        if (i != std::string::npos && line.compare(i, 6, "mtllib") == 0 && i + 6 < line.size() && (line[i + 6] == ' ' || line[i + 6] == '\t')) {
+            const std::size_t first = line.find_first_not_of(" \t", i + 6);
+            const std::size_t last = line.find_last_not_of(" \t\r");
+            if (first != std::string::npos && last != std::string::npos && last >= first) libraries.push_back(line.substr(first, last - first + 1));
+            continue;
+        }
         if (i == std::string::npos || line[i] != 'v') continue;
         const std::size_t keyEnd = line.find_first_of(" \t\r", i);
         const std::string_view key = std::string_view(line).substr(i, keyEnd == std::string::npos ? std::string::npos : keyEnd - i);
@@ -120,6 +148,7 @@ void checkCoordinates(std::istream& obj, const std::filesystem::path& path) {
     }
     obj.clear();
     obj.seekg(0);
+    return libraries;
 }
 
 class ObjSceneReader {
@@ -276,8 +305,7 @@ Scene ObjSceneReader::read(std::istream& obj, const loader::MtlSource& mtl) {
     std::vector<tinyobj::shape_t> shapes;
     std::vector<tinyobj::material_t> materials;
     std::string warnings, errors;
-    MtlReader mtlReader(mtl);
-    checkCoordinates(obj, path_);
+    MtlReader mtlReader(mtl, checkCoordinates(obj, path_));
     // Triangulated by tinyobj; no vertex colours (cubetrace has no use for them).
     const bool ok = tinyobj::LoadObj(&attrib, &shapes, &materials, &warnings, &errors, &obj, &mtlReader,
                                      /*triangulate=*/true, /*default_vcols_fallback=*/false);
