@@ -342,6 +342,14 @@ void Renderer::meshesChanged(const std::vector<std::size_t>& meshes) {
     r.placeProbes(changed);
 }
 
+void Renderer::materialsChanged() {
+    const gl::StateGuard guard;
+    Impl& r = *impl_;
+    validateScene(r.scene);
+    if (!r.gpuScene->updateMaterials()) return sceneChanged();  // textures or mirrors changed: rebuild all
+    invalidateProbes();
+}
+
 void Renderer::setProbes(std::vector<glm::vec3> centers) {
     const gl::StateGuard guard;
     Impl& r = *impl_;

@@ -301,6 +301,32 @@ TEST_F(RendererUpdatesGlTest, AMeshThatStopsBeingAMirrorIsTakenOutOfTheMirrors) 
     EXPECT_TRUE(after.capture.info == fresh.capture.info);
 }
 
+TEST_F(RendererUpdatesGlTest, ChangedMaterialValuesMatchAFreshRenderer) {
+    // A material editor: a wall's colour and the mirror's reflectance changed in place, then a
+    // material made a mirror (which falls back to sceneChanged): each frame as a fresh renderer's.
+    Scene scene = loadScene("torus");
+    const RenderOptions options = smallOptions();
+    Renderer renderer(scene, options);
+    const Frame before = frameOf(renderer);
+    std::size_t grey = 0, mirror = 0;
+    while (scene.materials[grey].mirror) ++grey;
+    while (!scene.materials[mirror].mirror) ++mirror;
+    scene.materials[grey].baseColor = glm::vec4(0.9f, 0.1f, 0.2f, 1.0f);
+    scene.materials[mirror].reflectance = glm::vec3(0.5f, 0.6f, 0.9f);
+    renderer.materialsChanged();
+    const Frame after = frameOf(renderer), fresh = freshFrame(scene, options);
+    EXPECT_FALSE(after.image.rgba == before.image.rgba);
+    EXPECT_TRUE(after.image.rgba == fresh.image.rgba);
+    EXPECT_TRUE(after.capture.info == fresh.capture.info);
+    EXPECT_EQ(after.stats.probesBaked, renderer.probeCenters().size()) << "the probes' radiance holds the colours";
+
+    scene.materials[grey].mirror = true;
+    renderer.materialsChanged();
+    const Frame mirrored = frameOf(renderer), freshMirrored = freshFrame(scene, options);
+    EXPECT_TRUE(mirrored.image.rgba == freshMirrored.image.rgba);
+    EXPECT_TRUE(mirrored.capture.info == freshMirrored.capture.info);
+}
+
 TEST_F(RendererUpdatesGlTest, TooManyProbesAreAUsageError) {
     const Scene scene = loadScene("torus");
     RenderOptions options = smallOptions();

@@ -224,13 +224,18 @@ public:
     /// Call after moving meshes or changing their vertex data in place (positions, normals, uvs;
     /// the same vertex and index counts and the same indices — otherwise call sceneChanged, which
     /// this also falls back to when a count, a mesh's material index or whether its material is
-    /// a mirror changed; a material's other values need sceneChanged): rewrites their vertices,
+    /// a mirror changed; a material's other values need materialsChanged): rewrites their vertices,
     /// refits what the
     /// method derives from the geometry (BVHs, planar's plane, parallax's box), re-places
     /// automatic probes, and marks stale the probes that can see a changed mesh (those that do
     /// not leave it out) or that moved — or every probe, when the far plane (the box around the
     /// scene and the probes) changed. Throws Error(Usage) for a bad index.
     void meshesChanged(const std::vector<std::size_t>& meshes);
+
+    /// Call after changing materials' values in place (base colour, reflectance): re-uploads them
+    /// and re-bakes every probe (their radiance holds the colours). Falls back to sceneChanged
+    /// when the material count, a material's texture or whether it is a mirror changed.
+    void materialsChanged();
 
     /// New probe centres (empty: RenderOptions::placement decides, within RenderOptions::probeBudget).
     /// Probes that keep their centre keep their bake, unless the count changed (a new set) or

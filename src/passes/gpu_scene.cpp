@@ -79,6 +79,24 @@ bool GpuScene::updateMesh(std::size_t index) {
     return true;
 }
 
+void GpuScene::uploadMaterials() {
+    std::vector<GpuMaterial> materials;
+    materialKeys_.clear();
+    for (const Material& m : scene_.materials) {
+        materials.push_back({m.baseColor, glm::vec4(m.reflectance, m.mirror ? 1.0f : 0.0f), glm::ivec4(m.texture >= 0, 0, 0, 0)});
+        materialKeys_.push_back({m.texture, m.mirror});
+    }
+    materials_ = gl::Buffer("materials", materials.size() * sizeof(GpuMaterial), materials.data(), 0);
+}
+
+bool GpuScene::updateMaterials() {
+    if (scene_.materials.size() != materialKeys_.size()) return false;
+    for (std::size_t i = 0; i < materialKeys_.size(); ++i)
+        if (!(MaterialKey{scene_.materials[i].texture, scene_.materials[i].mirror} == materialKeys_[i])) return false;
+    uploadMaterials();
+    return true;
+}
+
 GpuScene::GpuScene(const Scene& scene) : scene_(scene), vao_("scene vertices") {
     std::vector<WorldVertex> vertices;
     std::vector<std::uint32_t> indices;
@@ -102,10 +120,7 @@ GpuScene::GpuScene(const Scene& scene) : scene_(scene), vao_("scene vertices") {
         glVertexArrayAttribBinding(vao_.id(), a, 0);
     }
 
-    std::vector<GpuMaterial> materials;
-    for (const Material& m : scene.materials)
-        materials.push_back({m.baseColor, glm::vec4(m.reflectance, m.mirror ? 1.0f : 0.0f), glm::ivec4(m.texture >= 0, 0, 0, 0)});
-    materials_ = gl::Buffer("materials", materials.size() * sizeof(GpuMaterial), materials.data(), 0);
+    uploadMaterials();
 
     const SkyColors sky;
     const GpuLighting lighting{glm::vec4(glm::normalize(scene.light.direction), 0.0f), glm::vec4(scene.light.color, 0.0f),

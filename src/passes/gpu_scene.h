@@ -61,6 +61,10 @@ public:
     /// (and nothing written) when its vertex or index count, its material or whether that is a
     /// mirror changed: build a new GpuScene then (the mirrors' BVH and bounds depend on it).
     bool updateMesh(std::size_t index);
+    /// Rewrites the materials' values (base colour, reflectance) after they changed in place.
+    /// False (and nothing written) when the material count, a material's texture or whether it
+    /// is a mirror changed: build a new GpuScene then (textures, the mirrors' BVH).
+    bool updateMaterials();
     /// World bounds of a mesh as uploaded (kept with its vertices: no pass over them per use).
     const Bounds& meshBounds(std::size_t index) const { return ranges_.at(index).bounds; }
     /// The shared linear-mipmap-linear, repeat sampler of base colour textures.
@@ -76,10 +80,18 @@ private:
         int material;  ///< the mesh's material, and whether it was a mirror, when uploaded
         bool mirror;
     };
+    void uploadMaterials();
+
     const Scene& scene_;
     gl::Buffer vertices_, indices_, materials_, lighting_, camera_;
     gl::VertexArray vao_;
     std::vector<Range> ranges_;
+    struct MaterialKey {
+        int texture;
+        bool mirror;
+        bool operator==(const MaterialKey&) const = default;
+    };
+    std::vector<MaterialKey> materialKeys_;  ///< per material when uploaded
     std::vector<gl::Texture> textures_;
     gl::Texture white_;
     gl::Sampler sampler_;
