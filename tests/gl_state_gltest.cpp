@@ -58,6 +58,25 @@ std::vector<std::pair<std::string, long long>> snapshot() {
     integer("PACK_ALIGNMENT", GL_PACK_ALIGNMENT);
     integer("UNPACK_ALIGNMENT", GL_UNPACK_ALIGNMENT);
     integer("PACK_ROW_LENGTH", GL_PACK_ROW_LENGTH);
+    for (const auto& [name, e] : std::vector<std::pair<const char*, GLenum>>{
+             {"PACK_SKIP_ROWS", GL_PACK_SKIP_ROWS}, {"PACK_SKIP_PIXELS", GL_PACK_SKIP_PIXELS}, {"PACK_IMAGE_HEIGHT", GL_PACK_IMAGE_HEIGHT},
+             {"PACK_SWAP_BYTES", GL_PACK_SWAP_BYTES}, {"UNPACK_SKIP_ROWS", GL_UNPACK_SKIP_ROWS},
+             {"UNPACK_SKIP_PIXELS", GL_UNPACK_SKIP_PIXELS}, {"UNPACK_SKIP_IMAGES", GL_UNPACK_SKIP_IMAGES},
+             {"UNPACK_IMAGE_HEIGHT", GL_UNPACK_IMAGE_HEIGHT}, {"QUERY_BUFFER", GL_QUERY_BUFFER_BINDING}})
+        integer(name, e);
+    for (GLuint i = 0; i < 2; ++i) {
+        const std::string at = "[" + std::to_string(i) + "]";
+        out.push_back({"BLEND" + at, glIsEnabledi(GL_BLEND, i)});
+        out.push_back({"SCISSOR_TEST" + at, glIsEnabledi(GL_SCISSOR_TEST, i)});
+        GLboolean mask[4] = {};
+        glGetBooleani_v(GL_COLOR_WRITEMASK, i, mask);
+        for (int c = 0; c < 4; ++c) out.push_back({"COLOR_WRITEMASK" + at + std::to_string(c), mask[c]});
+        GLint box[4] = {};
+        glGetIntegeri_v(GL_VIEWPORT, i, box);
+        for (int c = 0; c < 4; ++c) out.push_back({"VIEWPORT" + at + std::to_string(c), box[c]});
+        glGetIntegeri_v(GL_SCISSOR_BOX, i, box);
+        for (int c = 0; c < 4; ++c) out.push_back({"SCISSOR_BOX" + at + std::to_string(c), box[c]});
+    }
     integer("PIXEL_PACK_BUFFER", GL_PIXEL_PACK_BUFFER_BINDING);
     integer("DISPATCH_INDIRECT_BUFFER", GL_DISPATCH_INDIRECT_BUFFER_BINDING);
     integer("SHADER_STORAGE_BUFFER", GL_SHADER_STORAGE_BUFFER_BINDING);
@@ -150,6 +169,24 @@ struct HostState {
         glPixelStorei(GL_PACK_ALIGNMENT, 8);
         glPixelStorei(GL_UNPACK_ALIGNMENT, 2);
         glPixelStorei(GL_PACK_ROW_LENGTH, 3);
+        // Skips that made the renderer's uploads read past their data (a crash in the driver)
+        // and its read-backs fail.
+        glPixelStorei(GL_UNPACK_SKIP_PIXELS, 3);
+        glPixelStorei(GL_UNPACK_SKIP_ROWS, 2);
+        glPixelStorei(GL_UNPACK_SKIP_IMAGES, 1);
+        glPixelStorei(GL_UNPACK_IMAGE_HEIGHT, 7);
+        glPixelStorei(GL_PACK_SKIP_ROWS, 1);
+        glPixelStorei(GL_PACK_SKIP_PIXELS, 2);
+        glPixelStorei(GL_PACK_IMAGE_HEIGHT, 5);
+        glPixelStorei(GL_PACK_SWAP_BYTES, GL_TRUE);
+        glBindBuffer(GL_QUERY_BUFFER, buffer);  // a query result would be written there
+        // Indexed state: draw buffer 1 and viewport 1 differ from index 0.
+        glEnablei(GL_BLEND, 1);
+        glDisablei(GL_BLEND, 0);
+        glColorMaski(1, GL_FALSE, GL_TRUE, GL_FALSE, GL_TRUE);
+        glViewportIndexedf(1, 7, 9, 11, 13);
+        glScissorIndexed(1, 2, 3, 5, 7);
+        glDisablei(GL_SCISSOR_TEST, 1);
         glBindBuffer(GL_PIXEL_PACK_BUFFER, buffer);  // a read into client memory would go here
         glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, buffer);
         for (int u = 0; u < 9; ++u) {
@@ -186,6 +223,18 @@ struct HostState {
         glPixelStorei(GL_PACK_ALIGNMENT, 4);
         glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
         glPixelStorei(GL_PACK_ROW_LENGTH, 0);
+        glPixelStorei(GL_UNPACK_SKIP_PIXELS, 0);
+        glPixelStorei(GL_UNPACK_SKIP_ROWS, 0);
+        glPixelStorei(GL_UNPACK_SKIP_IMAGES, 0);
+        glPixelStorei(GL_UNPACK_IMAGE_HEIGHT, 0);
+        glPixelStorei(GL_PACK_SKIP_ROWS, 0);
+        glPixelStorei(GL_PACK_SKIP_PIXELS, 0);
+        glPixelStorei(GL_PACK_IMAGE_HEIGHT, 0);
+        glPixelStorei(GL_PACK_SWAP_BYTES, GL_FALSE);
+        glBindBuffer(GL_QUERY_BUFFER, 0);
+        glColorMaski(1, GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+        glViewportIndexedf(1, 0, 0, 0, 0);
+        glScissorIndexed(1, 0, 0, 0, 0);
         glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
         glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);
         for (GLuint u = 0; u < 9; ++u) {
@@ -231,6 +280,30 @@ TEST_F(GlStateGlTest, AFrameLeavesTheHostsStateAsItFoundIt) {
     // And the host's blending, scissor, depth, culling, masks, clip control and pixel-store
     // settings did not reach cubetrace's passes: the same picture as in a clean context.
     EXPECT_TRUE(inHost.rgba == clean.rgba);
+}
+
+TEST_F(GlStateGlTest, NamesResizeDeletedAreNotBoundAgain) {
+    // A host that left the renderer's reflection texture on a unit and its image framebuffer as
+    // the read framebuffer: resize deletes both, and binding them again was an error.
+    const Scene scene = loadScene("torus");
+    Renderer r(scene, {.width = 32, .height = 32, .probeSize = 16});
+    r.renderFrame();
+    glBindTextureUnit(3, r.reflectionTexture());
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, r.imageFramebuffer());
+    while (glGetError() != GL_NO_ERROR) {
+    }
+    r.resize(24, 24);
+    EXPECT_EQ(glGetError(), GLenum(GL_NO_ERROR));
+    // What is bound now is 0 or a live object (GL may give a new one the freed name).
+    GLint texture = -1, framebuffer = -1;
+    glActiveTexture(GL_TEXTURE3);
+    glGetIntegerv(GL_TEXTURE_BINDING_2D, &texture);
+    glActiveTexture(GL_TEXTURE0);
+    glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &framebuffer);
+    EXPECT_TRUE(texture == 0 || glIsTexture(GLuint(texture))) << texture;
+    EXPECT_TRUE(framebuffer == 0 || glIsFramebuffer(GLuint(framebuffer))) << framebuffer;
+    glBindTextureUnit(3, 0);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
 }
 
 TEST_F(GlStateGlTest, AProgramTheHostDeletedWhileCurrentIsNotRestored) {

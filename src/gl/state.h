@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <utility>
 
 #include "gl/gl.h"
 
@@ -49,18 +50,38 @@ private:
                                        GL_MULTISAMPLE,         GL_DITHER};
     std::array<GLboolean, std::size(kCaps)> caps_{};
     GLint drawFramebuffer_ = 0, readFramebuffer_ = 0, program_ = 0, vertexArray_ = 0, activeTexture_ = 0;
-    GLint viewport_[4] = {}, scissor_[4] = {};
+    /// Per draw buffer (blend enable, colour mask) and per viewport index (viewport, scissor box
+    /// and test, depth range): glEnable, glColorMask, glViewport and the like set every index,
+    /// so a host's indexed state is saved index by index.
+    static constexpr int kDrawBuffers = 8, kViewports = 16;  ///< GL 4.5's minimum maxima
+    struct DrawBuffer {
+        GLboolean blend, colorMask[4];
+    };
+    struct ViewportIndex {
+        GLfloat viewport[4];
+        GLint scissor[4];
+        GLboolean scissorTest;
+        GLdouble depthRange[2];
+    };
+    std::array<DrawBuffer, kDrawBuffers> drawBuffers_{};
+    std::array<ViewportIndex, kViewports> viewports_{};
     GLint depthFunc_ = 0, cullFace_ = 0, frontFace_ = 0, polygonMode_[2] = {}, clipOrigin_ = 0, clipDepth_ = 0;
-    GLboolean depthMask_ = GL_TRUE, colorMask_[4] = {};
+    GLboolean depthMask_ = GL_TRUE;
     /// Per face (0: front, 1: back): stencil function, reference, value mask, write mask, and
     /// the fail, depth-fail and pass operations.
     struct Stencil {
         GLint func, ref, valueMask, writeMask, fail, depthFail, pass;
     };
     std::array<Stencil, 2> stencil_{};
-    GLdouble depthRange_[2] = {};
-    GLint packAlignment_ = 4, unpackAlignment_ = 4, packRowLength_ = 0, unpackRowLength_ = 0, unpackImageHeight_ = 0;
-    GLint arrayBuffer_ = 0, dispatchIndirect_ = 0, drawIndirect_ = 0, pixelPack_ = 0, pixelUnpack_ = 0;
+    /// Every pixel-store parameter, with GL's default (what the passes assume): a host's skips
+    /// or alignment made uploads read past their data (a crash in the driver's memcpy).
+    static constexpr std::pair<GLenum, GLint> kPixelStore[] = {
+        {GL_PACK_SWAP_BYTES, 0},     {GL_PACK_LSB_FIRST, 0},    {GL_PACK_ROW_LENGTH, 0},   {GL_PACK_IMAGE_HEIGHT, 0},
+        {GL_PACK_SKIP_ROWS, 0},      {GL_PACK_SKIP_PIXELS, 0},  {GL_PACK_SKIP_IMAGES, 0},  {GL_PACK_ALIGNMENT, 4},
+        {GL_UNPACK_SWAP_BYTES, 0},   {GL_UNPACK_LSB_FIRST, 0},  {GL_UNPACK_ROW_LENGTH, 0}, {GL_UNPACK_IMAGE_HEIGHT, 0},
+        {GL_UNPACK_SKIP_ROWS, 0},    {GL_UNPACK_SKIP_PIXELS, 0}, {GL_UNPACK_SKIP_IMAGES, 0}, {GL_UNPACK_ALIGNMENT, 4}};
+    std::array<GLint, std::size(kPixelStore)> pixelStore_{};
+    GLint arrayBuffer_ = 0, dispatchIndirect_ = 0, drawIndirect_ = 0, pixelPack_ = 0, pixelUnpack_ = 0, queryBuffer_ = 0;
     GLint storageBuffer_ = 0, uniformBuffer_ = 0;
     std::array<TextureUnit, kGuardedTextureUnits> units_{};
     std::array<ImageUnit, kGuardedImageUnits> images_{};
