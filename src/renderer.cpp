@@ -156,6 +156,11 @@ struct Renderer::Impl {
 
     void setUpScene() {
         validateScene(scene);
+        // The scene's own probes are checked before anything is dropped: a failed call leaves
+        // the renderer as it was (it used to be left without probes, every later frame failing).
+        if (options.probes.empty() && options.placement == "scene" && method && method->usesProbes() && scene.mirrorCount() > 0 &&
+            !scene.probes.empty())
+            checkProbeBudget(scene.probes.size(), options.probeSize, layers());
         probes.reset();  // drop the old scene's GPU data before building the new one's
         autoCenters.clear();
         gpuScene.reset();
@@ -332,6 +337,8 @@ void Renderer::meshesChanged(const std::vector<std::size_t>& meshes) {
     for (std::size_t m : meshes)
         CT_CHECK_AS(ErrorKind::Usage, m < r.scene.meshes.size()) << "mesh " << m << ": the scene has " << r.scene.meshes.size();
     validateScene(r.scene);
+    // Meshes added or removed: the GPU scene holds another count (and a new mesh no bounds).
+    if (r.scene.meshes.size() != r.gpuScene->meshCount()) return sceneChanged();
     std::vector<Impl::ChangedMesh> changed;
     for (std::size_t m : meshes) {
         changed.push_back({m, r.gpuScene->meshBounds(m)});

@@ -327,6 +327,36 @@ TEST_F(RendererUpdatesGlTest, ChangedMaterialValuesMatchAFreshRenderer) {
     EXPECT_TRUE(mirrored.capture.info == freshMirrored.capture.info);
 }
 
+TEST_F(RendererUpdatesGlTest, AMeshAddedAndReportedThroughMeshesChangedMatchesAFreshRenderer) {
+    // The GPU scene held one mesh fewer: meshesChanged took the new mesh's bounds from it and
+    // threw std::out_of_range. A new mesh count is sceneChanged's work.
+    Scene scene = loadScene("torus");
+    const RenderOptions options = smallOptions();
+    Renderer renderer(scene, options);
+    renderer.render();
+    std::size_t grey = 0;
+    while (scene.materials[grey].mirror) ++grey;
+    scene.meshes.push_back(placed(makeUvSphere(0.3f, 12, 8), "added ball", int(grey), glm::vec3(0.8f, 0.6f, 0.4f)));
+    renderer.meshesChanged({scene.meshes.size() - 1});
+    const Frame after = frameOf(renderer), fresh = freshFrame(scene, options);
+    EXPECT_TRUE(after.image.rgba == fresh.image.rgba);
+    EXPECT_TRUE(after.capture.info == fresh.capture.info);
+}
+
+TEST_F(RendererUpdatesGlTest, AFailedSceneChangedLeavesTheRendererAsItWas) {
+    // Too many scene probes: sceneChanged refuses them before dropping anything. It used to
+    // drop the probes first, and every later frame failed with an internal error.
+    Scene scene = loadScene("torus");
+    const RenderOptions options = smallOptions();
+    Renderer renderer(scene, options);
+    const Image before = renderer.render();
+    const std::vector<glm::vec3> probes = scene.probes;
+    scene.probes.assign(std::size_t(kMaxProbes) + 1, glm::vec3(0.0f, 1.0f, 0.0f));
+    EXPECT_THROW(renderer.sceneChanged(), Error);
+    scene.probes = probes;
+    EXPECT_TRUE(renderer.render().rgba == before.rgba);
+}
+
 TEST_F(RendererUpdatesGlTest, TooManyProbesAreAUsageError) {
     const Scene scene = loadScene("torus");
     RenderOptions options = smallOptions();

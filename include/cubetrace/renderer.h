@@ -223,7 +223,7 @@ public:
 
     /// Call after moving meshes or changing their vertex data in place (positions, normals, uvs;
     /// the same vertex and index counts and the same indices — otherwise call sceneChanged, which
-    /// this also falls back to when a count, a mesh's material index or whether its material is
+    /// this also falls back to when the number of meshes, a count, a mesh's material index or whether its material is
     /// a mirror changed; a material's other values need materialsChanged): rewrites their vertices,
     /// refits what the
     /// method derives from the geometry (BVHs, planar's plane, parallax's box), re-places

@@ -65,6 +65,8 @@ public:
     /// False (and nothing written) when the material count, a material's texture or whether it
     /// is a mirror changed: build a new GpuScene then (textures, the mirrors' BVH).
     bool updateMaterials();
+    /// How many meshes were uploaded.
+    std::size_t meshCount() const { return ranges_.size(); }
     /// World bounds of a mesh as uploaded (kept with its vertices: no pass over them per use).
     const Bounds& meshBounds(std::size_t index) const { return ranges_.at(index).bounds; }
     /// The shared linear-mipmap-linear, repeat sampler of base colour textures.
