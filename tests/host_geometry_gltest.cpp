@@ -129,6 +129,16 @@ TEST_F(HostGeometryGlTest, BadBuffersAreClearErrors) {
     b.indexCount = 2;
     EXPECT_EQ(kindOf([&] { meshFromHostBuffers(b, "t", 0); }), ErrorKind::Usage) << "not triangles";
     b = host.layout;
+    b.positionOffset = std::numeric_limits<std::size_t>::max() - 3;  // passed as "no attribute" and read before the data
+    EXPECT_EQ(kindOf([&] { meshFromHostBuffers(b, "t", 0); }), ErrorKind::Usage) << "a huge position offset";
+    b = host.layout;
+    b.stride = std::numeric_limits<std::size_t>::max() / 2;  // (count - 1) * stride wraps
+    b.positionOffset = 0;
+    EXPECT_EQ(kindOf([&] { meshFromHostBuffers(b, "t", 0); }), ErrorKind::Usage) << "a stride that overflows";
+    b = host.layout;
+    b.indexCount = std::numeric_limits<std::size_t>::max() / 2 * 2 / 3 * 3;  // a multiple of 3 whose bytes wrap
+    EXPECT_EQ(kindOf([&] { meshFromHostBuffers(b, "t", 0); }), ErrorKind::Usage) << "an index count that overflows";
+    b = host.layout;
     b.vertexCount = 2;  // index 2 is past the vertices
     EXPECT_EQ(kindOf([&] { meshFromHostBuffers(b, "t", 0); }), ErrorKind::Input) << "index past the vertices";
     const float nan = std::numeric_limits<float>::quiet_NaN();

@@ -33,7 +33,7 @@ struct HostMeshBuffers {
 
 /// Reads the buffers back into a Mesh with this name, material (an index into the Scene's
 /// materials) and placement. Throws Error(Usage) for a missing buffer, a layout that does not
-/// fit a vertex in `stride`, or a range past a buffer's end, and Error(Input) for a
+/// fit a vertex in `stride`, more than 50 M vertices or indices, or a range past a buffer's end, and Error(Input) for a
 /// non-finite coordinate or an index past vertexCount, naming which. Needs the context current.
 Mesh meshFromHostBuffers(const HostMeshBuffers& buffers, std::string name, int material,
                          const glm::mat4& worldFromObject = glm::mat4(1.0f));

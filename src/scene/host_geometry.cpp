@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <vector>
 
 #include <cubetrace/error.h>
@@ -38,13 +39,18 @@ T load(const std::vector<std::uint8_t>& data, std::size_t at) {
 
 Mesh meshFromHostBuffers(const HostMeshBuffers& b, std::string name, int material, const glm::mat4& worldFromObject) {
     const std::size_t stride = b.stride == 0 ? 3 * sizeof(float) : b.stride;
-    const auto fits = [&](std::ptrdiff_t offset, std::size_t size) {
-        return offset < 0 || (std::size_t(offset) <= stride && size <= stride - std::size_t(offset));
-    };
-    CT_CHECK_AS(ErrorKind::Usage, fits(std::ptrdiff_t(b.positionOffset), 3 * sizeof(float)) && fits(b.normalOffset, 3 * sizeof(float)) &&
-                                      fits(b.uvOffset, 2 * sizeof(float)))
+    const auto fits = [&](std::size_t offset, std::size_t size) { return offset <= stride && size <= stride - offset; };
+    const auto fitsOptional = [&](std::ptrdiff_t offset, std::size_t size) { return offset < 0 || fits(std::size_t(offset), size); };
+    // positionOffset is unsigned: a huge one must not pass as "none" (it read before the data).
+    CT_CHECK_AS(ErrorKind::Usage, fits(b.positionOffset, 3 * sizeof(float)) && fitsOptional(b.normalOffset, 3 * sizeof(float)) &&
+                                      fitsOptional(b.uvOffset, 2 * sizeof(float)))
         << "HostMeshBuffers: a position, normal or uv does not fit in a " << stride << "-byte vertex";
     CT_CHECK_AS(ErrorKind::Usage, b.indexCount % 3 == 0) << "HostMeshBuffers::indexCount " << b.indexCount << " is not a multiple of 3";
+    // The loaders' limit, which also keeps the byte counts below from overflowing.
+    CT_CHECK_AS(ErrorKind::Usage, b.vertexCount <= loader::kMaxElements && b.indexCount <= loader::kMaxElements)
+        << "HostMeshBuffers: " << b.vertexCount << " vertices and " << b.indexCount << " indices, at most " << loader::kMaxElements << " each";
+    CT_CHECK_AS(ErrorKind::Usage, b.vertexCount <= 1 || b.vertexCount - 1 <= (std::numeric_limits<std::size_t>::max() - stride) / stride)
+        << "HostMeshBuffers: " << b.vertexCount << " vertices of " << stride << " bytes exceed the address space";
     // The last vertex need only hold its own attributes, not a whole stride.
     std::size_t lastEnd = b.positionOffset + 3 * sizeof(float);
     if (b.normalOffset >= 0) lastEnd = std::max(lastEnd, std::size_t(b.normalOffset) + 3 * sizeof(float));
