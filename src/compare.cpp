@@ -2,8 +2,6 @@
 #include <cubetrace/compare.h>
 
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -12,6 +10,7 @@
 #include <cubetrace/error.h>
 
 #include "passes/gbuffer.h"
+#include "passes/reflection_target.h"
 #include "reference/embree_tracer.h"
 #include "reference/metrics.h"
 #include "reference/rays.h"
@@ -162,6 +161,9 @@ CompareResult compareFrame(const Scene& scene, Image image, const FrameStats& st
         const glm::vec4 h = capture.hit[frameRays[i].pixel];
         method[i].status = TraceStatus(int(h.w + 0.5f));
         method[i].position = glm::vec3(h);
+        // Every method writes its path's extra mirror bounces (0 for one that follows none, as
+        // envmap): a sky or hit reached through another number of mirrors is not the reference's.
+        method[i].bounces = unpackRayInfo(capture.info[frameRays[i].pixel].y).bounces;
     }
     if (capture.countsFetches && !frameRays.empty()) {
         std::vector<double> fetches;
@@ -171,7 +173,8 @@ CompareResult compareFrame(const Scene& scene, Image image, const FrameStats& st
         double sum = 0.0;
         for (double f : fetches) sum += f;
         out.fetchesMean = sum / double(fetches.size());
-        out.fetchesMedian = fetches[fetches.size() / 2];
+        const std::size_t n = fetches.size();
+        out.fetchesMedian = n % 2 == 1 ? fetches[n / 2] : 0.5 * (fetches[n / 2 - 1] + fetches[n / 2]);
         // Nearest-rank percentile: the smallest count that 99 % of the rays stay at or below.
         out.fetchesP99 = fetches[std::min(fetches.size() - 1, std::size_t(std::ceil(0.99 * double(fetches.size()))) - 1)];
     }
@@ -179,16 +182,6 @@ CompareResult compareFrame(const Scene& scene, Image image, const FrameStats& st
         double sum = 0.0;  // exact: a frame's bytes stay far below 2^53
         for (const ReflectionRay& ray : frameRays) sum += double(capture.info[ray.pixel].z);
         out.bytesPerRay = sum / double(frameRays.size());
-    }
-    if (std::getenv("CT_DUMP")) for (std::size_t i = 0; i < frameRays.size(); ++i) {
-        const double e = relativeHitError(method[i], reference[i]);
-        if ((method[i].status == TraceStatus::Hit && !(e <= 0.01)) || method[i].status == TraceStatus::Unresolved) {
-            const ReferenceHit& r = reference[i];
-            std::fprintf(stderr, "FH px %u,%u b%d err %.3f o %.3f %.3f %.3f d %.3f %.3f %.3f ref %.3f %.3f %.3f mesh %u m %.3f %.3f %.3f info %u %x st %d\n",
-              frameRays[i].pixel % capture.width, frameRays[i].pixel / capture.width, r.bounces, e, r.origin.x, r.origin.y, r.origin.z,
-              r.direction.x, r.direction.y, r.direction.z, r.position.x, r.position.y, r.position.z, r.mesh,
-              method[i].position.x, method[i].position.y, method[i].position.z, capture.info[frameRays[i].pixel].x, capture.info[frameRays[i].pixel].y, int(method[i].status));
-        }
     }
     const HitMetrics hits = computeHitMetrics(method, reference);
     out.hitAccuracy = hits.hitAccuracy;

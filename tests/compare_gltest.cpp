@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include <cubetrace/compare.h>
+#include <cubetrace/renderer.h>
 
 #include "scene/mesh_builder.h"
 #include "testsupport/gl_fixture.h"
@@ -45,6 +46,23 @@ TEST_F(CompareGlTest, BytesPerRayIsTheMeanOverTheComparedRays) {
         EXPECT_EQ(r.mirrorPixels, r.stats.rays.mirror) << method;
         EXPECT_DOUBLE_EQ(*r.bytesPerRay, *r.stats.rays.bytesPerRay()) << method;
     }
+}
+
+TEST_F(CompareGlTest, ARayThroughAnotherNumberOfMirrorsIsNotAccurate) {
+    // The same end point or sky reached through another number of mirrors is another path:
+    // compareFrame reads each ray's bounces from the method (info bits 12-15). It read none, and
+    // envmap's sky rays that the reference saw leave after two bounces of the torus counted.
+    const Scene scene = loadScene("torus");
+    const RenderOptions options{.width = 48, .height = 48, .probeSize = 32, .method = "exact"};
+    Renderer renderer(scene, options);
+    FrameStats stats;
+    FrameCapture capture;
+    Image image = renderer.render(&stats, &capture);
+    const CompareResult right = compareFrame(scene, image, stats, capture);
+    EXPECT_GT(right.hitAccuracy, 0.999);
+    for (glm::uvec4& info : capture.info) info.y += 1u << 12;  // one more bounce on every ray
+    const CompareResult wrong = compareFrame(scene, image, stats, capture, {.reference = &right.referenceFrame});
+    EXPECT_EQ(wrong.hitAccuracy, 0.0);
 }
 
 TEST_F(CompareGlTest, SceneWithoutMirrorsGivesZeroPixelsAndFiniteFigures) {
