@@ -299,6 +299,7 @@ struct Renderer::Impl {
         stats.height = options.height;
         stats.probeSize = probes ? options.probeSize : 0;
         stats.layers = probes ? probes->layers : 0;
+        stats.countsFetches = method->countsFetches();
         stats.probeBytes = probes ? probeBytes(probes->probes.size(), probes->size, probes->layers) : 0.0;
         stats.probes.clear();
         if (probes)

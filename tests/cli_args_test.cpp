@@ -6,6 +6,7 @@
 #include <cubetrace/error.h>
 
 #include "args.h"
+#include "tool_args.h"
 #include "testsupport/temp_dir.h"
 
 namespace cubetrace {
@@ -91,6 +92,27 @@ TEST(CliArgs, ReadsEyePointsFromAFileAndNamesTheBadLine) {
     std::ofstream(path) << "# nothing\n";
     EXPECT_THROW(cli::readPointsFile(path, "--eyes"), Error);
     EXPECT_THROW(cli::readPointsFile((dir / "missing.txt").string(), "--eyes"), Error);
+}
+
+TEST(CliArgs, StatsJsonGivesNullsForWhatAMethodDoesNotHave) {
+    // exact has no probes and counts no fetches: no probe share of 1.0, no mean of 0 fetches.
+    Scene scene;
+    FrameStats stats;
+    stats.method = "exact";
+    stats.rays.mirror = 10;
+    stats.rays.hit = 10;
+    const nlohmann::json none = cli::statsJson(scene, stats);
+    for (const char* key : {"probe_answered", "probe_share", "fallback_share", "fetches_mean", "fetches_max"})
+        EXPECT_TRUE(none["rays"][key].is_null()) << key;
+    stats.method = "cubetrace";
+    stats.probeSize = 64;
+    stats.countsFetches = true;
+    stats.rays.fetches = 200;
+    stats.rays.fallback = 2;
+    const nlohmann::json some = cli::statsJson(scene, stats);
+    EXPECT_EQ(some["rays"]["probe_answered"], 8);
+    EXPECT_DOUBLE_EQ(some["rays"]["probe_share"].get<double>(), 0.8);
+    EXPECT_DOUBLE_EQ(some["rays"]["fetches_mean"].get<double>(), 20.0);
 }
 
 }  // namespace

@@ -127,13 +127,14 @@ nlohmann::json statsJson(const Scene& scene, const FrameStats& st) {
                  {"unresolved", r.unresolved},
                  {"fallback", r.fallback},
                  {"unresolved_share", r.share(r.unresolved)},
-                 {"probe_answered", r.probeAnswered()},
-                 {"probe_share", r.share(r.probeAnswered())},
-                 {"fallback_share", r.share(r.fallback)},
+                 // Methods without probes (exact, planar, parallax's box) have no probe answers: null.
+                 {"probe_answered", st.probeSize > 0 ? nlohmann::json(r.probeAnswered()) : nlohmann::json(nullptr)},
+                 {"probe_share", st.probeSize > 0 ? nlohmann::json(r.share(r.probeAnswered())) : nlohmann::json(nullptr)},
+                 {"fallback_share", st.probeSize > 0 ? nlohmann::json(r.share(r.fallback)) : nlohmann::json(nullptr)},
                  {"layer_hits", r.layerHits},
                  {"unknown_reasons", unknownReasonsJson(r.unknownReasons)},
-                 {"fetches_mean", r.mirror ? double(r.fetches) / double(r.mirror) : 0.0},
-                 {"fetches_max", r.fetchesMax},
+                 {"fetches_mean", st.countsFetches ? nlohmann::json(r.mirror ? double(r.fetches) / double(r.mirror) : 0.0) : nlohmann::json(nullptr)},
+                 {"fetches_max", st.countsFetches ? nlohmann::json(r.fetchesMax) : nlohmann::json(nullptr)},
                  {"bytes_per_ray", optionalNumber(r.bytesPerRay())}};
     j["triangles"] = scene.triangleCount();
     nlohmann::json t = nlohmann::json::object();

@@ -140,6 +140,7 @@ struct FrameStats {
     std::string method;
     int width = 0, height = 0, probeSize = 0;
     int layers = 0;          ///< probe depth layers (0 for methods without probes)
+    bool countsFetches = false;  ///< whether rays.fetches counts (cubemap tracing) or stays 0
     double probeBytes = 0;   ///< GPU memory of the probe set: every channel, layer and the hierarchy
     std::vector<glm::vec3> probes;
     std::size_t mirrorPixels = 0;
