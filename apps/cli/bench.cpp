@@ -224,6 +224,7 @@ Row makeRow(const Scene& scene, const CompareResult& r, const std::vector<FrameS
     row.hitAccuracy = r.hitAccuracy;
     row.hitAccuracyStrict = r.hitAccuracyStrict;
     row.falseHits = r.falseHits;
+    row.missedHits = r.missedHits;
     row.unresolved = r.unresolved;
     row.mae = r.mae;
     row.psnr = r.psnrDb;

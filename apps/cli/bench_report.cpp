@@ -89,7 +89,15 @@ std::string ms(double v) {
     return fixed(v, a >= 100 ? 0 : a >= 10 ? 1 : a >= 1 ? 2 : 3);
 }
 
-std::string percent(double v, int digits) { return std::isfinite(v) ? fixed(100.0 * v, digits) + " %" : fixed(v, 0); }
+std::string percent(double v, int digits) {
+    if (!std::isfinite(v)) return fixed(v, 0);
+    // A share that rounding would show as 0 or as all of them says so: one false hit in 100k
+    // rays is not "0.00 %", nor is one miss "100.00 %".
+    const double unit = std::pow(10.0, -digits), p = 100.0 * v;
+    if (v > 0.0 && p < 0.5 * unit) return "< " + fixed(unit, digits) + " %";
+    if (v < 1.0 && p >= 100.0 - 0.5 * unit) return "> " + fixed(100.0 - unit, digits) + " %";
+    return fixed(p, digits) + " %";
+}
 
 std::string clockTime(double seconds) {
     const long s = std::lround(std::max(0.0, seconds));
@@ -351,10 +359,10 @@ std::string resultsMarkdown(const ReportInputs& in) {
     for (const SceneReport& sc : in.scenes) {
         s += "\n### " + sc.name + "\n\n" + sc.description + "; " + std::to_string(sc.triangles) + " triangles, " +
              std::to_string(sc.mirrorPixels) + " mirror pixels.\n\n";
-        s += "| method | probe | layers | budget | probes | hit acc. | strict | false hits | unresolved | coverage | MAE | "
+        s += "| method | probe | layers | budget | probes | hit acc. | strict | false hits | missed | unresolved | coverage | MAE | "
              "PSNR dB | fetches mean / p99 | bytes / ray |";
         for (const std::string& p : passes) s += " " + p + " ms |";
-        s += "\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|";
+        s += "\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|";
         for (std::size_t i = 0; i < passes.size(); ++i) s += "---:|";
         s += "\n";
         bool blind = false;
@@ -364,7 +372,7 @@ std::string resultsMarkdown(const ReportInputs& in) {
             s += "| `" + r.method + "` | " + probeLabel(r.probeSize) + " | " + layersCell(r) + " | " +
                  budgetLabel(r.probeBudget) + " | " + (r.probeSize ? std::to_string(r.probes.size()) : "–") + " | " +
                  percent(r.hitAccuracy, 2) + " | " + percent(r.hitAccuracyStrict, 2) + " | " + percent(r.falseHits, 2) +
-                 " | " + percent(r.unresolved, 2) + " | " + (r.coverage ? percent(*r.coverage, 1) : "–") + " | " +
+                 " | " + percent(r.missedHits, 2) + " | " + percent(r.unresolved, 2) + " | " + (r.coverage ? percent(*r.coverage, 1) : "–") + " | " +
                  fixed(r.mae, 2) + " | " + fixed(r.psnr, 1) + " | " +
                  (r.fetchesMean ? fixed(*r.fetchesMean, 1) + " / " + fixed(*r.fetchesP99, 0) : "–") + " | " +
                  (r.bytesPerRay ? fixed(*r.bytesPerRay, 0) : "–") + " |";
@@ -509,10 +517,10 @@ std::string reportHtml(const ReportInputs& in) {
         // The table: every row of the scene.
         h << "<div class=\"tablewrap\"><table class=\"data\"><tr><th class=\"l\" rowspan=\"2\">method</th>"
              "<th rowspan=\"2\">probe</th><th rowspan=\"2\">layers</th><th rowspan=\"2\">budget</th>"
-             "<th rowspan=\"2\">probes</th><th colspan=\"5\">share of mirror rays</th><th colspan=\"3\">colour</th>"
+             "<th rowspan=\"2\">probes</th><th colspan=\"6\">share of mirror rays</th><th colspan=\"3\">colour</th>"
              "<th rowspan=\"2\">fetches / ray<br>mean / med / p99</th><th rowspan=\"2\">bytes / ray<br>mean</th><th colspan=\""
           << passes.size() << "\">time per frame: median ms (± half the range)</th></tr>\n<tr><th>hit acc.</th>"
-             "<th>strict</th><th>false hits</th><th>unresolved</th><th>coverage</th><th>MAE</th><th>PSNR dB</th><th>SSIM</th>";
+             "<th>strict</th><th>false hits</th><th>missed</th><th>unresolved</th><th>coverage</th><th>MAE</th><th>PSNR dB</th><th>SSIM</th>";
         for (const std::string& p : passes) h << "<th>" << htmlEscape(p) << "</th>";
         h << "</tr>\n";
         bool blind = false;
@@ -526,7 +534,7 @@ std::string reportHtml(const ReportInputs& in) {
                   << "</td><td title=\"" << htmlEscape(r.probeSource.empty() ? "no probes" : "probes from: " + r.probeSource)
                   << "\">" << (r.probeSize ? std::to_string(r.probes.size()) : "–") << "</td><td>" << percent(r.hitAccuracy, 2) << "</td><td>"
                   << percent(r.hitAccuracyStrict, 2) << "</td><td>" << percent(r.falseHits, 2) << "</td><td>"
-                  << percent(r.unresolved, 2) << "</td><td>" << (r.coverage ? percent(*r.coverage, 1) : "–")
+                  << percent(r.missedHits, 2) << "</td><td>" << percent(r.unresolved, 2) << "</td><td>" << (r.coverage ? percent(*r.coverage, 1) : "–")
                   << "</td><td>" << fixed(r.mae, 2) << "</td><td>" << fixed(r.psnr, 1)
                   << "</td><td>" << fixed(r.ssim, 3) << "</td><td>"
                   << (r.fetchesMean ? fixed(*r.fetchesMean, 1) + " / " + fixed(*r.fetchesMedian, 0) + " / " +

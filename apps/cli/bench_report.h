@@ -25,7 +25,7 @@ namespace cubetrace::cli::bench {
 double median(std::vector<double> v);
 std::string fixed(double v, int digits);                ///< "–" for NaN, "∞" for infinity
 std::string ms(double v);                               ///< milliseconds, three significant digits
-std::string percent(double v, int digits = 1);          ///< 0.123 -> "12.3 %"
+std::string percent(double v, int digits = 1);          ///< 0.123 -> "12.3 %"; 1e-6 -> "< 0.1 %", 0.99999 -> "> 99.9 %"
 std::string clockTime(double seconds);                  ///< "m:ss" or "h:mm:ss"
 std::string probeLabel(int size);                       ///< "512²"; "–" for 0 (no probes)
 std::string budgetLabel(const std::optional<int>& b);   ///< "4"; "–" where the placement used none
@@ -59,7 +59,7 @@ struct Row {
     std::size_t mirrorPixels = 0, triangles = 0;
     nlohmann::json metrics;  ///< the compared frame's metrics.json, as `compare` writes it (metricsJson)
     std::string timing, glRenderer;
-    double hitAccuracy = 0, hitAccuracyStrict = 0, falseHits = 0, unresolved = 0, mae = 0, psnr = 0, ssim = 0;
+    double hitAccuracy = 0, hitAccuracyStrict = 0, falseHits = 0, missedHits = 0, unresolved = 0, mae = 0, psnr = 0, ssim = 0;
     double referenceMs = 0;
     bool referenceReused = false;
     std::optional<double> fetchesMean, fetchesMedian, fetchesP99;

@@ -143,11 +143,15 @@ int runCompare(const SceneArgs& sceneArgs, const FrameArgs& frameArgs, const std
     if (r.mirrorPixels == 0)
         std::fprintf(stderr, "cubetrace: warning: no mirror pixel in view: nothing was traced, and the figures below count "
                              "no ray (make a mesh or material a mirror with --mirror NAME)\n");
-    std::printf("  %-22s %10.4f\n", "hit accuracy (1 %)", r.hitAccuracy);
-    std::printf("  %-22s %10.4f\n", "hit accuracy (0.1 %)", r.hitAccuracyStrict);
-    std::printf("  %-22s %10.4f\n", "false hits", r.falseHits);
-    std::printf("  %-22s %10.4f\n", "missed hits", r.missedHits);
-    std::printf("  %-22s %10.4f\n", "unresolved", r.unresolved);
+    // Shares with their ray counts: at 512² one false hit is 0.00001, which four decimals hide.
+    const auto share = [&](const char* name, double v) {
+        std::printf("  %-22s %10.4f  (%.0f rays)\n", name, v, std::round(v * double(r.mirrorPixels)));
+    };
+    share("hit accuracy (1 %)", r.hitAccuracy);
+    share("hit accuracy (0.1 %)", r.hitAccuracyStrict);
+    share("false hits", r.falseHits);
+    share("missed hits", r.missedHits);
+    share("unresolved", r.unresolved);
     std::printf("  %-22s %10.3f\n", "MAE (0..255)", r.mae);
     if (std::isfinite(r.psnrDb))
         std::printf("  %-22s %10.2f\n", "PSNR (dB)", r.psnrDb);
