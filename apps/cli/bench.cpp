@@ -565,6 +565,10 @@ int runBench(const BenchOptions& options) {
         reports.push_back(std::move(report));
     }
     progress.finish();
+    for (const SceneReport& r : reports)
+        if (r.mirrorPixels == 0)
+            std::fprintf(stderr, "bench: warning: scene '%s': no mirror pixel in view at %dx%d; its rows count no ray and are left out of the summary\n",
+                         r.name.c_str(), options.width, options.height);
 
     const std::vector<SummaryLine> summary = summarize(rows, methods, key);
     const double wallSeconds = std::chrono::duration<double>(Clock::now() - wallStart).count();

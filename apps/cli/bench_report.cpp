@@ -182,7 +182,8 @@ std::vector<SummaryLine> summarize(const std::vector<Row>& rows, const std::vect
     for (const std::string& m : methods) {
         std::vector<double> acc, fh, refl, fetch, bytes, cover;
         for (const Row& r : rows) {
-            if (r.method != m || !key.holds(r)) continue;
+            // A frame without a mirror pixel traced no ray: its 0 % says nothing of the method.
+            if (r.method != m || !key.holds(r) || r.mirrorPixels == 0) continue;
             acc.push_back(r.hitAccuracy);
             fh.push_back(r.falseHits);
             refl.push_back(r.passMedian("reflection"));
