@@ -2,6 +2,8 @@
 // normals and mirror mask, its camera matrices) are those of cubetrace's own frame.
 #include <gtest/gtest.h>
 
+#include <utility>
+
 #include <cmath>
 #include <vector>
 
@@ -160,6 +162,27 @@ TEST_F(HostFrameGlTest, AMissingOrMisfitTextureIsAUsageError) {
     } catch (const Error& e) {
         EXPECT_NE(std::string(e.what()).find("mirrorTexture: not a texture"), std::string::npos) << e.what();
     }
+    // A mirror mask in a normalized format (read through an unsigned-integer sampler: undefined)
+    // and normals in an integer one.
+    GLuint unorm = 0, integer = 0;
+    glCreateTextures(GL_TEXTURE_2D, 1, &unorm);
+    glTextureStorage2D(unorm, 1, GL_R8, 32, 32);
+    glCreateTextures(GL_TEXTURE_2D, 1, &integer);
+    glTextureStorage2D(integer, 1, GL_RGBA32I, 32, 32);
+    for (const auto& [f, needle] : {std::pair{HostFrame{.depthTexture = fit.depth, .normalTexture = fit.normal, .mirrorTexture = unorm},
+                                             "mirrorTexture: an unsigned-integer format"},
+                                   std::pair{HostFrame{.depthTexture = fit.depth, .normalTexture = integer, .mirrorTexture = fit.mirror},
+                                             "normalTexture: a float or normalized format"}}) {
+        try {
+            r.traceHostFrame(f);
+            ADD_FAILURE() << "no error for " << needle;
+        } catch (const Error& e) {
+            EXPECT_EQ(e.kind(), ErrorKind::Usage);
+            EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+        }
+    }
+    glDeleteTextures(1, &unorm);
+    glDeleteTextures(1, &integer);
 }
 
 }  // namespace

@@ -260,7 +260,8 @@ public:
     void renderFrame(FrameStats* stats = nullptr, FrameCapture* capture = nullptr);
     /// Traces the reflections of a frame the host drew (HostFrame), baking probes first as
     /// renderFrame does, and composes nothing: reflectionTexture() then holds them. Throws
-    /// Error(Usage) for a texture that is missing or of another size than the renderer's.
+    /// Error(Usage) for a texture that is missing, of another size than the renderer's, or of
+    /// the wrong kind of format (an integer depth or normal texture, a non-integer mirror mask).
     void traceHostFrame(const HostFrame& frame, FrameStats* stats = nullptr);
     /// The last frame's reflections (renderFrame or traceHostFrame): RGBA16F, linear reflected
     /// radiance per mirror pixel, the first mirror's own reflectance not applied (the host

@@ -12,7 +12,11 @@ namespace cubetrace {
 namespace {
 constexpr unsigned kSsboMeshMaterials = 6;  // shaders/host_gbuffer.comp.glsl
 
-void checkTexture(unsigned texture, std::string_view what, int width, int height) {
+/// What a texture's channels hold: read through a float sampler (normalized or float) or an
+/// unsigned-integer one; a texture of the other kind reads undefined values.
+enum class Channels { Float, UnsignedInteger };
+
+void checkTexture(unsigned texture, std::string_view what, int width, int height, Channels channels) {
     CT_CHECK_AS(ErrorKind::Usage, texture != 0 && glIsTexture(texture)) << "HostFrame::" << what << ": not a texture";
     GLint target = 0, w = 0, h = 0;
     glGetTextureParameteriv(texture, GL_TEXTURE_TARGET, &target);
@@ -21,6 +25,16 @@ void checkTexture(unsigned texture, std::string_view what, int width, int height
     glGetTextureLevelParameteriv(texture, 0, GL_TEXTURE_HEIGHT, &h);
     CT_CHECK_AS(ErrorKind::Usage, w == width && h == height)
         << "HostFrame::" << what << " is " << w << "x" << h << ", the renderer's frame " << width << "x" << height;
+    // The type of its first channel: a depth format reports it as its depth type.
+    GLint type = GL_NONE;
+    glGetTextureLevelParameteriv(texture, 0, GL_TEXTURE_RED_TYPE, &type);
+    if (type == GL_NONE) glGetTextureLevelParameteriv(texture, 0, GL_TEXTURE_DEPTH_TYPE, &type);
+    const bool ok = channels == Channels::UnsignedInteger
+                        ? type == GL_UNSIGNED_INT
+                        : type == GL_FLOAT || type == GL_UNSIGNED_NORMALIZED || type == GL_SIGNED_NORMALIZED;
+    CT_CHECK_AS(ErrorKind::Usage, ok) << "HostFrame::" << what << ": "
+                                      << (channels == Channels::UnsignedInteger ? "an unsigned-integer format (R8UI, R16UI, R32UI, ...) is needed"
+                                                                                : "a float or normalized format is needed, not an integer one");
 }
 }  // namespace
 
@@ -32,9 +46,9 @@ HostGBufferPass::HostGBufferPass(const gl::ShaderSources& shaders)
 }
 
 void HostGBufferPass::run(const GpuScene& gpu, const HostFrame& frame, GBuffer& g) {
-    checkTexture(frame.depthTexture, "depthTexture", g.width, g.height);
-    checkTexture(frame.normalTexture, "normalTexture", g.width, g.height);
-    checkTexture(frame.mirrorTexture, "mirrorTexture", g.width, g.height);
+    checkTexture(frame.depthTexture, "depthTexture", g.width, g.height, Channels::Float);
+    checkTexture(frame.normalTexture, "normalTexture", g.width, g.height, Channels::Float);
+    checkTexture(frame.mirrorTexture, "mirrorTexture", g.width, g.height, Channels::UnsignedInteger);
     std::vector<std::uint32_t> materials;
     for (const Mesh& m : gpu.scene().meshes) materials.push_back(std::uint32_t(m.material));
     if (materials.empty()) materials.push_back(0);  // a buffer is never empty
