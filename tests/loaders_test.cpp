@@ -493,6 +493,17 @@ TEST(GltfLoaderTest, ProbesAreEmptyLeafNodesNamedProbeInAnyCase) {
     expectNear(scene.probes[2], glm::vec3(0, 5, 1));
 }
 
+TEST(GltfLoaderTest, ExtrasMirrorMayBeANumber) {
+    // Blender writes a custom property "mirror" as the number 1 unless it is made a boolean.
+    TempDir dir;
+    Asset a = referenceAsset();
+    a.doc["materials"][2]["extras"] = {{"mirror", 1}};
+    a.doc["materials"][1]["extras"] = {{"mirror", 0}};
+    const Scene scene = cubetrace::loadGltf(writeGltf(dir, a));
+    EXPECT_FALSE(scene.materials[1].mirror);
+    EXPECT_TRUE(scene.materials[2].mirror);
+}
+
 TEST(GltfLoaderTest, MirrorNamesMatchAMeshsPartsAndItsNode) {
     TempDir dir;
     Asset a = referenceAsset();

@@ -379,10 +379,19 @@ void GltfReader::readMaterials() {
                 fail(where + ": base colour texture's texCoord " + std::to_string(pbr.baseColorTexture.texCoord) + " is negative");
         }
         // A metal with no roughness is what exporters write for a mirror; extras {"mirror": true}
-        // marks one explicitly (Blender: custom property "mirror" with "Include custom properties").
+        // marks one explicitly (Blender: custom property "mirror" with "Include custom properties",
+        // which Blender writes as the number 1 unless the property is made a boolean).
         const bool polishedMetal = pbr.metallicFactor >= 0.99 && pbr.roughnessFactor <= 0.01;
-        const bool markedMirror = gm.extras.IsObject() && gm.extras.Has("mirror") &&
-                                  gm.extras.Get("mirror").IsBool() && gm.extras.Get("mirror").Get<bool>();
+        bool markedMirror = false;
+        if (gm.extras.IsObject() && gm.extras.Has("mirror")) {
+            const tinygltf::Value& v = gm.extras.Get("mirror");
+            if (v.IsBool())
+                markedMirror = v.Get<bool>();
+            else if (v.IsNumber())
+                markedMirror = v.GetNumberAsDouble() != 0.0;
+            else
+                loader::warn(path_, where + ": extras \"mirror\" is neither a boolean nor a number; ignored");
+        }
         m.mirror = polishedMetal || markedMirror;
         if (m.mirror) m.reflectance = glm::vec3(m.baseColor);  // a metal's F0 is its base colour
         scene_.materials.push_back(std::move(m));
