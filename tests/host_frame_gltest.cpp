@@ -2,6 +2,7 @@
 // normals and mirror mask, its camera matrices) are those of cubetrace's own frame.
 #include <gtest/gtest.h>
 
+#include <memory>
 #include <utility>
 
 #include <cmath>
@@ -50,46 +51,73 @@ std::vector<glm::uvec4> readUint4(GLuint texture, int w, int h) {
     return out;
 }
 
+/// A G-buffer as a host would have drawn it, from a renderer's own frame `own` of `camera`:
+/// window depth (the same camera, as matrices), normals with no mirror flag and some turned
+/// away from the eye, and the mirror mesh's index + 1 where it is.
+struct HostGBuffer {
+    explicit HostGBuffer(int w, int h) : textures(w, h) {}
+    HostTextures textures;
+    HostFrame frame;
+    std::vector<float> depth;
+    std::vector<glm::vec4> normal;
+    std::vector<std::uint32_t> mirror;
+    std::size_t mirrors = 0;
+};
+
+std::unique_ptr<HostGBuffer> hostGBufferOf(const Scene& scene, const Camera& cam, const FrameCapture& own, int w, int h) {
+    auto g = std::make_unique<HostGBuffer>(w, h);
+    const CameraUniforms u = makeCameraUniforms(cam, scene.worldBounds(), w, h);
+    g->frame.view = glm::lookAt(cam.position, cam.target, cam.up);
+    g->frame.projection = u.clipFromWorld * glm::inverse(g->frame.view);
+    g->depth.assign(std::size_t(w * h), 1.0f);
+    g->normal.assign(g->depth.size(), glm::vec4(0.0f));
+    g->mirror.assign(g->depth.size(), 0u);
+    for (std::size_t i = 0; i < g->depth.size(); ++i) {
+        if (own.position[i].w < 0.5f) continue;
+        const glm::vec4 clip = u.clipFromWorld * glm::vec4(glm::vec3(own.position[i]), 1.0f);
+        g->depth[i] = clip.z / clip.w * 0.5f + 0.5f;
+        g->normal[i] = glm::vec4(glm::vec3(own.normal[i]) * (i % 3 == 0 ? -2.0f : 1.0f), 0.0f);  // either side, any length
+        if (own.normal[i].w > 0.5f) {
+            g->mirror[i] = own.ids[i].x;
+            ++g->mirrors;
+        }
+    }
+    glTextureSubImage2D(g->textures.depth, 0, 0, 0, w, h, GL_RED, GL_FLOAT, g->depth.data());
+    glTextureSubImage2D(g->textures.normal, 0, 0, 0, w, h, GL_RGBA, GL_FLOAT, g->normal.data());
+    glTextureSubImage2D(g->textures.mirror, 0, 0, 0, w, h, GL_RED_INTEGER, GL_UNSIGNED_INT, g->mirror.data());
+    g->frame.depthTexture = g->textures.depth;
+    g->frame.normalTexture = g->textures.normal;
+    g->frame.mirrorTexture = g->textures.mirror;
+    return g;
+}
+
+/// Mirror pixels whose reflection is within 1 % in every channel in both.
+std::size_t sameReflections(const std::vector<std::uint32_t>& mirror, const std::vector<glm::vec4>& a, const std::vector<glm::vec4>& b) {
+    std::size_t same = 0;
+    for (std::size_t i = 0; i < mirror.size(); ++i) {
+        const glm::vec3 d = glm::abs(glm::vec3(a[i]) - glm::vec3(b[i]));
+        same += mirror[i] != 0 && std::max(d.x, std::max(d.y, d.z)) <= 0.01f;
+    }
+    return same;
+}
+
 TEST_F(HostFrameGlTest, ReflectionsFromTheHostsGBufferAreCubetracesOwn) {
     const Scene scene = loadScene("torus");
     const int w = 64, h = 64;
     const RenderOptions options{.width = w, .height = h, .probeSize = 64};
-    // cubetrace's own frame, and its G-buffer as a host would have drawn it: window depth (the
-    // same camera, as matrices), normals with no mirror flag and some turned away from the eye,
-    // and the mirror mesh's index + 1 where it is.
+    // cubetrace's own frame, and its G-buffer as a host would have drawn it.
     FrameCapture own;
     Renderer a(scene, options);
     a.renderFrame(nullptr, &own);
     const std::vector<glm::vec4> ownColor = readFloat4(a.reflectionTexture(), w, h);
     const std::vector<glm::uvec4> ownInfo = readUint4(a.reflectionInfoTexture(), w, h);
-
-    const Camera& cam = scene.camera;
-    const CameraUniforms u = makeCameraUniforms(cam, scene.worldBounds(), w, h);
-    HostFrame frame;
-    frame.view = glm::lookAt(cam.position, cam.target, cam.up);
-    frame.projection = u.clipFromWorld * glm::inverse(frame.view);
-    std::vector<float> depth(std::size_t(w * h), 1.0f);
-    std::vector<glm::vec4> normal(depth.size(), glm::vec4(0.0f));
-    std::vector<std::uint32_t> mirror(depth.size(), 0u);
-    std::size_t mirrors = 0;
-    for (std::size_t i = 0; i < depth.size(); ++i) {
-        if (own.position[i].w < 0.5f) continue;
-        const glm::vec4 clip = u.clipFromWorld * glm::vec4(glm::vec3(own.position[i]), 1.0f);
-        depth[i] = clip.z / clip.w * 0.5f + 0.5f;
-        normal[i] = glm::vec4(glm::vec3(own.normal[i]) * (i % 3 == 0 ? -2.0f : 1.0f), 0.0f);  // either side, any length
-        if (own.normal[i].w > 0.5f) {
-            mirror[i] = own.ids[i].x;
-            ++mirrors;
-        }
-    }
+    const std::unique_ptr<HostGBuffer> g = hostGBufferOf(scene, scene.camera, own, w, h);
+    const HostFrame& frame = g->frame;
+    const std::vector<float>& depth = g->depth;
+    const std::vector<glm::vec4>& normal = g->normal;
+    const std::vector<std::uint32_t>& mirror = g->mirror;
+    const std::size_t mirrors = g->mirrors;
     ASSERT_GT(mirrors, 300u);
-    const HostTextures host(w, h);
-    glTextureSubImage2D(host.depth, 0, 0, 0, w, h, GL_RED, GL_FLOAT, depth.data());
-    glTextureSubImage2D(host.normal, 0, 0, 0, w, h, GL_RGBA, GL_FLOAT, normal.data());
-    glTextureSubImage2D(host.mirror, 0, 0, 0, w, h, GL_RED_INTEGER, GL_UNSIGNED_INT, mirror.data());
-    frame.depthTexture = host.depth;
-    frame.normalTexture = host.normal;
-    frame.mirrorTexture = host.mirror;
 
     Renderer b(scene, options);
     FrameStats stats;
@@ -133,6 +161,27 @@ TEST_F(HostFrameGlTest, ReflectionsFromTheHostsGBufferAreCubetracesOwn) {
         same += (hostInfo[i].y & 0xFu) == (ownInfo[i].y & 0xFu) && std::max(d.x, std::max(d.y, d.z)) <= 0.01f;
     }
     EXPECT_GE(double(same), 0.99 * double(mirrors)) << same << " of " << mirrors;
+}
+
+TEST_F(HostFrameGlTest, PlanarTracesTheHostsCameraNotTheScenes) {
+    // planar draws the mirror image of the scene from the camera's mirror image: with a host's
+    // frame that is the host's camera. It took the scene's, and most mirror pixels showed the
+    // reflection seen from there.
+    const Scene scene = loadScene("planar");
+    Scene moved = scene;
+    moved.camera.position += glm::vec3(0.8f, 0.3f, 0.0f);
+    const int w = 64, h = 64;
+    const RenderOptions options{.width = w, .height = h, .probeSize = 32, .method = "planar"};
+    FrameCapture own;
+    Renderer a(moved, options);
+    a.renderFrame(nullptr, &own);
+    const std::vector<glm::vec4> ownColor = readFloat4(a.reflectionTexture(), w, h);
+    const std::unique_ptr<HostGBuffer> g = hostGBufferOf(moved, moved.camera, own, w, h);
+    ASSERT_GT(g->mirrors, 300u);
+    Renderer b(scene, options);  // the scene's own camera is elsewhere
+    b.traceHostFrame(g->frame);
+    const std::size_t same = sameReflections(g->mirror, readFloat4(b.reflectionTexture(), w, h), ownColor);
+    EXPECT_GE(double(same), 0.99 * double(g->mirrors)) << same << " of " << g->mirrors;
 }
 
 TEST_F(HostFrameGlTest, AMissingOrMisfitTextureIsAUsageError) {

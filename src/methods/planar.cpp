@@ -85,8 +85,10 @@ void PlanarMethod::trace(const FrameInputs& in, ReflectionTarget& target) {
     CT_CHECK(&in.scene.scene() == &scene_) << "planar: traced with another scene than it was made for";
     if (!plane_) return;  // no mirror, no mirror pixels
     if (view_.width != target.width || view_.height != target.height) makeView(target.width, target.height);
-    const Camera& camera = scene_.camera;
-    const glm::dvec3 eye(camera.position);
+    // This frame's camera as uploaded: the scene's, or a host's (traceHostFrame), whose G-buffer
+    // pixels pass 1 must meet exactly.
+    const CameraUniforms& camera = in.scene.cameraUniforms();
+    const glm::dvec3 eye(camera.eye);
 
     // The plane's normal turned toward the camera, so clip distances are positive on its side.
     glm::dvec3 n = plane_->normal;
@@ -102,20 +104,29 @@ void PlanarMethod::trace(const FrameInputs& in, ReflectionTarget& target) {
     for (int r = 0; r < 3; ++r) reflect[3][r] = -2.0 * offset * n[r];
     const glm::dvec3 mirroredEye = glm::dvec3(reflect * glm::dvec4(eye, 1.0));
 
-    // The camera's own projection, with depth planes fitted to the scene and its mirror image
-    // (what this pass draws lies up to that far away). x, y and w of clip space do not depend
-    // on the depth planes, so pass 1's pixel centres are exactly the G-buffer's.
-    Bounds bounds = scene_.worldBounds();
-    if (!bounds.empty()) {
-        const Bounds real = bounds;
+    // The camera's own clip space, applied to the mirror image of the scene: x, y and w as the
+    // G-buffer's, so pass 1's pixel centres are exactly its pixels. Its depth is fitted anew to
+    // what this pass draws (the mirror image lies further than the scene the camera's planes
+    // were fitted to): z = a w + b, so that z / w runs from -1 to 1 between a far plane just
+    // past the farthest mirrored corner and a near plane at 1e-4 of it, as the renderer's own
+    // cameras (makeCameraUniforms). An orthographic camera (w = 1) keeps its own depth.
+    glm::dmat4 mirrored = glm::dmat4(camera.clipFromWorld) * reflect;
+    const Bounds real = scene_.worldBounds();
+    const bool perspective = mirrored[0][3] != 0.0 || mirrored[1][3] != 0.0 || mirrored[2][3] != 0.0;
+    if (!real.empty() && perspective) {
+        double far = 0.0;
         for (int k = 0; k < 8; ++k) {
-            const glm::dvec3 q((k & 1) ? real.max.x : real.min.x, (k & 2) ? real.max.y : real.min.y,
-                               (k & 4) ? real.max.z : real.min.z);
-            bounds.extend(glm::vec3(reflect * glm::dvec4(q, 1.0)));
+            const glm::dvec4 q((k & 1) ? real.max.x : real.min.x, (k & 2) ? real.max.y : real.min.y, (k & 4) ? real.max.z : real.min.z, 1.0);
+            far = std::max(far, (mirrored * q).w);
+        }
+        if (far > 0.0) {
+            far *= 1.001;
+            const double near = far * 1e-4;
+            const double b = -2.0 / (1.0 / near - 1.0 / far), a = 1.0 - b / far;
+            for (int c = 0; c < 4; ++c) mirrored[c][2] = a * mirrored[c][3] + (c == 3 ? b : 0.0);
         }
     }
-    const CameraUniforms cam = makeCameraUniforms(camera, bounds, target.width, target.height);
-    const glm::mat4 clipFromWorld = glm::mat4(glm::dmat4(cam.clipFromWorld) * reflect);
+    const glm::mat4 clipFromWorld = glm::mat4(mirrored);
     const glm::vec4 plane{glm::vec3(n), float(offset)};
     const glm::vec3 mirroredEyeF(mirroredEye);
 

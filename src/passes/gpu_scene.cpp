@@ -158,7 +158,10 @@ void GpuScene::bind() const {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, binding::kSsboMaterials, materials_.id());
 }
 
-void GpuScene::uploadCamera(const CameraUniforms& camera) { camera_.upload(&camera, sizeof camera); }
+void GpuScene::uploadCamera(const CameraUniforms& camera) {
+    cameraUniforms_ = camera;
+    camera_.upload(&camera, sizeof camera);
+}
 
 void GpuScene::draw(GLuint program, const std::function<bool(std::size_t)>& include, int instances) const {
     const std::uint32_t all = (1u << instances) - 1u;

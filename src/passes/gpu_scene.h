@@ -57,6 +57,8 @@ public:
     /// vertex shader maps instance i to the i-th face set.
     void drawFaces(GLuint program, const std::function<std::uint32_t(std::size_t)>& faces) const;
     void uploadCamera(const CameraUniforms& camera);
+    /// The camera last uploaded: this frame's, the renderer's own or a host's (traceHostFrame).
+    const CameraUniforms& cameraUniforms() const { return cameraUniforms_; }
     /// Rewrites one mesh's world-space vertices after its transform or positions changed. False
     /// (and nothing written) when its vertex or index count, its material or whether that is a
     /// mirror changed: build a new GpuScene then (the mirrors' BVH and bounds depend on it).
@@ -88,6 +90,7 @@ private:
     gl::Buffer vertices_, indices_, materials_, lighting_, camera_;
     gl::VertexArray vao_;
     std::vector<Range> ranges_;
+    CameraUniforms cameraUniforms_;
     struct MaterialKey {
         int texture;
         bool mirror;
