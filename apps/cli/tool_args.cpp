@@ -108,7 +108,7 @@ nlohmann::json statsJson(const Scene& scene, const FrameStats& st) {
     j["scene"] = scene.name;
     j["camera"] = {{"position", vec3(scene.camera.position)},
                    {"target", vec3(scene.camera.target)},
-                   {"up", vec3(scene.camera.up)},
+                   {"up", vec3(scene.camera.imageUp())},  // the one the image was made with
                    {"fov_y_degrees", scene.camera.fovYDegrees}};
     j["method"] = st.method;
     j["width"] = st.width;

@@ -69,6 +69,9 @@ struct Camera {
     glm::vec3 target{0.0f};
     glm::vec3 up{0.0f, 1.0f, 0.0f};
     float fovYDegrees = 45.0f;
+    /// The up direction the image is made with: `up`, or where it runs parallel to the view
+    /// (a plan view looking straight down) world +Y, else -Z (north at the top of the plan).
+    glm::vec3 imageUp() const;
 };
 
 /// Axis-aligned bounding box in world space.

@@ -52,11 +52,7 @@ CameraUniforms makeCameraUniforms(const Camera& camera, const Bounds& bounds, in
     // glm::lookAt needs an up vector that is not parallel to the view direction: a camera looking
     // straight down (a plan view, --camera-pos 0,5,0 --camera-target 0,0,0) got a NaN matrix and
     // an empty image. Then world -Z is up in the image instead, north at the top of the plan.
-    const glm::vec3 forward = glm::normalize(camera.target - camera.position);
-    glm::vec3 up = camera.up;
-    if (!(glm::length(glm::cross(forward, glm::normalize(up))) > 1e-4f))
-        up = std::abs(forward.y) < 0.5f ? glm::vec3(0.0f, 1.0f, 0.0f) : glm::vec3(0.0f, 0.0f, -1.0f);
-    const glm::mat4 viewFromWorld = glm::lookAt(camera.position, camera.target, up);
+    const glm::mat4 viewFromWorld = glm::lookAt(camera.position, camera.target, camera.imageUp());
     const glm::mat4 clipFromView =
         glm::perspective(glm::radians(camera.fovYDegrees), float(width) / float(height), near, far);
     u.clipFromWorld = clipFromView * viewFromWorld;

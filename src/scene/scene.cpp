@@ -106,6 +106,12 @@ void validateScene(const Scene& scene) {
     for (const glm::vec3& p : scene.probes) CT_CHECK_AS(ErrorKind::Input, finite(p)) << where << ": non-finite probe";
 }
 
+glm::vec3 Camera::imageUp() const {
+    const glm::vec3 forward = glm::normalize(target - position);
+    if (glm::length(glm::cross(forward, glm::normalize(up))) > 1e-4f) return up;
+    return std::abs(forward.y) < 0.5f ? glm::vec3(0.0f, 1.0f, 0.0f) : glm::vec3(0.0f, 0.0f, -1.0f);
+}
+
 float windingNumber(const Mesh& mesh, const glm::vec3& worldPoint) {
     // Sum of the signed solid angles of all triangles seen from the point (Van Oosterom &
     // Strackee 1983), divided by 4 pi: 1 inside a closed, outward-oriented surface, 0 outside,
