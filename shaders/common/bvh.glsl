@@ -128,9 +128,13 @@ void bvhTriangleTest(BvhRay r, int index, inout BvhHit hit) {
     float ax = a[kx] - r.shear.x * a[kz], ay = a[ky] - r.shear.y * a[kz];
     float bx = b[kx] - r.shear.x * b[kz], by = b[ky] - r.shear.y * b[kz];
     float cx = c[kx] - r.shear.x * c[kz], cy = c[ky] - r.shear.y * c[kz];
-    float u = cx * by - cy * bx;  // weight of v0
-    float v = ax * cy - ay * cx;  // weight of v1
-    float w = bx * ay - by * ax;  // weight of v2
+    // precise: each edge function as two products and a difference, never fused into an FMA.
+    // A neighbour evaluates the shared edge with its operands swapped (bx * cy - by * cx), and
+    // only unfused is that exactly -u, the cancellation watertightness rests on (NVIDIA's
+    // compiler fuses a * b - c * d where it may).
+    precise float u = cx * by - cy * bx;  // weight of v0
+    precise float v = ax * cy - ay * cx;  // weight of v1
+    precise float w = bx * ay - by * ax;  // weight of v2
     // Edge values of exactly 0 count as inside for both triangles of a shared edge: a ray
     // through the edge hits one of them (Woop et al. refine such zeros in double precision
     // only to pick one; either is a correct hit).
