@@ -49,6 +49,21 @@ TEST(ViewerCamera, LookTurnsTheViewAndKeepsTheTargetDistance) {
     EXPECT_NEAR(glm::degrees(std::asin(cameraFrame(c).forward.y)), before + 10.0f, 1e-3f);
 }
 
+TEST(ViewerCamera, APlanViewHasAFrameAndMoves) {
+    // Looking straight down its up axis: the frame is the image's (north, -Z, at the top), as
+    // render draws it; it was NaN, and the first step turned the camera's position into NaN.
+    Camera c{.position = {0.0f, 6.0f, 0.0f}, .target = {0.0f, 1.0f, 0.0f}, .up = {0.0f, 1.0f, 0.0f}};
+    const CameraFrame f = cameraFrame(c);
+    expectNear(f.forward, {0.0f, -1.0f, 0.0f});
+    expectNear(f.up, {0.0f, 0.0f, -1.0f});
+    expectNear(f.right, {1.0f, 0.0f, 0.0f});
+    flyCamera(c, 0.0f, 1.0f, 0.0f);
+    expectNear(c.position, {1.0f, 6.0f, 0.0f});
+    lookCamera(c, 10.0f, -20.0f);
+    for (int k = 0; k < 3; ++k) EXPECT_TRUE(std::isfinite(c.target[k]));
+    EXPECT_NEAR(glm::length(c.target - c.position), 5.0f, 1e-4f);
+}
+
 TEST(ViewerCamera, LookNeverPassesThePoles) {
     Camera c = start();
     lookCamera(c, 0.0f, 500.0f);

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <cubetrace/debug_views.h>
 #include <cubetrace/error.h>
 #include <cubetrace/renderer.h>
@@ -115,6 +117,28 @@ TEST_F(ViewerGlTest, BadEditsLeaveTheViewerAsItWas) {
     EXPECT_EQ(v.scene().name, "torus");
     run(v, "0 view final\n");
     EXPECT_EQ(v.shownImage().rgba, fresh(v).rgba);
+}
+
+TEST_F(ViewerGlTest, APlanViewFromAScriptIsRenderAsTheCommandLine) {
+    // Looking straight down the up axis is a plan view (Camera::imageUp), as `render` draws it;
+    // the script refused it as "looking nowhere", and flying there turned the camera into NaN.
+    Viewer v(loadScene("torus"), small(), "torus");
+    run(v, "0 camera-pos 0,6,0\n0 camera-target 0,1,0\n");
+    EXPECT_EQ(v.shownImage().rgba, fresh(v).rgba);
+    run(v, "0 fly right 0.5\n");
+    for (int k = 0; k < 3; ++k) EXPECT_TRUE(std::isfinite(v.scene().camera.position[k]));
+    EXPECT_EQ(v.shownImage().rgba, fresh(v).rgba);
+}
+
+TEST_F(ViewerGlTest, AScriptedTimeIsTheTimeOfThatFrame) {
+    // "time T" then the frame: the clock is not stepped by the frame's dt on top of it.
+    Viewer v(loadScene("orbit"), small(), "orbit");
+    const Script s = parseScript("0 time 2\n", "t.ctscript");
+    for (const ScriptCommand* c : s.commandsAt(0)) v.apply(*c, s.source);
+    v.renderFrame(1.0 / 60.0);
+    EXPECT_DOUBLE_EQ(v.time(), 2.0);
+    v.renderFrame(1.0 / 60.0);
+    EXPECT_DOUBLE_EQ(v.time(), 2.0 + 1.0 / 60.0);
 }
 
 TEST_F(ViewerGlTest, AMethodThatRefusesTheSceneLeavesTheViewerWorking) {

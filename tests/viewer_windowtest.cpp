@@ -238,6 +238,12 @@ TEST(ViewerWindow, BadScriptsAndFlagsFailWithTheirLine) {
     EXPECT_NE(v.err.find("power of two"), std::string::npos) << v.err;
     v = view("--scene torus --frames 0 --screenshot " + (tmp / "none.png").string(), tmp);
     EXPECT_EQ(v.code, 2) << v.err;
+    writeScript(tmp / "late.ctscript", "5 screenshot " + (tmp / "late.png").string() + "\n");  // the run ends after frame 1
+    v = view("--scene torus --frames 2 --size 64x48 --probe-size 32 --script " + (tmp / "late.ctscript").string(), tmp);
+    EXPECT_EQ(v.code, 2) << v.err;
+    EXPECT_NE(v.err.find("due at frame 5"), std::string::npos) << v.err;
+    v = view("--scene torus --window-screenshot " + (tmp / "w.png").string(), tmp);  // no --frames: never written
+    EXPECT_EQ(v.code, 2) << v.err;
     writeScript(tmp / "planar.ctscript", "0 orbit 5\n1 method planar\n");  // sphere-room's mirror is curved
     v = view("--scene sphere-room --frames 3 --size 64x48 --probe-size 32 --script " + (tmp / "planar.ctscript").string(), tmp);
     EXPECT_EQ(v.code, 2) << v.err;

@@ -15,7 +15,8 @@ glm::vec3 rotate(const glm::vec3& v, const glm::vec3& axis, float degrees) {
 
 CameraFrame cameraFrame(const Camera& camera) {
     const glm::vec3 forward = glm::normalize(camera.target - camera.position);
-    const glm::vec3 right = glm::normalize(glm::cross(forward, glm::normalize(camera.up)));
+    // The image's up (Camera::imageUp): a plan view looking along `up` has a frame too.
+    const glm::vec3 right = glm::normalize(glm::cross(forward, glm::normalize(camera.imageUp())));
     return {forward, right, glm::cross(right, forward)};
 }
 
@@ -33,11 +34,14 @@ void flyCamera(Camera& camera, float forward, float right, float up) {
 void lookCamera(Camera& camera, float yawDegrees, float pitchDegrees) {
     const glm::vec3 up = glm::normalize(camera.up);
     const float distance = glm::length(camera.target - camera.position);
-    glm::vec3 forward = rotate(cameraFrame(camera).forward, up, yawDegrees);
+    const CameraFrame frame = cameraFrame(camera);
+    glm::vec3 forward = rotate(frame.forward, up, yawDegrees);
     // Pitch, kept between 1 and 179 degrees from the up axis (the frame degenerates at 0 and 180).
     const float fromUp = glm::degrees(std::acos(std::clamp(glm::dot(forward, up), -1.0f, 1.0f)));
     const float pitch = std::clamp(pitchDegrees, fromUp - 179.0f, fromUp - 1.0f);
-    const glm::vec3 right = glm::normalize(glm::cross(forward, up));
+    // Looking along the up axis (a plan view), forward x up is 0: the frame's right, turned by the yaw.
+    const glm::vec3 across = glm::cross(forward, up);
+    const glm::vec3 right = glm::length(across) > 1e-4f ? glm::normalize(across) : rotate(frame.right, up, yawDegrees);
     forward = glm::normalize(rotate(forward, right, pitch));
     camera.target = camera.position + forward * distance;
 }

@@ -163,7 +163,8 @@ void handleInput(GLFWwindow* window, cv::Viewer& viewer, cv::PanelState& panel, 
     }
     input.lastX = x;
     input.lastY = y;
-    if (gKeys.scroll != 0.0) panel.flySpeed = std::clamp(panel.flySpeed * float(std::pow(1.2, gKeys.scroll)), 0.01f, 100.0f);
+    if (gKeys.scroll != 0.0)
+        panel.flySpeed = std::clamp(panel.flySpeed * float(std::pow(1.2, gKeys.scroll)), panel.flySpeedMin, panel.flySpeedMax);
     gKeys.scroll = 0.0;
 
     // A mirror edit key moves it by what a twentieth of a second of flight covers: in step with
@@ -270,10 +271,19 @@ struct ViewArgs {
 int run(const ViewArgs& args) {
     std::optional<cv::Script> script;
     if (!args.script.empty()) script = cv::loadScript(args.script);
+    // A line due at a frame the run never reaches would be skipped without a word.
+    if (script && args.frames >= 0) {
+        CT_CHECK_AS(ct::ErrorKind::Usage, script->lastFrame() < args.frames)
+            << args.script << ": a line is due at frame " << script->lastFrame() << ", but --frames " << args.frames
+            << " ends the run after frame " << args.frames - 1;
+    }
+    CT_CHECK_AS(ct::ErrorKind::Usage, args.windowShot.empty() || args.frames >= 0)
+        << "--window-screenshot needs --frames (it is written after the last frame)";
     const ct::RenderOptions requested = args.frame.options();
-    if (!args.screenshot.empty()) {
-        // Fail before the window opens, not after the frames ran.
-        const fs::path shot(args.screenshot);
+    // Fail before the window opens, not after the frames ran.
+    for (const std::string& path : {args.screenshot, args.windowShot}) {
+        if (path.empty()) continue;
+        const fs::path shot(path);
         std::error_code ec;
         if (shot.has_parent_path()) fs::create_directories(shot.parent_path(), ec);  // a failure shows below
         ct::checkWritable(shot);
@@ -294,10 +304,7 @@ int run(const ViewArgs& args) {
     cv::Viewer viewer(std::move(scene), options, args.scene.scene);
     cv::PanelState panel;
     panel.visible = !args.noPanel;
-    {
-        const ct::Bounds b = viewer.scene().worldBounds();
-        panel.flySpeed = std::max(0.1f, 0.1f * glm::length(b.extent()));  // a tenth of the scene per second
-    }
+    cv::fitFlySpeed(panel, viewer.scene().worldBounds());  // a tenth of the scene per second
     Input input;
     int screenshotCount = 0;
     std::string shownName = viewer.scene().name;  // in the window title
@@ -350,6 +357,8 @@ int run(const ViewArgs& args) {
         attempt([&] { viewer.renderFrame(dt); });
         if (viewer.scene().name != shownName) {  // File > Open
             shownName = viewer.scene().name;
+            cv::fitFlySpeed(panel, viewer.scene().worldBounds());
+            panel.probeBudget = 0;
             glfwSetWindowTitle(window.handle(), ("cubetrace-view — " + shownName).c_str());
         }
         glBlitNamedFramebuffer(viewer.shownFramebuffer(), 0, 0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT,

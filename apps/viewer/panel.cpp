@@ -162,7 +162,7 @@ void cameraSection(Viewer& viewer, PanelState& state) {
     ImGui::DragFloat3("position", &c.position.x, 0.01f);
     ImGui::DragFloat3("target", &c.target.x, 0.01f);
     ImGui::SliderFloat("fov", &c.fovYDegrees, 10.0f, 120.0f, "%.0f deg");
-    ImGui::SliderFloat("speed", &state.flySpeed, 0.05f, 50.0f, "%.2f /s", ImGuiSliderFlags_Logarithmic);
+    ImGui::SliderFloat("speed", &state.flySpeed, state.flySpeedMin, state.flySpeedMax, "%.3g /s", ImGuiSliderFlags_Logarithmic);
     if (ImGui::Button("Reset view (R)")) viewer.resetCamera();
 }
 
@@ -230,10 +230,10 @@ void probesSection(Viewer& viewer, PanelState& state) {
     if (moved) attempt(state, [&] { viewer.setProbes(probes); });
     if (removed >= 0) attempt(state, [&] { viewer.removeProbe(removed); });
     if (ImGui::Button("Add at camera (P)")) attempt(state, [&] { viewer.addProbe(viewer.scene().camera.position); });
-    static int budget = kDefaultProbeBudget;
-    ImGui::SliderInt("budget", &budget, 1, kMaxProbeBudget);
+    if (state.probeBudget <= 0) state.probeBudget = viewer.options().probeBudget;  // --probe-budget's, at first
+    ImGui::SliderInt("budget", &state.probeBudget, 1, kMaxProbeBudget);
     ImGui::SameLine();
-    if (ImGui::Button("Auto place")) attempt(state, [&] { viewer.autoProbes(budget); });
+    if (ImGui::Button("Auto place")) attempt(state, [&] { viewer.autoProbes(state.probeBudget); });
 }
 
 void dynamicSection(Viewer& viewer, PanelState& state) {
@@ -248,6 +248,13 @@ void dynamicSection(Viewer& viewer, PanelState& state) {
 }
 
 }  // namespace
+
+void fitFlySpeed(PanelState& state, const Bounds& sceneBounds) {
+    const float size = sceneBounds.empty() ? 1.0f : std::max(glm::length(sceneBounds.extent()), 1e-6f);
+    state.flySpeed = 0.1f * size;
+    state.flySpeedMin = 1e-4f * size;
+    state.flySpeedMax = 10.0f * size;
+}
 
 void drawPanel(Viewer& viewer, PanelState& state) {
     if (!state.visible) return;

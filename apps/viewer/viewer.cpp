@@ -301,16 +301,19 @@ void Viewer::apply(const ScriptCommand& c, const std::string& source) {
             case Verb::ProbeRemove: removeProbe(c.integer); break;
             case Verb::ProbesAuto: autoProbes(c.integer); break;
             case Verb::Animate: animate = c.on(); break;
-            case Verb::Time: setTime(c.number); break;
+            case Verb::Time:
+                setTime(c.number);
+                clockSet_ = true;  // this frame shows that time: no step of the clock before it
+                break;
             case Verb::Rebake: rebakeEveryFrame = c.on(); break;
             case Verb::Markers: markers = c.on(); break;
             case Verb::Screenshot: screenshotRequests_.emplace_back(c.text); break;
         }
-        // A camera sitting on its target (or looking along its up axis) has no view direction.
+        // A camera sitting on its target has no view direction. One looking along its up axis (a
+        // plan view) is fine: the image takes another up (Camera::imageUp), as render's does.
         const Camera& cam = scene_->camera;
-        const glm::vec3 view = cam.target - cam.position;
-        CT_CHECK_AS(ErrorKind::Usage, glm::length(view) > 1e-6f && glm::length(glm::cross(view, cam.up)) > 1e-6f * glm::length(view))
-            << "the camera would look nowhere: its position and target coincide, or it looks along its up axis";
+        CT_CHECK_AS(ErrorKind::Usage, glm::length(cam.target - cam.position) > 1e-6f)
+            << "the camera would look nowhere: its position and target coincide";
     } catch (const Error& e) {
         scene_->camera = before;
         throw Error(e.kind(), source + ":" + std::to_string(c.line) + ": " + e.what());
@@ -324,7 +327,8 @@ std::vector<std::filesystem::path> Viewer::takeScreenshotRequests() { return std
 // ---- frames -----------------------------------------------------------------------------------
 
 void Viewer::renderFrame(double dt) {
-    if (animatedMesh_ && animate && dt > 0.0) setTime(time_ + dt);
+    if (animatedMesh_ && animate && dt > 0.0 && !clockSet_) setTime(time_ + dt);
+    clockSet_ = false;
     const auto updateStart = std::chrono::steady_clock::now();
     const bool updating = !changedMeshes_.empty();
     if (!changedMeshes_.empty()) {

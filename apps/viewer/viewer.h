@@ -139,6 +139,7 @@ private:
     int selected_ = -1;
     std::optional<std::size_t> animatedMesh_;
     double time_ = 0.0;
+    bool clockSet_ = false;  ///< a script set the time this frame: renderFrame does not step it
     std::set<std::size_t> changedMeshes_;  ///< edited since the last frame; the renderer is told then
     std::vector<std::filesystem::path> screenshotRequests_;
     struct DebugImage;
