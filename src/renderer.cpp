@@ -158,9 +158,9 @@ struct Renderer::Impl {
         validateScene(scene);
         // The scene's own probes are checked before anything is dropped: a failed call leaves
         // the renderer as it was (it used to be left without probes, every later frame failing).
-        if (options.probes.empty() && options.placement == "scene" && method && method->usesProbes() && scene.mirrorCount() > 0 &&
-            !scene.probes.empty())
-            checkProbeBudget(scene.probes.size(), options.probeSize, layers());
+        const std::vector<glm::vec3> given = givenCenters();
+        if (method && method->usesProbes() && scene.mirrorCount() > 0 && !given.empty())
+            checkProbeBudget(given.size(), options.probeSize, layers());
         probes.reset();  // drop the old scene's GPU data before building the new one's
         autoCenters.clear();
         gpuScene.reset();
@@ -171,6 +171,13 @@ struct Renderer::Impl {
         else
             method->prepare(scene);  // programs stay compiled
         placeProbes({});
+    }
+
+    /// The probe centres given rather than placed: RenderOptions::probes, else (placement
+    /// "scene") the scene's own; empty: automatic placement decides.
+    std::vector<glm::vec3> givenCenters() const {
+        if (!options.probes.empty() || options.placement != "scene") return options.probes;
+        return scene.probes;
     }
 
     /// A mesh that changed, with its bounds before the change.
@@ -189,8 +196,7 @@ struct Renderer::Impl {
             stale.clear();
             return;
         }
-        std::vector<glm::vec3> centers = options.probes;
-        if (centers.empty() && options.placement == "scene") centers = scene.probes;
+        std::vector<glm::vec3> centers = givenCenters();
         if (centers.empty()) {
             // Automatic placement follows the mirrors: what they reflect is sampled once per
             // mirror pose, so a box moving past (the orbit scene) re-bakes probes, never moves them.

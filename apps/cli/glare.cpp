@@ -103,6 +103,14 @@ std::string number(double v, const char* format = "%g") {
     return buf;
 }
 
+/// The methods glare takes, "a, b, c": those that trace each path to where it leaves the scene.
+std::string exitRecordingMethods() {
+    std::string names;
+    for (const MethodInfo& m : reflectionMethods())
+        if (m.recordsExits) names += std::string(names.empty() ? "" : ", ") + std::string(m.name);
+    return names;
+}
+
 }  // namespace
 
 GlareCommand::GlareCommand(CLI::App& app) {
@@ -113,13 +121,7 @@ GlareCommand::GlareCommand(CLI::App& app) {
     scene_.add(command_, true);
     frame_.size = "640x480";
     frame_.add(command_);
-    {
-        // Only the methods that trace each path to where it leaves the scene (run() refuses the others).
-        std::string methods;
-        for (const MethodInfo& m : reflectionMethods())
-            if (m.recordsExits) methods += std::string(methods.empty() ? "" : ", ") + std::string(m.name);
-        command_->get_option("--method")->description("reflection method: " + methods);
-    }
+    command_->get_option("--method")->description("reflection method: " + exitRecordingMethods());  // run() refuses the others
     command_->add_option("--eyes", eyesFile_, "a file of eye points, one x,y,z per line (an eye box): each is traced, all look at --look");
     command_->add_option("--sun", sun_, "one sun position: azimuth,elevation in degrees (azimuth from +Z toward +X, elevation above the horizon)");
     command_->add_option("--sun-sweep", sweep_,
@@ -134,13 +136,9 @@ GlareCommand::GlareCommand(CLI::App& app) {
 
 int GlareCommand::run() const {
     const RenderOptions options = frame_.options();
-    if (!methodRecordsExits(options.method)) {
-        std::string valid;
-        for (const MethodInfo& m : reflectionMethods())
-            if (m.recordsExits) valid += std::string(valid.empty() ? "" : ", ") + std::string(m.name);
+    if (!methodRecordsExits(options.method))
         throw Error(ErrorKind::Usage, "--method " + options.method +
-                                          ": glare needs a method that traces each path to where it leaves the scene: " + valid);
-    }
+                                          ": glare needs a method that traces each path to where it leaves the scene: " + exitRecordingMethods());
     CT_CHECK_AS(ErrorKind::Usage, sun_.empty() || sweep_.empty()) << "give --sun or --sun-sweep, not both";
     CT_CHECK_AS(ErrorKind::Usage, eyesFile_.empty() || scene_.cameraPos.empty()) << "give --eye or --eyes, not both";
     CT_CHECK_AS(ErrorKind::Usage, std::isfinite(sunLux_) && sunLux_ > 0.0) << "--sun-lux " << sunLux_ << ": must be > 0";

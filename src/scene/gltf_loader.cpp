@@ -748,17 +748,17 @@ void GltfReader::readPrimitive(int nodeIndex, int meshIndex, int primitiveIndex,
     if (mesh.normals.empty()) {
         // glTF: without normals a primitive is flat shaded. Each triangle gets vertices of its
         // own, so that the smooth normals computed below are its face normal.
-        Mesh flat;
-        flat.positions.reserve(mesh.indices.size());
-        flat.uvs.reserve(mesh.indices.size());
-        for (const std::uint32_t v : mesh.indices) {
-            flat.indices.push_back(std::uint32_t(flat.positions.size()));
-            flat.positions.push_back(mesh.positions[v]);
-            flat.uvs.push_back(mesh.uvs[v]);
+        std::vector<glm::vec3> positions;
+        std::vector<glm::vec2> uvs;
+        positions.reserve(mesh.indices.size());
+        uvs.reserve(mesh.indices.size());
+        for (std::uint32_t& v : mesh.indices) {
+            positions.push_back(mesh.positions[v]);
+            uvs.push_back(mesh.uvs[v]);
+            v = std::uint32_t(positions.size() - 1);
         }
-        mesh.positions = std::move(flat.positions);
-        mesh.uvs = std::move(flat.uvs);
-        mesh.indices = std::move(flat.indices);
+        mesh.positions = std::move(positions);
+        mesh.uvs = std::move(uvs);
     }
 
     if (prim.material >= 0) {
