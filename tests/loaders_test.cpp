@@ -558,13 +558,20 @@ TEST(GltfLoaderTest, LoadsGlbWithEmbeddedGreyImage) {
     EXPECT_EQ(texel(t, 1, 0), (std::array<std::uint8_t, 4>{200, 200, 200, 255}));
 }
 
-TEST(GltfLoaderTest, LoadsExternalTextureWithRowZeroAtTheTop) {
-    TempDir dir;
+/// The reference asset with material 0's base colour texture `tex.png` (the 2x2 quadrants,
+/// written into `dir`), as `baseColorTexture` names it.
+Asset withExternalTexture(const TempDir& dir, const json& baseColorTexture) {
     writeFile(dir / "tex.png", pngBytes(2, 2, 4, kQuadrants));
     Asset asset = referenceAsset();
     asset.doc["images"] = json::array({{{"uri", "tex.png"}}});
     asset.doc["textures"] = json::array({{{"source", 0}}});
-    asset.doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 0}};
+    asset.doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = baseColorTexture;
+    return asset;
+}
+
+TEST(GltfLoaderTest, LoadsExternalTextureWithRowZeroAtTheTop) {
+    TempDir dir;
+    const Asset asset = withExternalTexture(dir, {{"index", 0}});
     const Scene scene = cubetrace::loadGltf(writeGltf(dir, asset));
     ASSERT_EQ(scene.textures.size(), 1u);
     EXPECT_EQ(scene.materials[0].texture, 0);
@@ -578,11 +585,7 @@ TEST(GltfLoaderTest, LoadsExternalTextureWithRowZeroAtTheTop) {
 
 TEST(GltfLoaderTest, TextureCoordinatesAreTheSetTheMaterialsTextureNames) {
     TempDir dir;
-    writeFile(dir / "tex.png", pngBytes(2, 2, 4, kQuadrants));
-    Asset asset = referenceAsset();
-    asset.doc["images"] = json::array({{{"uri", "tex.png"}}});
-    asset.doc["textures"] = json::array({{{"source", 0}}});
-    asset.doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 0}, {"texCoord", 1}};
+    Asset asset = withExternalTexture(dir, {{"index", 0}, {"texCoord", 1}});
     const std::array<float, 8> second = {0.5f, 0.25f, 0, 0, 0, 0, 0, 0};
     const int set1 = appendAccessor(asset, second, 5126, "VEC2");
     asset.doc["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_1"] = set1;

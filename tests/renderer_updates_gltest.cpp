@@ -61,6 +61,19 @@ Frame freshFrame(const Scene& scene, const RenderOptions& options) {
     return frameOf(renderer);
 }
 
+/// Two frames alike: the same picture and the same per-pixel outcome.
+void expectSameFrame(const Frame& a, const Frame& b) {
+    EXPECT_TRUE(a.image.rgba == b.image.rgba);
+    EXPECT_TRUE(a.capture.info == b.capture.info);
+}
+
+/// The first material of the scene that is a mirror (or is not one).
+std::size_t firstMaterial(const Scene& scene, bool mirror) {
+    std::size_t m = 0;
+    while (scene.materials.at(m).mirror != mirror) ++m;
+    return m;
+}
+
 /// `mesh` named, with `material`, moved to `at`.
 Mesh placed(Mesh mesh, std::string name, int material, glm::vec3 at) {
     mesh.name = std::move(name);
@@ -271,10 +284,9 @@ TEST_F(RendererUpdatesGlTest, AMirrorAroundAProbeThatMovesRebakesItsSilhouettes)
     renderer.render();
     scene.meshes[2].worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(0.3f, 0.0f, 0.0f));
     renderer.meshesChanged({2});
-    const Frame after = frameOf(renderer), fresh = freshFrame(scene, options);
+    const Frame after = frameOf(renderer);
     EXPECT_EQ(after.stats.facesBaked, 6u);
-    EXPECT_TRUE(after.image.rgba == fresh.image.rgba);
-    EXPECT_TRUE(after.capture.info == fresh.capture.info);
+    expectSameFrame(after, freshFrame(scene, options));
 }
 
 TEST_F(RendererUpdatesGlTest, AMeshThatStopsBeingAMirrorIsTakenOutOfTheMirrors) {
@@ -292,13 +304,10 @@ TEST_F(RendererUpdatesGlTest, AMeshThatStopsBeingAMirrorIsTakenOutOfTheMirrors) 
     RenderOptions options = smallOptions();
     Renderer renderer(scene, options);
     renderer.render();
-    std::size_t grey = 0;
-    while (scene.materials[grey].mirror) ++grey;
+    const std::size_t grey = firstMaterial(scene, false);
     scene.meshes.back().material = int(grey);
     renderer.meshesChanged({scene.meshes.size() - 1});
-    const Frame after = frameOf(renderer), fresh = freshFrame(scene, options);
-    EXPECT_TRUE(after.image.rgba == fresh.image.rgba);
-    EXPECT_TRUE(after.capture.info == fresh.capture.info);
+    expectSameFrame(frameOf(renderer), freshFrame(scene, options));
 }
 
 TEST_F(RendererUpdatesGlTest, ChangedMaterialValuesMatchAFreshRenderer) {
@@ -308,23 +317,18 @@ TEST_F(RendererUpdatesGlTest, ChangedMaterialValuesMatchAFreshRenderer) {
     const RenderOptions options = smallOptions();
     Renderer renderer(scene, options);
     const Frame before = frameOf(renderer);
-    std::size_t grey = 0, mirror = 0;
-    while (scene.materials[grey].mirror) ++grey;
-    while (!scene.materials[mirror].mirror) ++mirror;
+    const std::size_t grey = firstMaterial(scene, false), mirror = firstMaterial(scene, true);
     scene.materials[grey].baseColor = glm::vec4(0.9f, 0.1f, 0.2f, 1.0f);
     scene.materials[mirror].reflectance = glm::vec3(0.5f, 0.6f, 0.9f);
     renderer.materialsChanged();
-    const Frame after = frameOf(renderer), fresh = freshFrame(scene, options);
+    const Frame after = frameOf(renderer);
     EXPECT_FALSE(after.image.rgba == before.image.rgba);
-    EXPECT_TRUE(after.image.rgba == fresh.image.rgba);
-    EXPECT_TRUE(after.capture.info == fresh.capture.info);
+    expectSameFrame(after, freshFrame(scene, options));
     EXPECT_EQ(after.stats.probesBaked, renderer.probeCenters().size()) << "the probes' radiance holds the colours";
 
     scene.materials[grey].mirror = true;
     renderer.materialsChanged();
-    const Frame mirrored = frameOf(renderer), freshMirrored = freshFrame(scene, options);
-    EXPECT_TRUE(mirrored.image.rgba == freshMirrored.image.rgba);
-    EXPECT_TRUE(mirrored.capture.info == freshMirrored.capture.info);
+    expectSameFrame(frameOf(renderer), freshFrame(scene, options));
 }
 
 TEST_F(RendererUpdatesGlTest, AMeshAddedAndReportedThroughMeshesChangedMatchesAFreshRenderer) {
@@ -334,13 +338,10 @@ TEST_F(RendererUpdatesGlTest, AMeshAddedAndReportedThroughMeshesChangedMatchesAF
     const RenderOptions options = smallOptions();
     Renderer renderer(scene, options);
     renderer.render();
-    std::size_t grey = 0;
-    while (scene.materials[grey].mirror) ++grey;
+    const std::size_t grey = firstMaterial(scene, false);
     scene.meshes.push_back(placed(makeUvSphere(0.3f, 12, 8), "added ball", int(grey), glm::vec3(0.8f, 0.6f, 0.4f)));
     renderer.meshesChanged({scene.meshes.size() - 1});
-    const Frame after = frameOf(renderer), fresh = freshFrame(scene, options);
-    EXPECT_TRUE(after.image.rgba == fresh.image.rgba);
-    EXPECT_TRUE(after.capture.info == fresh.capture.info);
+    expectSameFrame(frameOf(renderer), freshFrame(scene, options));
 }
 
 TEST_F(RendererUpdatesGlTest, AFailedSceneChangedLeavesTheRendererAsItWas) {
