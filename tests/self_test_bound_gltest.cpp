@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <random>
+#include <span>
 #include <tuple>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -82,9 +83,11 @@ struct CellsCheck {
     std::size_t rays = 0, hits = 0;
 };
 
-/// Rays from points inside every mirror triangle (interpolated normal, as the G-buffer has it),
-/// in directions the point's cell lets skip the self-test, against every mirror triangle.
-CellsCheck castFromTheCells(const Scene& scene, const std::vector<std::size_t>& mirrors, const SelfTestBound& bound) {
+/// Rays from points inside the mirror triangles (interpolated normal, as the G-buffer has it; at
+/// most `origins` triangles, spread over the meshes), in directions the point's cell lets skip
+/// the self-test, against every mirror triangle.
+CellsCheck castFromTheCells(const Scene& scene, const std::vector<std::size_t>& mirrors, const SelfTestBound& bound, bool nearEdges = false,
+                            std::size_t origins = 2048) {
     struct Tri {
         glm::vec3 v[3], n[3];
     };
@@ -99,8 +102,14 @@ CellsCheck castFromTheCells(const Scene& scene, const std::vector<std::size_t>& 
     std::mt19937 rng(7);
     std::uniform_real_distribution<float> unit(0.0f, 1.0f);
     CellsCheck out;
-    for (const Tri& t : tris) {
-        for (const glm::vec2 bary : {glm::vec2(1.0f / 3.0f), glm::vec2(0.1f, 0.1f), glm::vec2(0.8f, 0.1f), glm::vec2(0.1f, 0.8f)}) {
+    const std::size_t stride = (tris.size() + origins - 1) / origins;  // rays from every stride-th triangle, against all
+    for (std::size_t i = 0; i < tris.size(); i += stride) {
+        const Tri& t = tris[i];
+        // The centre and inside each corner; with nearEdges also near the corners and an edge,
+        // where a point of a large triangle lands in the cells it only just enters.
+        const glm::vec2 points[] = {glm::vec2(1.0f / 3.0f), glm::vec2(0.1f, 0.1f),     glm::vec2(0.8f, 0.1f),     glm::vec2(0.1f, 0.8f),
+                                    glm::vec2(0.005f),      glm::vec2(0.99f, 0.005f), glm::vec2(0.005f, 0.99f), glm::vec2(0.4975f)};
+        for (const glm::vec2 bary : std::span<const glm::vec2>(points, nearEdges ? 8 : 4)) {
             const glm::vec3 w(1.0f - bary.x - bary.y, bary.x, bary.y);
             const glm::vec3 p = w.x * t.v[0] + w.y * t.v[1] + w.z * t.v[2];
             const glm::vec3 n = glm::normalize(w.x * t.n[0] + w.y * t.n[1] + w.z * t.n[2]);
@@ -174,8 +183,33 @@ TEST(SelfTestBound, NoRayACellLetsSkipMeetsAMirror) {
         for (std::size_t i = 0; i < mirrors.size(); ++i) mirrors[i] = i;
         const SelfTestBound bound = selfTestBound(*scene, mirrors, previous);
         ASSERT_EQ(bound.kind, SelfTestBound::Kind::Cells) << name;
-        const CellsCheck check = castFromTheCells(*scene, mirrors, bound);
+        const CellsCheck check = castFromTheCells(*scene, mirrors, bound, true);
         EXPECT_GT(check.rays, 2000u) << name << ": the cells must let a good share of the surface skip";
+        EXPECT_EQ(check.hits, 0u) << name << ": " << check.hits << " of " << check.rays << " rays met a mirror";
+    }
+}
+
+TEST(SelfTestBound, ConcaveCornersAndLargeTrianglesKeepTheirOwnThresholds) {
+    // A rippled saddle: in its hollows the triangles around a vertex rise above each other's
+    // planes, and a neighbour across a corner once allowed no skip at all (threshold 1); its
+    // rise seen from the corner's cone bounds it now. Low-polygon boxes, one tilted: each
+    // large triangle's threshold goes to the cells it passes through, not to every cell of its
+    // box (where a concave corner's threshold took the whole box's). Brute force as above, and
+    // a share of the surface that skips which the old bounds did not reach (the old bounds:
+    // saddle 144 of these casts, boxes 672; these: 147456 and 1552).
+    Scene saddle = oneMesh(makeFreeformPanel({.width = 2.0f, .height = 2.0f, .columns = 24, .rows = 24, .bendX = 0.0f, .bendY = 0.0f,
+                                              .twist = 0.25f, .rippleAmplitude = 0.06f, .rippleWavelength = 0.9f}));
+    Scene boxes = oneMesh(makeBox(glm::vec3(0.5f)));
+    boxes.meshes.push_back(makeBox(glm::vec3(0.3f, 0.6f, 0.3f)));
+    boxes.meshes[1].worldFromObject =
+        glm::rotate(glm::translate(glm::mat4(1.0f), glm::vec3(0.95f, 0.3f, 0.1f)), 0.5f, glm::normalize(glm::vec3(0.3f, 0.2f, 1.0f)));
+    for (const auto& [name, scene, least] : {std::tuple{"saddle", &saddle, std::size_t(20000)}, std::tuple{"boxes", &boxes, std::size_t(1200)}}) {
+        std::vector<std::size_t> mirrors(scene->meshes.size());
+        for (std::size_t i = 0; i < mirrors.size(); ++i) mirrors[i] = i;
+        const SelfTestBound bound = selfTestBound(*scene, mirrors);
+        ASSERT_EQ(bound.kind, SelfTestBound::Kind::Cells) << name;
+        const CellsCheck check = castFromTheCells(*scene, mirrors, bound, true);
+        EXPECT_GT(check.rays, least) << name;
         EXPECT_EQ(check.hits, 0u) << name << ": " << check.hits << " of " << check.rays << " rays met a mirror";
     }
 }
@@ -218,7 +252,7 @@ TEST(SelfTestBound, AStretchedMeshIsTestedAnew) {
     const SelfTestBound after = selfTestBound(stretched, {0}, &before);
     EXPECT_NE(after.kind, SelfTestBound::Kind::Flat);
     if (after.kind == SelfTestBound::Kind::Cells) {
-        EXPECT_EQ(castFromTheCells(stretched, {0}, after).hits, 0u);
+        EXPECT_EQ(castFromTheCells(stretched, {0}, after, false, 512).hits, 0u);
     }
     // Turned and moved instead, it stays flat without a new test.
     Scene turned = flat;
@@ -262,8 +296,9 @@ std::pair<double, double> compareWithAndWithout(const Scene& scene, RenderOption
 
 TEST_P(SelfTestBoundGlTest, SkippingTheSelfTestChangesNoAnswer) {
     const Scene scene = loadScene(GetParam());
+    const int size = GetParam() == "trim" ? 128 : 64;  // trim's chrome is 1.8 % of the image
     const auto [with, without] =
-        compareWithAndWithout(scene, {.width = 64, .height = 64, .probeSize = 64, .method = "cubetrace", .unresolved = "flag"});
+        compareWithAndWithout(scene, {.width = size, .height = size, .probeSize = 64, .method = "cubetrace", .unresolved = "flag"});
     const std::vector<std::size_t> mirrors = [&] {
         std::vector<std::size_t> m;
         for (std::size_t i = 0; i < scene.meshes.size(); ++i)
@@ -277,9 +312,10 @@ TEST_P(SelfTestBoundGlTest, SkippingTheSelfTestChangesNoAnswer) {
         EXPECT_LT(with, without);
         // On a finely tessellated mirror most of a ray's bytes were the self-test's walk into
         // the mirrors' BVH (planar's two-triangle mirror cost one node). Cells skip where
-        // the mirror is seen from outside and convex: the torus's outer half (2487 -> 1579
-        // bytes a ray at this size, 2026-12-22), the panel's front.
-        if (bound.kind != SelfTestBound::Kind::Cells && scene.meshes[bound.mesh].triangleCount() > 1000) {
+        // nothing of the mirrors rises high above the surface: the torus's outer half and
+        // much of its hole (2505 -> 918 bytes a ray at this size; 1579 before the corner
+        // cones, 2026-12-22), the panel's front (1655 -> 168), a third of trim's chrome.
+        if (mirrors.size() == 1 && scene.meshes[mirrors.front()].triangleCount() > 1000) {
             EXPECT_LT(with, 0.5 * without) << with << " against " << without;
         }
         if (bound.kind == SelfTestBound::Kind::Cells) {
@@ -288,7 +324,7 @@ TEST_P(SelfTestBoundGlTest, SkippingTheSelfTestChangesNoAnswer) {
     }
 }
 
-INSTANTIATE_TEST_SUITE_P(BuiltinScenes, SelfTestBoundGlTest, ::testing::Values("sphere-room", "torus", "panel", "occluders", "planar"),
+INSTANTIATE_TEST_SUITE_P(BuiltinScenes, SelfTestBoundGlTest, ::testing::Values("sphere-room", "torus", "panel", "occluders", "planar", "trim"),
                          [](const auto& info) {
                              std::string name = info.param;
                              for (char& ch : name)

@@ -61,23 +61,150 @@ float boxHeight(const CellTriangle& t, glm::vec3 lo, glm::vec3 hi) {
     return glm::dot(t.normal, corner - t.v[0]);
 }
 
+// Geometry in T's plane (2D, double precision: the bounds below are taken once, at load).
+using Vec2 = glm::dvec2;
+double cross2(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
+
+double pointSegmentDistance(Vec2 p, Vec2 a, Vec2 b) {
+    const Vec2 ab = b - a;
+    const double len2 = glm::dot(ab, ab);
+    const double t = len2 > 0.0 ? std::clamp(glm::dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
+    return glm::length(p - (a + t * ab));
+}
+
+/// Whether segments [a, b] and [c, d] meet (touching counts).
+bool segmentsMeet(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
+    const double d1 = cross2(b - a, c - a), d2 = cross2(b - a, d - a), d3 = cross2(d - c, a - c), d4 = cross2(d - c, b - c);
+    if (((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0)) && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))) return true;
+    return pointSegmentDistance(c, a, b) == 0.0 || pointSegmentDistance(d, a, b) == 0.0 || pointSegmentDistance(a, c, d) == 0.0 ||
+           pointSegmentDistance(b, c, d) == 0.0;
+}
+
+/// How far triangle b lies beyond the farthest edge line of triangle a that has all of b
+/// outside (negative where none has; none for a degenerate a).
+double gapBeyondEdges(const Vec2 (&a)[3], const Vec2 (&b)[3]) {
+    const double turn = cross2(a[1] - a[0], a[2] - a[0]);
+    double gap = -INFINITY;
+    if (turn == 0.0) return gap;
+    for (int i = 0; i < 3; ++i) {
+        const Vec2 e = a[(i + 1) % 3] - a[i];
+        const double len = glm::length(e);
+        double least = INFINITY;
+        for (int k = 0; k < 3; ++k) least = std::min(least, -cross2(e, b[k] - a[i]) * (turn > 0.0 ? 1.0 : -1.0) / len);
+        gap = std::max(gap, least);
+    }
+    return gap;
+}
+
+/// A lower bound on the distance between two triangles, 0 where they may overlap or touch: the
+/// widest gap an edge line of either leaves to the other, which holds one inside its half
+/// plane and the other outside (the separating axis test's edges).
+double triangleGap(const Vec2 (&a)[3], const Vec2 (&b)[3]) { return std::max(0.0, std::max(gapBeyondEdges(a, b), gapBeyondEdges(b, a))); }
+
+/// Distance from p to the ray from 0 along k.
+double pointRayDistance(Vec2 p, Vec2 k) {
+    const double len2 = glm::dot(k, k);
+    const double t = len2 > 0.0 ? std::max(0.0, glm::dot(p, k) / len2) : 0.0;
+    return glm::length(p - t * k);
+}
+
+/// Distance from p to the cone {a k1 + b k2 : a, b >= 0} (a triangle's corner: under 180 degrees).
+double pointConeDistance(Vec2 p, Vec2 k1, Vec2 k2) {
+    const double turn = cross2(k1, k2);
+    if ((turn >= 0.0 && cross2(k1, p) >= 0.0 && cross2(p, k2) >= 0.0) || (turn <= 0.0 && cross2(k1, p) <= 0.0 && cross2(p, k2) <= 0.0))
+        return 0.0;
+    return std::min(pointRayDistance(p, k1), pointRayDistance(p, k2));
+}
+
+/// Distance from segment [a, b] to that cone (0 where they meet): the nearest points are a
+/// segment's end against the cone, or the cone's apex against the segment; they meet where an
+/// end lies in the cone or the segment crosses one of its edges.
+double segmentConeDistance(Vec2 a, Vec2 b, Vec2 k1, Vec2 k2) {
+    const double da = pointConeDistance(a, k1, k2), db = pointConeDistance(b, k1, k2);
+    if (da == 0.0 || db == 0.0) return 0.0;
+    // An edge of the cone as a segment long enough to reach past [a, b].
+    const double reach = 2.0 * (std::max(glm::length(a), glm::length(b)) + 1.0);
+    for (const Vec2 k : {k1, k2}) {
+        const double len = glm::length(k);
+        if (len > 0.0 && segmentsMeet(a, b, Vec2(0.0), k * (reach / len))) return 0.0;
+    }
+    return std::min(std::min(da, db), pointSegmentDistance(Vec2(0.0), a, b));
+}
+
+/// The sine of the elevation of a point h above T's plane and at least d from T along it.
+double elevationSine(double h, double d) { return h <= 0.0 ? 0.0 : h / std::sqrt(h * h + d * d); }
+
 /// Bound on the sine of the elevation above T's front at which a point of U is seen from a
-/// point of T (self_test_bound.h); `tolerance` is "on the plane" / "touching".
-float elevationBound(const CellTriangle& t, const CellTriangle& u, float tolerance) {
+/// point of T (self_test_bound.h); `tolerance` is "on the plane" / "touching". A point y of U
+/// h above T's plane and d from T along it is seen from T at most at sine h / sqrt(h^2 + d^2):
+/// for a U apart from T, each quarter of U by its highest corner and its distance from T in T's
+/// plane; for a U sharing a corner v with T, T lies in its corner's cone at v and both h and
+/// d grow in proportion along every line from v, so U's directions from v, in eight pieces,
+/// against that cone bound it; across a shared edge, the fold's sine.
+// `known`: a bound already found for T; where the boxes' bound is no higher, U cannot raise it
+// and the finer bounds are not taken.
+float elevationBound(const CellTriangle& t, const CellTriangle& u, float tolerance, float known) {
     float h[3];
     for (int k = 0; k < 3; ++k) h[k] = glm::dot(t.normal, u.v[k] - t.v[0]);
     const float top = std::max(h[0], std::max(h[1], h[2]));
     if (top <= tolerance) return 0.0f;
     const float d = boxDistance(t.lo, t.hi, u.lo, u.hi);
-    if (d > tolerance) return std::min(1.0f, top / d);
-    // Touching: only a neighbour across a shared edge has a bound, the sine of its fold.
-    int shared = 0, free = -1;
+    const float byBoxes = d > tolerance ? std::min(1.0f, top / d) : 1.0f;
+    if (byBoxes <= known) return byBoxes;
+    int shared = 0, free = -1, corner = -1;
     for (int k = 0; k < 3; ++k) {
         const bool s = u.id[k] == t.id[0] || u.id[k] == t.id[1] || u.id[k] == t.id[2];
         shared += s;
         if (!s) free = k;
+        if (s) corner = k;
     }
-    if (shared != 2) return 1.0f;
+    // T's plane: a basis along it, and heights along its normal, from T's first corner.
+    const glm::dvec3 n(t.normal), origin(t.v[0]);
+    const glm::dvec3 ax = glm::normalize(glm::dvec3(t.v[1] - t.v[0]));
+    const glm::dvec3 ay = glm::cross(n, ax);
+    auto along = [&](glm::dvec3 p) { return Vec2(glm::dot(p - origin, ax), glm::dot(p - origin, ay)); };
+    auto height = [&](glm::dvec3 p) { return glm::dot(p - origin, n); };
+    if (shared == 0) {
+        const Vec2 tt[3] = {along(glm::dvec3(t.v[0])), along(glm::dvec3(t.v[1])), along(glm::dvec3(t.v[2]))};
+        const glm::dvec3 c[3] = {glm::dvec3(u.v[0]), glm::dvec3(u.v[1]), glm::dvec3(u.v[2])};
+        const Vec2 uu[3] = {along(c[0]), along(c[1]), along(c[2])};
+        const double apart = triangleGap(uu, tt);
+        if (!(apart > double(tolerance))) return byBoxes;  // U reaches over T, or touches it
+        const double whole = elevationSine(top, apart);
+        if (whole <= known) return float(whole);
+        // Each quarter of U is no nearer than U, and its highest corner is no higher.
+        const glm::dvec3 m[3] = {0.5 * (c[1] + c[2]), 0.5 * (c[2] + c[0]), 0.5 * (c[0] + c[1])};
+        const glm::dvec3 quarters[4][3] = {{c[0], m[2], m[1]}, {m[2], c[1], m[0]}, {m[1], m[0], c[2]}, {m[0], m[1], m[2]}};
+        double e = 0.0;
+        for (const auto& q : quarters) {
+            const double hq = std::max(height(q[0]), std::max(height(q[1]), height(q[2])));
+            if (elevationSine(hq, apart) <= std::max(e, double(known))) continue;
+            const Vec2 qq[3] = {along(q[0]), along(q[1]), along(q[2])};
+            e = std::max(e, elevationSine(hq, std::max(apart, triangleGap(qq, tt))));
+        }
+        return std::min(byBoxes, float(std::min(1.0, e)));
+    }
+    if (shared == 1) {
+        int k0 = 0;
+        for (int k = 0; k < 3; ++k)
+            if (t.id[k] == u.id[corner]) k0 = k;
+        const glm::dvec3 v(t.v[k0]);
+        const Vec2 k1 = along(glm::dvec3(t.v[(k0 + 1) % 3])) - along(v), k2 = along(glm::dvec3(t.v[(k0 + 2) % 3])) - along(v);
+        const glm::dvec3 w1 = glm::dvec3(u.v[(corner + 1) % 3]) - v, w2 = glm::dvec3(u.v[(corner + 2) % 3]) - v;
+        constexpr int kPieces = 8;
+        double e = 0.0;
+        for (int i = 0; i < kPieces; ++i) {
+            const glm::dvec3 a = glm::mix(w1, w2, double(i) / kPieces), b = glm::mix(w1, w2, double(i + 1) / kPieces);
+            const double hp = std::max(glm::dot(a, n), glm::dot(b, n));
+            if (hp <= 0.0) continue;
+            const Vec2 pa(glm::dot(a, ax), glm::dot(a, ay)), pb(glm::dot(b, ax), glm::dot(b, ay));
+            const double dp = segmentConeDistance(pa, pb, k1, k2);
+            if (!(dp > 0.0)) return byBoxes;
+            e = std::max(e, elevationSine(hp, dp));
+        }
+        return std::min(byBoxes, float(std::min(1.0, e)));
+    }
+    if (shared != 2) return byBoxes;
     const glm::vec3 a = u.v[(free + 1) % 3], b = u.v[(free + 2) % 3], w = u.v[free];
     const glm::vec3 e = glm::normalize(b - a);
     const glm::vec3 foot = a + glm::dot(w - a, e) * e;
@@ -91,6 +218,30 @@ float elevationBound(const CellTriangle& t, const CellTriangle& u, float toleran
     if (glm::dot(flat, across) >= 0.0f) return 1.0f;
     const float len = glm::length(up);
     return len > 0.0f ? std::min(1.0f, glm::dot(t.normal, up) / len) : 1.0f;
+}
+
+/// Whether triangle t meets the box [lo, hi] (touching counts): the separating axis test, the
+/// box's three axes, the triangle's normal and the nine cross products of their edges, in
+/// double with a little slack so that rounding never separates what touches.
+bool triangleMeetsBox(const CellTriangle& t, glm::dvec3 lo, glm::dvec3 hi) {
+    const glm::dvec3 centre = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
+    const glm::dvec3 v[3] = {glm::dvec3(t.v[0]) - centre, glm::dvec3(t.v[1]) - centre, glm::dvec3(t.v[2]) - centre};
+    const glm::dvec3 e[3] = {v[1] - v[0], v[2] - v[1], v[0] - v[2]};
+    const double slack = 1e-9 * (glm::length(half) + glm::length(v[0]) + glm::length(e[0]) + glm::length(e[1]));
+    auto separates = [&](glm::dvec3 axis) {
+        const double p0 = glm::dot(v[0], axis), p1 = glm::dot(v[1], axis), p2 = glm::dot(v[2], axis);
+        const double r = half.x * std::abs(axis.x) + half.y * std::abs(axis.y) + half.z * std::abs(axis.z);
+        const double s = slack * (std::abs(axis.x) + std::abs(axis.y) + std::abs(axis.z));
+        return std::min(p0, std::min(p1, p2)) > r + s || std::max(p0, std::max(p1, p2)) < -r - s;
+    };
+    for (int a = 0; a < 3; ++a) {
+        glm::dvec3 axis(0.0);
+        axis[a] = 1.0;
+        if (separates(axis)) return false;
+        for (int k = 0; k < 3; ++k)
+            if (separates(glm::cross(axis, e[k]))) return false;
+    }
+    return !separates(glm::cross(e[0], e[1]));
 }
 
 using PositionIds = std::unordered_map<std::uint64_t, std::vector<std::pair<glm::vec3, std::uint32_t>>>;
@@ -182,7 +333,7 @@ SelfTestBound cellsBound(const Scene& scene, const std::vector<std::size_t>& mir
                 }
                 for (std::int32_t k = 0; k < node.count; ++k) {
                     const std::uint32_t j = bvh.triangleOrder[std::size_t(node.first + k)];
-                    if (j != i && !tris[j].degenerate) e = std::max(e, elevationBound(t, tris[j], onPlane));
+                    if (j != i && !tris[j].degenerate) e = std::max(e, elevationBound(t, tris[j], onPlane, e));
                 }
             }
             // A little beyond: the shader's dot product rounds too.
@@ -212,13 +363,19 @@ SelfTestBound cellsBound(const Scene& scene, const std::vector<std::size_t>& mir
     for (std::size_t i = 0; i < n; ++i) {
         const CellTriangle& t = tris[i];
         if (t.degenerate) continue;
-        // Every cell the triangle's box touches (padded: the G-buffer's interpolated point
-        // may round off the triangle), so whatever cell a point of it lands in holds it.
+        // Every cell the triangle passes through, each cell grown by the pad (the G-buffer's
+        // interpolated point may round off the triangle), so whatever cell a point of it lands
+        // in holds it; not every cell of its box, which for a large slanted triangle is mostly
+        // cells it never enters (a low-polygon part's threshold spread over its neighbours').
         const glm::ivec3 c0 = glm::clamp(glm::ivec3(glm::floor((t.lo - pad - out.cellsMin) / out.cellSize)), glm::ivec3(0), out.cellCount - 1);
         const glm::ivec3 c1 = glm::clamp(glm::ivec3(glm::floor((t.hi + pad - out.cellsMin) / out.cellSize)), glm::ivec3(0), out.cellCount - 1);
+        const bool small = c0 == c1;
         for (int z = c0.z; z <= c1.z; ++z)
             for (int y = c0.y; y <= c1.y; ++y)
                 for (int x = c0.x; x <= c1.x; ++x) {
+                    const glm::dvec3 cellLo = glm::dvec3(out.cellsMin) + glm::dvec3(x, y, z) * double(out.cellSize) - glm::dvec3(pad);
+                    const glm::dvec3 cellHi = cellLo + glm::dvec3(out.cellSize) + 2.0 * glm::dvec3(pad);
+                    if (!small && !triangleMeetsBox(t, cellLo, cellHi)) continue;
                     float& cell = out.cells[selfTestCellIndex(out, glm::ivec3(x, y, z))];
                     cell = std::max(cell, limit[i]);
                 }

@@ -15,15 +15,20 @@
 // Any other mirrors (several meshes, a concave one) get a grid of cells over their bounds
 // (Kind::Cells). Per mirror triangle T, e_T bounds the sine of the elevation above T's plane
 // (front side) at which anything of the mirrors is seen from a point of T: a ray leaving T with
-// dot(dir, face normal) > e_T meets no mirror. Per triangle U, with H the most its corners rise
-// above T's plane: nothing (0) where H <= 0; H / d where the boxes of T and U lie d > 0 apart
-// (a point of U is no higher than H and no nearer than d); the fold's sine for a neighbour
-// that shares an edge (U rises from the edge at that angle, T lies on the other side); 1
-// (anything) otherwise. A BVH over the mirrors' triangles prunes what lies below T's plane or
-// too low for its distance. A cell holds the largest e_T + margin_T of the triangles whose
-// boxes touch it: a ray from a G-buffer mirror point in the cell, its normal not turned, meets
-// no mirror where dot(dir, n) exceeds it. Convex and saddle-free parts of a mesh (a torus's
-// outer half, separate convex parts) skip; concave ones do not.
+// dot(dir, face normal) > e_T meets no mirror. A point of U at height h above T's plane and d
+// from T along it is seen at sine h / sqrt(h^2 + d^2) at most. Per triangle U, with H the most
+// its corners rise above T's plane: nothing (0) where H <= 0; for U apart from T, the least of
+// H over the boxes' distance and, per quarter of U, its highest corner against its distance
+// from T in T's plane; for a neighbour across a corner v, U's directions from v (in eight
+// pieces, heights and distances grow in proportion along each) against the cone of T's corner
+// at v, which holds T; the fold's sine for a neighbour that shares an edge (U rises from the
+// edge at that angle, T lies on the other side); 1 (anything) where U reaches over T. A BVH
+// over the mirrors' triangles prunes what lies below T's plane or too low for its distance. A
+// cell holds the largest e_T + margin_T of the triangles that pass through it (grown by the
+// G-buffer's rounding): a ray from a G-buffer mirror point in the cell, its normal not turned,
+// meets no mirror where dot(dir, n) exceeds it. Convex and gently curved parts of a mesh (a
+// torus's outer half and much of its hole, separate convex parts) skip; deep hollows and parts
+// below others do not.
 #pragma once
 
 #include <cstddef>
