@@ -111,8 +111,15 @@ CellsCheck castFromTheCells(const Scene& scene, const std::vector<std::size_t>& 
                                     glm::vec2(0.005f),      glm::vec2(0.99f, 0.005f), glm::vec2(0.005f, 0.99f), glm::vec2(0.4975f)};
         for (const glm::vec2 bary : std::span<const glm::vec2>(points, nearEdges ? 8 : 4)) {
             const glm::vec3 w(1.0f - bary.x - bary.y, bary.x, bary.y);
-            const glm::vec3 p = w.x * t.v[0] + w.y * t.v[1] + w.z * t.v[2];
+            // As the G-buffer has it: rounded off the triangle by up to 8 float steps of the
+            // largest coordinate, the ray leaving it along the normal by the shader's offset
+            // (shaders/common/rays.glsl).
+            const glm::vec3 exact = w.x * t.v[0] + w.y * t.v[1] + w.z * t.v[2];
+            const glm::vec3 a = glm::abs(exact);
+            const float largest = std::max(a.x, std::max(a.y, a.z));
+            const glm::vec3 p = exact + 8.0f * 1.2e-7f * largest * glm::vec3(2.0f * unit(rng) - 1.0f, 2.0f * unit(rng) - 1.0f, 2.0f * unit(rng) - 1.0f);
             const glm::vec3 n = glm::normalize(w.x * t.n[0] + w.y * t.n[1] + w.z * t.n[2]);
+            const glm::vec3 origin = p + 1e-4f * std::max(1.0f, largest) * n;
             const float limit = selfTestCellAt(bound, p);
             if (limit >= 1.0f) continue;
             const glm::vec3 s = glm::normalize(glm::cross(n, std::abs(n.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0)));
@@ -125,8 +132,8 @@ CellsCheck castFromTheCells(const Scene& scene, const std::vector<std::size_t>& 
                 const glm::vec3 d = glm::normalize(z * n + r * (std::cos(phi) * s + std::sin(phi) * u));
                 ++out.rays;
                 for (const Tri& other : tris) {
-                    const float h = rayTriangle(p, d, other.v[0], other.v[1], other.v[2]);
-                    if (h > 1e-4f) {
+                    const float h = rayTriangle(origin, d, other.v[0], other.v[1], other.v[2]);
+                    if (h > 0.0f) {
                         ++out.hits;
                         break;
                     }
@@ -158,6 +165,10 @@ TEST(SelfTestBound, NoRayACellLetsSkipMeetsAMirror) {
     const SelfTestBound kept = selfTestBound(moved, {0}, &torusCells);
     EXPECT_EQ(kept.cells, torusCells.cells);
     EXPECT_NE(kept.cellsFromWorld, glm::mat4(1.0f));
+    // Shifted far out, its points round by more than the pad the cells were made with: made anew.
+    Scene far = torus;
+    far.meshes[0].worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(1.0e4f, 0.0f, 0.0f));
+    EXPECT_EQ(selfTestBound(far, {0}, &torusCells).cellsFromWorld, glm::mat4(1.0f));
     // Enlarged, what the cells took for flat might rise past the ray offset: made anew.
     Scene grown = torus;
     grown.meshes[0].worldFromObject = turned(1.5f);
@@ -319,7 +330,7 @@ TEST_P(SelfTestBoundGlTest, SkippingTheSelfTestChangesNoAnswer) {
             EXPECT_LT(with, 0.5 * without) << with << " against " << without;
         }
         if (bound.kind == SelfTestBound::Kind::Cells) {
-            EXPECT_LT(with, 0.8 * without) << with << " against " << without;
+            EXPECT_LT(with, 0.85 * without) << with << " against " << without;  // trim: 0.80
         }
     }
 }

@@ -258,6 +258,15 @@ std::uint32_t positionId(PositionIds& ids, std::uint32_t& next, glm::vec3 p) {
     return next++;
 }
 
+/// How much a bound on the sine of an elevation grows for a G-buffer point off its triangle
+/// by rounding (cellsBound).
+constexpr float kPointRounding = 0.04f;
+
+/// How far the G-buffer's point may round off its triangle where the coordinates' largest
+/// magnitude is `magnitude` (8 float steps of it): far from the origin more than the extent's
+/// share of the cells' pad.
+float pointRounding(float magnitude) { return 1e-6f * magnitude; }
+
 /// Kind::Cells (self_test_bound.h), or None where no cell allows a skip.
 SelfTestBound cellsBound(const Scene& scene, const std::vector<std::size_t>& mirrors) {
     const BvhBuildInput input = gatherTriangles(scene, mirrors);
@@ -336,8 +345,15 @@ SelfTestBound cellsBound(const Scene& scene, const std::vector<std::size_t>& mir
                     if (j != i && !tris[j].degenerate) e = std::max(e, elevationBound(t, tris[j], onPlane, e));
                 }
             }
-            // A little beyond: the shader's dot product rounds too.
-            if (e + t.margin < 1.0f) limit[i] = e + t.margin + 1e-4f;
+            // The bound holds for points of T; the G-buffer's point may lie off T by its rounding,
+            // up to 8 float steps of its largest coordinate, eps <= 1e-6 max(1, |p|). Its ray
+            // leaves it off = 1e-4 max(1, |p|) along a normal within 60 degrees of the face's
+            // (margin < 1), so whatever it meets lies at least off / 2 above T's plane, and a
+            // point seen at sine s is at least off / (2 s) away: moving the viewpoint by eps
+            // changes that sine by at most 2 eps / distance <= 4 eps s / off = 0.04 s. And a
+            // little beyond: the shader's dot product rounds too.
+            const float seen = e * (1.0f + kPointRounding);
+            if (seen + t.margin < 1.0f) limit[i] = seen + t.margin + 1e-4f;
         }
     };
     const std::size_t threads = std::clamp<std::size_t>(std::thread::hardware_concurrency(), 1, 64);
@@ -349,11 +365,12 @@ SelfTestBound cellsBound(const Scene& scene, const std::vector<std::size_t>& mir
 
     SelfTestBound out;
     out.kind = SelfTestBound::Kind::Cells;
-    // And the G-buffer's point rounds with the coordinates' magnitude (8 float steps of the
-    // largest), which far from the origin is more than the extent's share.
     const glm::vec3 largest = glm::max(glm::abs(lo), glm::abs(hi));
-    const float magnitude = std::max(largest.x, std::max(largest.y, largest.z));
-    const glm::vec3 pad(4.0f * tolerance + 1e-6f * magnitude);
+    out.cellsTolerancePad = 4.0f * tolerance;
+    // With room for the mesh to move out to four times its magnitude and extent (the viewer
+    // dragging a mirror keeps its cells): the rounding is far below the tolerance near the origin.
+    out.cellsPad = out.cellsTolerancePad + pointRounding(4.0f * (std::max(largest.x, std::max(largest.y, largest.z)) + extent));
+    const glm::vec3 pad(out.cellsPad);
     out.cellsMin = lo - pad;
     const glm::vec3 size = hi - lo + 2.0f * pad;
     out.cellSize = std::max(size.x, std::max(size.y, size.z)) / float(kSelfTestCellsPerSide);
@@ -486,7 +503,18 @@ SelfTestBound selfTestBound(const Scene& scene, const std::vector<std::size_t>& 
     if (out.kind == SelfTestBound::Kind::None && one && previous && previous->kind == SelfTestBound::Kind::Cells &&
         previous->mesh == mirrors.front() && previous->positions == one->positions && previous->normals == one->normals && previous->indices == one->indices) {
         const glm::mat4 cellsFromWorld = previous->cellsWorldFromObject * glm::inverse(one->worldFromObject);
-        if (keepsBound(one->worldFromObject * glm::inverse(previous->cellsWorldFromObject))) {
+        const glm::mat4 move = one->worldFromObject * glm::inverse(previous->cellsWorldFromObject);
+        // Where the mesh now lies, its points round with their new magnitude, magnified back in
+        // the cells' world by the shrink: kept only while the pad the cells were made with
+        // still covers that (a shift far out, or a strong shrink, makes them anew).
+        float magnitude = 0.0f;
+        for (const WorldVertex& v : worldVertices(*one)) {
+            const glm::vec3 a = glm::abs(v.position);
+            magnitude = std::max(magnitude, std::max(a.x, std::max(a.y, a.z)));
+        }
+        const float scale = glm::length(glm::vec3(move[0]));
+        if (keepsBound(move) && scale > 0.0f &&
+            previous->cellsTolerancePad + pointRounding(magnitude) / scale <= previous->cellsPad) {
             SelfTestBound kept = *previous;
             kept.cellsFromWorld = cellsFromWorld;
             return kept;

@@ -23,7 +23,8 @@
 // pieces, heights and distances grow in proportion along each) against the cone of T's corner
 // at v, which holds T; the fold's sine for a neighbour that shares an edge (U rises from the
 // edge at that angle, T lies on the other side); 1 (anything) where U reaches over T. A BVH
-// over the mirrors' triangles prunes what lies below T's plane or too low for its distance. A
+// over the mirrors' triangles prunes what lies below T's plane or too low for its distance;
+// e_T then grows by 4 % of itself for a G-buffer point rounded off T (cellsBound). A
 // cell holds the largest e_T + margin_T of the triangles that pass through it (grown by the
 // G-buffer's rounding): a ray from a G-buffer mirror point in the cell, its normal not turned,
 // meets no mirror where dot(dir, n) exceeds it. Convex and gently curved parts of a mesh (a
@@ -64,6 +65,11 @@ struct SelfTestBound {
     /// anew; `cellsWorldFromObject` is its placement when they were made.
     glm::mat4 cellsFromWorld{1.0f};
     glm::mat4 cellsWorldFromObject{1.0f};
+    /// How far off its triangle a G-buffer point may land (rounding), in the cells' world, which
+    /// every cell a triangle passes through is grown by; and its part that does not grow with
+    /// the coordinates' magnitude. Cells are kept after a move only while the pad covers it.
+    float cellsPad = 0.0f;
+    float cellsTolerancePad = 0.0f;
 };
 
 /// Where cell (x, y, z) of a Kind::Cells bound lies in SelfTestBound::cells.
