@@ -161,6 +161,17 @@ TEST_F(HostFrameGlTest, ReflectionsFromTheHostsGBufferAreCubetracesOwn) {
         same += (hostInfo[i].y & 0xFu) == (ownInfo[i].y & 0xFu) && std::max(d.x, std::max(d.y, d.z)) <= 0.01f;
     }
     EXPECT_GE(double(same), 0.99 * double(mirrors)) << same << " of " << mirrors;
+    // The torus's self-test is skipped by cells, which allow for the rasterizer's rounding of a
+    // point, not for a position rebuilt from depth: the host frame runs every first segment's
+    // self-test (methods/cubetrace.cpp), so its rays read more of the mirrors' BVH (measured:
+    // 2536 bytes a ray against 1019; 1508 with the cells left on).
+    double ownBytes = 0.0, hostBytes = 0.0;
+    for (std::size_t i = 0; i < depth.size(); ++i) {
+        if (mirror[i] == 0) continue;
+        ownBytes += ownInfo[i].z;
+        hostBytes += hostInfo[i].z;
+    }
+    EXPECT_GT(hostBytes, 2.0 * ownBytes) << hostBytes / double(mirrors) << " against " << ownBytes / double(mirrors) << " bytes a ray";
 }
 
 TEST_F(HostFrameGlTest, PlanarTracesTheHostsCameraNotTheScenes) {

@@ -165,10 +165,22 @@ TEST(SelfTestBound, NoRayACellLetsSkipMeetsAMirror) {
     const SelfTestBound kept = selfTestBound(moved, {0}, &torusCells);
     EXPECT_EQ(kept.cells, torusCells.cells);
     EXPECT_NE(kept.cellsFromWorld, glm::mat4(1.0f));
-    // Shifted far out, its points round by more than the pad the cells were made with: made anew.
+    // Shifted far out, its points round by more than the pad the cells were made with: made anew
+    // (and they hold there).
     Scene far = torus;
     far.meshes[0].worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(1.0e4f, 0.0f, 0.0f));
-    EXPECT_EQ(selfTestBound(far, {0}, &torusCells).cellsFromWorld, glm::mat4(1.0f));
+    const SelfTestBound farCells = selfTestBound(far, {0}, &torusCells);
+    ASSERT_EQ(farCells.kind, SelfTestBound::Kind::Cells);
+    EXPECT_EQ(farCells.cellsFromWorld, glm::mat4(1.0f));
+    EXPECT_EQ(castFromTheCells(far, {0}, farCells).hits, 0u);
+    // Made out there and moved back to the origin, its rays leave by a smaller offset than what
+    // the cells took for flat allowed: made anew.
+    EXPECT_EQ(selfTestBound(torus, {0}, &farCells).cellsFromWorld, glm::mat4(1.0f));
+    Scene out = torus;
+    out.meshes[0].worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(60.0f, 0.0f, 0.0f));
+    const SelfTestBound outCells = selfTestBound(out, {0});
+    EXPECT_EQ(selfTestBound(torus, {0}, &outCells).cellsFromWorld, glm::mat4(1.0f));
+    EXPECT_NE(selfTestBound(torus, {0}, &outCells).cellsMin, outCells.cellsMin);
     // Enlarged, what the cells took for flat might rise past the ray offset: made anew.
     Scene grown = torus;
     grown.meshes[0].worldFromObject = turned(1.5f);
@@ -324,8 +336,9 @@ TEST_P(SelfTestBoundGlTest, SkippingTheSelfTestChangesNoAnswer) {
         // On a finely tessellated mirror most of a ray's bytes were the self-test's walk into
         // the mirrors' BVH (planar's two-triangle mirror cost one node). Cells skip where
         // nothing of the mirrors rises high above the surface: the torus's outer half and
-        // much of its hole (2505 -> 918 bytes a ray at this size; 1579 before the corner
-        // cones, 2026-12-22), the panel's front (1655 -> 168), a third of trim's chrome.
+        // much of its hole (2505 -> 974 bytes a ray at this size; 1579 before the corner
+        // cones, 2026-12-22), the panel's front (1655 -> 168), a part of trim's chrome
+        // (2355 -> 1889).
         if (mirrors.size() == 1 && scene.meshes[mirrors.front()].triangleCount() > 1000) {
             EXPECT_LT(with, 0.5 * without) << with << " against " << without;
         }

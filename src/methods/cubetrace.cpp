@@ -138,9 +138,14 @@ void CubetraceMethod::bindInputs(const FrameInputs& in) {
     const glm::vec3 contentMax = probes.contents.empty() ? glm::vec3(-1.0f) : probes.contents.max + pad;
     glProgramUniform3fv(program, glGetUniformLocation(program, "uProbeContentMin"), 1, &contentMin.x);
     glProgramUniform3fv(program, glGetUniformLocation(program, "uProbeContentMax"), 1, &contentMax.x);
-    const bool bound = selfBound_.kind != SelfTestBound::Kind::None;
+    // Cells bound the elevation for points within the rasterizer's rounding of their triangle;
+    // a position rebuilt from a host's depth may lie much farther off (its depth steps): the
+    // self-test is then never skipped by cells. The convex and flat bounds need only the point
+    // on the outside, where the host pass pushes it (shaders/host_gbuffer.comp.glsl).
+    const bool bound = selfBound_.kind != SelfTestBound::Kind::None &&
+                       !(selfBound_.kind == SelfTestBound::Kind::Cells && in.gbuffer.positionsFromDepth);
     glProgramUniform1i(program, glGetUniformLocation(program, "uSelfBoundMesh"), bound ? GLint(selfBound_.mesh) : -1);
-    const int kind = selfBound_.kind == SelfTestBound::Kind::Flat ? 2 : selfBound_.kind == SelfTestBound::Kind::Cells ? 3 : 1;
+    const int kind = !bound ? 0 : selfBound_.kind == SelfTestBound::Kind::Flat ? 2 : selfBound_.kind == SelfTestBound::Kind::Cells ? 3 : 1;
     glProgramUniform1i(program, glGetUniformLocation(program, "uSelfBoundKind"), kind);
     glProgramUniform1f(program, glGetUniformLocation(program, "uSelfBoundMargin"), selfBound_.margin);
     glProgramUniform3fv(program, glGetUniformLocation(program, "uSelfCellsMin"), 1, &selfBound_.cellsMin.x);

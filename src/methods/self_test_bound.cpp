@@ -37,6 +37,12 @@ bool orientedFace(const WorldVertex& a, const WorldVertex& b, const WorldVertex&
     return true;
 }
 
+/// The least max(1, |p|inf) of a point in the box [lo, hi]: what its least ray offset is 1e-4 of.
+float leastMagnitude(glm::vec3 lo, glm::vec3 hi) {
+    const glm::vec3 away = glm::max(glm::vec3(0.0f), glm::max(lo, -hi));  // nearest point of the box to 0, per axis
+    return std::max(1.0f, std::max(away.x, std::max(away.y, away.z)));
+}
+
 /// The largest height above a face that may count as "on its plane": float rounding of the
 /// corners, 1e-5 of the extent the test looks at, but never more than 0.4 of the least ray
 /// offset off that face. The offset (shaders/common/rays.glsl) is 1e-4 of a point's largest
@@ -45,11 +51,7 @@ bool orientedFace(const WorldVertex& a, const WorldVertex& b, const WorldVertex&
 /// than half the offset above the face and, rising, never meets what lies lower. Taken from
 /// the extent alone, a small curved mirror far from another would have its curvature counted
 /// as flat: a dish of 0.4 with a second mirror 50000 away got tolerance 0.5.
-float onPlaneTolerance(float extent, glm::vec3 lo, glm::vec3 hi) {
-    const glm::vec3 away = glm::max(glm::vec3(0.0f), glm::max(lo, -hi));  // nearest point of the box to 0, per axis
-    const float least = std::max(1.0f, std::max(away.x, std::max(away.y, away.z)));
-    return std::min(1e-5f * extent, 0.4f * 1e-4f * least);
-}
+float onPlaneTolerance(float extent, glm::vec3 lo, glm::vec3 hi) { return std::min(1e-5f * extent, 0.4f * 1e-4f * leastMagnitude(lo, hi)); }
 
 float boxDistance(glm::vec3 aLo, glm::vec3 aHi, glm::vec3 bLo, glm::vec3 bHi) {
     return glm::length(glm::max(glm::vec3(0.0f), glm::max(aLo - bHi, bLo - aHi)));
@@ -259,8 +261,18 @@ std::uint32_t positionId(PositionIds& ids, std::uint32_t& next, glm::vec3 p) {
 }
 
 /// How much a bound on the sine of an elevation grows for a G-buffer point off its triangle
-/// by rounding (cellsBound).
+/// by rounding, for a triangle whose largest coordinate is as large as its least (cellsBound:
+/// sqrt(3) pointRounding / (0.48 1e-4) = 0.036 with pointRounding's 1e-6), and how much more
+/// that ratio may grow by a move of one mirror mesh that keeps its cells (selfTestBound).
 constexpr float kPointRounding = 0.04f;
+constexpr float kKeptRoundingRatio = 2.0f;
+
+/// A triangle's (box's) largest coordinate over its least, each at least 1: how the G-buffer
+/// point's rounding compares with its ray offset there.
+float roundingRatio(glm::vec3 lo, glm::vec3 hi) {
+    const glm::vec3 far = glm::max(glm::abs(lo), glm::abs(hi));
+    return std::max(1.0f, std::max(far.x, std::max(far.y, far.z))) / leastMagnitude(lo, hi);
+}
 
 /// How far the G-buffer's point may round off its triangle where the coordinates' largest
 /// magnitude is `magnitude` (8 float steps of it): far from the origin more than the extent's
@@ -298,6 +310,7 @@ SelfTestBound cellsBound(const Scene& scene, const std::vector<std::size_t>& mir
     const float tolerance = 1e-5f * extent;  // float rounding of the corners, as the convex test's
     const FlatBvh bvh = buildBvh(input);
 
+    const float roomForMoves = mirrors.size() == 1 ? kKeptRoundingRatio : 1.0f;  // only one mesh's cells are kept
     // e_T + margin_T per triangle, by a pruned walk over the BVH, on every core (a 20k-triangle
     // panel visits about 1000 nodes a triangle: every box near its tangent plane may rise above it).
     std::vector<float> limit(n, kSelfTestNoSkip);
@@ -346,13 +359,15 @@ SelfTestBound cellsBound(const Scene& scene, const std::vector<std::size_t>& mir
                 }
             }
             // The bound holds for points of T; the G-buffer's point may lie off T by its rounding,
-            // up to 8 float steps of its largest coordinate, eps <= 1e-6 max(1, |p|). Its ray
-            // leaves it off = 1e-4 max(1, |p|) along a normal within 60 degrees of the face's
-            // (margin < 1), so whatever it meets lies at least off / 2 above T's plane, and a
-            // point seen at sine s is at least off / (2 s) away: moving the viewpoint by eps
-            // changes that sine by at most 2 eps / distance <= 4 eps s / off = 0.04 s. And a
-            // little beyond: the shader's dot product rounds too.
-            const float seen = e * (1.0f + kPointRounding);
+            // up to 8 float steps of the largest coordinate of T's corners (interpolation rounds
+            // with them) on each axis, |delta| <= sqrt(3) pointRounding(M). Its ray leaves it
+            // off = 1e-4 max(1, |p|) along a normal within 60 degrees of the face's (margin < 1),
+            // so whatever it meets lies at least 0.48 off above T's plane, and a point seen at
+            // sine s at least 0.48 off / s away; the sine changes by at most |delta| / distance
+            // as the viewpoint moves by delta: by 0.036 s M / max(1, least |p| on T) at most
+            // (roundingRatio; with room for a move of one mirror mesh that keeps the cells).
+            // And a little beyond: the shader's dot product rounds too.
+            const float seen = e * (1.0f + kPointRounding * roomForMoves * roundingRatio(t.lo, t.hi));
             if (seen + t.margin < 1.0f) limit[i] = seen + t.margin + 1e-4f;
         }
     };
@@ -366,6 +381,7 @@ SelfTestBound cellsBound(const Scene& scene, const std::vector<std::size_t>& mir
     SelfTestBound out;
     out.kind = SelfTestBound::Kind::Cells;
     const glm::vec3 largest = glm::max(glm::abs(lo), glm::abs(hi));
+    out.cellsExtent = extent;
     out.cellsTolerancePad = 4.0f * tolerance;
     // With room for the mesh to move out to four times its magnitude and extent (the viewer
     // dragging a mirror keeps its cells): the rounding is far below the tolerance near the origin.
@@ -507,14 +523,28 @@ SelfTestBound selfTestBound(const Scene& scene, const std::vector<std::size_t>& 
         // Where the mesh now lies, its points round with their new magnitude, magnified back in
         // the cells' world by the shrink: kept only while the pad the cells were made with
         // still covers that (a shift far out, or a strong shrink, makes them anew).
-        float magnitude = 0.0f;
-        for (const WorldVertex& v : worldVertices(*one)) {
-            const glm::vec3 a = glm::abs(v.position);
-            magnitude = std::max(magnitude, std::max(a.x, std::max(a.y, a.z)));
-        }
+        // And nearer the origin its rays leave by a smaller offset, which what the cells took
+        // for flat on each triangle (onPlaneTolerance where they were made) must stay below,
+        // and its rounding allowance must still cover the triangle (kKeptRoundingRatio).
         const float scale = glm::length(glm::vec3(move[0]));
-        if (keepsBound(move) && scale > 0.0f &&
-            previous->cellsTolerancePad + pointRounding(magnitude) / scale <= previous->cellsPad) {
+        float magnitude = 0.0f;
+        bool holds = true;
+        for (std::size_t t = 0; t + 2 < one->indices.size() && holds; t += 3) {
+            glm::vec3 lo(INFINITY), hi(-INFINITY), oldLo(INFINITY), oldHi(-INFINITY);
+            for (int k = 0; k < 3; ++k) {
+                const glm::vec4 p(one->positions[one->indices[t + std::size_t(k)]], 1.0f);
+                const glm::vec3 now(one->worldFromObject * p), then(previous->cellsWorldFromObject * p);
+                lo = glm::min(lo, now);
+                hi = glm::max(hi, now);
+                oldLo = glm::min(oldLo, then);
+                oldHi = glm::max(oldHi, then);
+            }
+            const glm::vec3 far = glm::max(glm::abs(lo), glm::abs(hi));
+            magnitude = std::max(magnitude, std::max(far.x, std::max(far.y, far.z)));
+            holds = onPlaneTolerance(previous->cellsExtent, oldLo, oldHi) <= 0.4f * 1e-4f * leastMagnitude(lo, hi) / scale &&
+                        roundingRatio(lo, hi) <= kKeptRoundingRatio * roundingRatio(oldLo, oldHi);
+        }
+        if (keepsBound(move) && holds && previous->cellsTolerancePad + pointRounding(magnitude) / scale <= previous->cellsPad) {
             SelfTestBound kept = *previous;
             kept.cellsFromWorld = cellsFromWorld;
             return kept;

@@ -65,11 +65,16 @@ struct SelfTestBound {
     /// anew; `cellsWorldFromObject` is its placement when they were made.
     glm::mat4 cellsFromWorld{1.0f};
     glm::mat4 cellsWorldFromObject{1.0f};
-    /// How far off its triangle a G-buffer point may land (rounding), in the cells' world, which
-    /// every cell a triangle passes through is grown by; and its part that does not grow with
-    /// the coordinates' magnitude. Cells are kept after a move only while the pad covers it.
+    /// How far off its triangle a G-buffer point may land (rounding), in the cells' world, with
+    /// room for the mesh to move out to four times its magnitude and extent; every cell a
+    /// triangle passes through is grown by it. `cellsTolerancePad`: its part that does not grow
+    /// with the coordinates' magnitude. `cellsExtent`: the mirrors' extent, of which what the
+    /// cells counted as on a triangle's plane is 1e-5 at most. Cells are kept after a move only
+    /// while the pad covers the new place's rounding and every triangle's "on the plane" stays
+    /// within 0.4 of its least ray offset there.
     float cellsPad = 0.0f;
     float cellsTolerancePad = 0.0f;
+    float cellsExtent = 0.0f;
 };
 
 /// Where cell (x, y, z) of a Kind::Cells bound lies in SelfTestBound::cells.

@@ -36,6 +36,7 @@ GBuffer GBufferPass::makeTarget(int width, int height) const {
 }
 
 void GBufferPass::run(const GpuScene& scene, GBuffer& g) const {
+    g.positionsFromDepth = false;
     const GLuint fb = g.framebuffer.id();
     const float zero[4] = {0, 0, 0, 0};
     const GLuint zeroIds[4] = {0, 0, 0, 0};

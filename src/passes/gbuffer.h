@@ -18,6 +18,9 @@ struct GBuffer {
     gl::Texture ids;       ///< RG32UI: mesh index + 1 (0 = background), material index
     gl::Texture depth;     ///< DEPTH_COMPONENT32F
     gl::Framebuffer framebuffer;
+    /// The last frame's positions were rebuilt from a host's depth (traceHostFrame), which rounds
+    /// far more than the rasterizer's interpolation: no self-test cells (methods/self_test_bound.h).
+    bool positionsFromDepth = false;
 };
 
 /// Per-pixel readback of the G-buffer (row 0 = bottom row, as GL stores it).

@@ -71,6 +71,7 @@ void HostGBufferPass::run(const GpuScene& gpu, const HostFrame& frame, GBuffer& 
     glBindImageTexture(2, g.ids.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RG32UI);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kSsboMeshMaterials, meshMaterials_.id());
     glDispatchCompute(GLuint((g.width + 7) / 8), GLuint((g.height + 7) / 8), 1);
+    g.positionsFromDepth = true;
     glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT);
     for (GLuint unit = 1; unit <= 3; ++unit) glBindSampler(unit, 0);
 }
