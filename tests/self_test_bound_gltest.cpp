@@ -59,6 +59,14 @@ TEST(SelfTestBound, CoversConvexAndFlatMirrorsWholeAndTheRestByCells) {
     EXPECT_EQ(movedCells.kind, SelfTestBound::Kind::Cells);
     EXPECT_EQ(movedCells.cells, concave.cells);
     EXPECT_LT(glm::length(glm::vec3(movedCells.cellsFromWorld * glm::vec4(1.2f, 1.0f, 0.0f, 1.0f)) - glm::vec3(1.2f, 0.0f, 0.0f)), 1e-5f);
+    // So do small turns and shifts either way, as the viewer drags it: some triangle always
+    // comes nearer the origin, and the cells leave room for that.
+    for (const float step : {0.01f, 0.1f, 0.4f}) {
+        torus.meshes[0].worldFromObject = glm::rotate(glm::translate(glm::mat4(1.0f), glm::vec3(-step, 0.0f, step)), step, glm::vec3(0.0f, 1.0f, 0.0f));
+        const SelfTestBound dragged = selfTestBound(torus, {0}, &concave);
+        EXPECT_EQ(dragged.cells, concave.cells) << step;
+        EXPECT_NE(dragged.cellsFromWorld, glm::mat4(1.0f)) << step;
+    }
     // Two mirrors: one may reflect in the other, so cells.
     Scene two = oneMesh(makeUvSphere(1.0f, 32, 16));
     two.meshes.push_back(makeQuad(2.0f, 1.0f));

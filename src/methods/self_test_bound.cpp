@@ -50,8 +50,11 @@ float leastMagnitude(glm::vec3 lo, glm::vec3 hi) {
 /// normal is within 60 degrees of the face's (its chord is below 1), so the ray starts more
 /// than half the offset above the face and, rising, never meets what lies lower. Taken from
 /// the extent alone, a small curved mirror far from another would have its curvature counted
-/// as flat: a dish of 0.4 with a second mirror 50000 away got tolerance 0.5.
-float onPlaneTolerance(float extent, glm::vec3 lo, glm::vec3 hi) { return std::min(1e-5f * extent, 0.4f * 1e-4f * leastMagnitude(lo, hi)); }
+/// as flat: a dish of 0.4 with a second mirror 50000 away got tolerance 0.5. `room`: how much
+/// nearer the origin (in max(1, |p|)) the face may come and the tolerance still hold.
+float onPlaneTolerance(float extent, glm::vec3 lo, glm::vec3 hi, float room = 1.0f) {
+    return std::min(1e-5f * extent, 0.4f * 1e-4f * leastMagnitude(lo, hi) / room);
+}
 
 float boxDistance(glm::vec3 aLo, glm::vec3 aHi, glm::vec3 bLo, glm::vec3 bHi) {
     return glm::length(glm::max(glm::vec3(0.0f), glm::max(aLo - bHi, bLo - aHi)));
@@ -262,8 +265,9 @@ std::uint32_t positionId(PositionIds& ids, std::uint32_t& next, glm::vec3 p) {
 
 /// How much a bound on the sine of an elevation grows for a G-buffer point off its triangle
 /// by rounding, for a triangle whose largest coordinate is as large as its least (cellsBound:
-/// sqrt(3) pointRounding / (0.48 1e-4) = 0.036 with pointRounding's 1e-6), and how much more
-/// that ratio may grow by a move of one mirror mesh that keeps its cells (selfTestBound).
+/// sqrt(3) pointRounding / (0.48 1e-4) = 0.036 with pointRounding's 1e-6); and the room a move
+/// of one mirror mesh that keeps its cells has (selfTestBound): that ratio may double, and a
+/// triangle come twice as near the origin (onPlaneTolerance's `room`).
 constexpr float kPointRounding = 0.04f;
 constexpr float kKeptRoundingRatio = 2.0f;
 
@@ -310,7 +314,9 @@ SelfTestBound cellsBound(const Scene& scene, const std::vector<std::size_t>& mir
     const float tolerance = 1e-5f * extent;  // float rounding of the corners, as the convex test's
     const FlatBvh bvh = buildBvh(input);
 
-    const float roomForMoves = mirrors.size() == 1 ? kKeptRoundingRatio : 1.0f;  // only one mesh's cells are kept
+    // Only one mesh's cells are kept after a move: room for it to come twice as near the origin,
+    // or round twice as much against its offset (selfTestBound).
+    const float roomForMoves = mirrors.size() == 1 ? kKeptRoundingRatio : 1.0f;
     // e_T + margin_T per triangle, by a pruned walk over the BVH, on every core (a 20k-triangle
     // panel visits about 1000 nodes a triangle: every box near its tangent plane may rise above it).
     std::vector<float> limit(n, kSelfTestNoSkip);
@@ -320,7 +326,7 @@ SelfTestBound cellsBound(const Scene& scene, const std::vector<std::size_t>& mir
         for (std::size_t i = begin; i < end; ++i) {
             const CellTriangle& t = tris[i];
             if (t.degenerate || t.margin >= 1.0f) continue;
-            const float onPlane = onPlaneTolerance(extent, t.lo, t.hi);
+            const float onPlane = onPlaneTolerance(extent, t.lo, t.hi, roomForMoves);
             // A node's bound: how high its box may be seen from T (1 where it touches T's box).
             auto nodeBound = [&](const BvhNode& node) {
                 const float top = boxHeight(t, node.boundsMin, node.boundsMax);
@@ -541,7 +547,7 @@ SelfTestBound selfTestBound(const Scene& scene, const std::vector<std::size_t>& 
             }
             const glm::vec3 far = glm::max(glm::abs(lo), glm::abs(hi));
             magnitude = std::max(magnitude, std::max(far.x, std::max(far.y, far.z)));
-            holds = onPlaneTolerance(previous->cellsExtent, oldLo, oldHi) <= 0.4f * 1e-4f * leastMagnitude(lo, hi) / scale &&
+            holds = onPlaneTolerance(previous->cellsExtent, oldLo, oldHi, kKeptRoundingRatio) <= 0.4f * 1e-4f * leastMagnitude(lo, hi) / scale &&
                         roundingRatio(lo, hi) <= kKeptRoundingRatio * roundingRatio(oldLo, oldHi);
         }
         if (keepsBound(move) && holds && previous->cellsTolerancePad + pointRounding(magnitude) / scale <= previous->cellsPad) {
