@@ -37,6 +37,12 @@ bool orientedFace(const WorldVertex& a, const WorldVertex& b, const WorldVertex&
     return true;
 }
 
+/// The largest |p|inf of a point in the box [lo, hi].
+float largestMagnitude(glm::vec3 lo, glm::vec3 hi) {
+    const glm::vec3 far = glm::max(glm::abs(lo), glm::abs(hi));
+    return std::max(far.x, std::max(far.y, far.z));
+}
+
 /// The least max(1, |p|inf) of a point in the box [lo, hi]: what its least ray offset is 1e-4 of.
 float leastMagnitude(glm::vec3 lo, glm::vec3 hi) {
     const glm::vec3 away = glm::max(glm::vec3(0.0f), glm::max(lo, -hi));  // nearest point of the box to 0, per axis
@@ -273,15 +279,16 @@ constexpr float kKeptRoundingRatio = 2.0f;
 
 /// A triangle's (box's) largest coordinate over its least, each at least 1: how the G-buffer
 /// point's rounding compares with its ray offset there.
-float roundingRatio(glm::vec3 lo, glm::vec3 hi) {
-    const glm::vec3 far = glm::max(glm::abs(lo), glm::abs(hi));
-    return std::max(1.0f, std::max(far.x, std::max(far.y, far.z))) / leastMagnitude(lo, hi);
-}
+float roundingRatio(glm::vec3 lo, glm::vec3 hi) { return std::max(1.0f, largestMagnitude(lo, hi)) / leastMagnitude(lo, hi); }
 
 /// How far the G-buffer's point may round off its triangle where the coordinates' largest
 /// magnitude is `magnitude` (8 float steps of it): far from the origin more than the extent's
 /// share of the cells' pad.
 float pointRounding(float magnitude) { return 1e-6f * magnitude; }
+
+/// The part of the cells' pad that does not grow with the coordinates' magnitude: four times
+/// the mirrors' float rounding, 1e-5 of their extent.
+float tolerancePad(float extent) { return 4.0f * (1e-5f * extent); }
 
 /// Kind::Cells (self_test_bound.h), or None where no cell allows a skip.
 SelfTestBound cellsBound(const Scene& scene, const std::vector<std::size_t>& mirrors) {
@@ -311,7 +318,6 @@ SelfTestBound cellsBound(const Scene& scene, const std::vector<std::size_t>& mir
         t.degenerate = !orientedFace(wv[mesh.indices[first]], wv[mesh.indices[first + 1]], wv[mesh.indices[first + 2]], t.normal, t.margin);
     }
     const float extent = std::max(glm::length(hi - lo), 1e-30f);
-    const float tolerance = 1e-5f * extent;  // float rounding of the corners, as the convex test's
     const FlatBvh bvh = buildBvh(input);
 
     // Only one mesh's cells are kept after a move: room for it to come twice as near the origin,
@@ -386,12 +392,10 @@ SelfTestBound cellsBound(const Scene& scene, const std::vector<std::size_t>& mir
 
     SelfTestBound out;
     out.kind = SelfTestBound::Kind::Cells;
-    const glm::vec3 largest = glm::max(glm::abs(lo), glm::abs(hi));
     out.cellsExtent = extent;
-    out.cellsTolerancePad = 4.0f * tolerance;
     // With room for the mesh to move out to four times its magnitude and extent (the viewer
     // dragging a mirror keeps its cells): the rounding is far below the tolerance near the origin.
-    out.cellsPad = out.cellsTolerancePad + pointRounding(4.0f * (std::max(largest.x, std::max(largest.y, largest.z)) + extent));
+    out.cellsPad = tolerancePad(extent) + pointRounding(4.0f * (largestMagnitude(lo, hi) + extent));
     const glm::vec3 pad(out.cellsPad);
     out.cellsMin = lo - pad;
     const glm::vec3 size = hi - lo + 2.0f * pad;
@@ -534,7 +538,7 @@ SelfTestBound selfTestBound(const Scene& scene, const std::vector<std::size_t>& 
         // and its rounding allowance must still cover the triangle (kKeptRoundingRatio).
         const float scale = glm::length(glm::vec3(move[0]));
         float magnitude = 0.0f;
-        bool holds = true;
+        bool holds = keepsBound(move);
         for (std::size_t t = 0; t + 2 < one->indices.size() && holds; t += 3) {
             glm::vec3 lo(INFINITY), hi(-INFINITY), oldLo(INFINITY), oldHi(-INFINITY);
             for (int k = 0; k < 3; ++k) {
@@ -545,12 +549,11 @@ SelfTestBound selfTestBound(const Scene& scene, const std::vector<std::size_t>& 
                 oldLo = glm::min(oldLo, then);
                 oldHi = glm::max(oldHi, then);
             }
-            const glm::vec3 far = glm::max(glm::abs(lo), glm::abs(hi));
-            magnitude = std::max(magnitude, std::max(far.x, std::max(far.y, far.z)));
+            magnitude = std::max(magnitude, largestMagnitude(lo, hi));
             holds = onPlaneTolerance(previous->cellsExtent, oldLo, oldHi, kKeptRoundingRatio) <= 0.4f * 1e-4f * leastMagnitude(lo, hi) / scale &&
                         roundingRatio(lo, hi) <= kKeptRoundingRatio * roundingRatio(oldLo, oldHi);
         }
-        if (keepsBound(move) && holds && previous->cellsTolerancePad + pointRounding(magnitude) / scale <= previous->cellsPad) {
+        if (holds && tolerancePad(previous->cellsExtent) + pointRounding(magnitude) / scale <= previous->cellsPad) {
             SelfTestBound kept = *previous;
             kept.cellsFromWorld = cellsFromWorld;
             return kept;

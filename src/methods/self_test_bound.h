@@ -67,13 +67,12 @@ struct SelfTestBound {
     glm::mat4 cellsWorldFromObject{1.0f};
     /// How far off its triangle a G-buffer point may land (rounding), in the cells' world, with
     /// room for the mesh to move out to four times its magnitude and extent; every cell a
-    /// triangle passes through is grown by it. `cellsTolerancePad`: its part that does not grow
-    /// with the coordinates' magnitude. `cellsExtent`: the mirrors' extent, of which what the
-    /// cells counted as on a triangle's plane is 1e-5 at most. Cells are kept after a move only
-    /// while the pad covers the new place's rounding and every triangle's "on the plane" stays
-    /// within 0.4 of its least ray offset there.
+    /// triangle passes through is grown by it. `cellsExtent`: the mirrors' extent, of which the
+    /// pad's part that does not grow with the coordinates' magnitude is 4e-5, and what the cells
+    /// counted as on a triangle's plane 1e-5 at most. Cells are kept after a move only while the
+    /// pad covers the new place's rounding and every triangle's "on the plane" stays within 0.4
+    /// of its least ray offset there.
     float cellsPad = 0.0f;
-    float cellsTolerancePad = 0.0f;
     float cellsExtent = 0.0f;
 };
 
